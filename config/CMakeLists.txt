@@ -1,0 +1,14 @@
+# toml++ is used header-only (Debian also ships a library built with exceptions, which we avoid).
+find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
+pkg_check_modules(GLM REQUIRED IMPORTED_TARGET glm)
+find_package(fmt REQUIRED)
+
+kobito_module(config SOURCES
+  src/reader.cpp
+  src/data_dir.cpp
+  src/world_def.cpp
+  src/character_def.cpp
+  src/scenario_def.cpp)
+target_link_libraries(kobito_config PUBLIC PkgConfig::GLM fmt::fmt)
+target_include_directories(kobito_config PRIVATE ${TOMLPP_INCLUDE_DIR})
+target_compile_definitions(kobito_config PRIVATE KOBITO_DEFAULT_DATA_DIR="${KOBITO_DEFAULT_DATA_DIR}")

@@ -1,0 +1,158 @@
+#include "kobito/config/character_def.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+
+#include <glm/geometric.hpp>
+
+#include "kobito/config/reader.hpp"
+
+namespace kobito {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+ConvexShapeDef ReadShape(TableReader t) {
+  ConvexShapeDef s;
+  for (const std::string& name : t.StringList("collides_with")) {
+    if (name == "table") s.collides_with |= static_cast<unsigned>(Partner::kTable);
+    else if (name == "can") s.collides_with |= static_cast<unsigned>(Partner::kCan);
+    else if (name == "kobito") s.collides_with |= static_cast<unsigned>(Partner::kKobito);
+    else t.Error("collides_with", fmt::format("unknown partner '{}' (expected table, can, kobito)", name));
+  }
+  s.points_m = t.Vec3List("points_m");
+  if (t.ok()) {
+    if (auto why = CheckConvexHull(s.points_m)) t.Error("points_m", *why);
+  }
+  return s;
+}
+
+ActionGains ReadAction(TableReader t) {
+  return {.v0_m_s = t.Number("v0_m_s"),
+          .w0_rad_s = t.Number("w0_rad_s"),
+          .f0_n = t.Number("f0_n", Positive()),
+          .n0_nm = t.Number("n0_nm", Positive())};
+}
+
+double Degrees(TableReader& t, std::string_view key, double max_deg = 180.0) {
+  return t.Number(key, {.min = 0.0, .max = max_deg, .min_open = true}) * kDeg;
+}
+
+}  // namespace
+
+std::optional<std::string> CheckConvexHull(const std::vector<glm::dvec3>& points) {
+  const size_t n = points.size();
+  if (n < 4) return fmt::format("a convex shape needs at least 4 points (got {})", n);
+  double extent = 0.0;
+  for (const auto& p : points) extent = std::max(extent, glm::length(p - points[0]));
+  const double eps = 1e-9 * std::max(extent, 1e-3);
+  // Brute-force hull: a triple spans a hull face when no point lies strictly above its plane.
+  std::vector<bool> on_hull(n, false);
+  bool has_volume = false;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j)
+      for (size_t k = j + 1; k < n; ++k) {
+        glm::dvec3 normal = glm::cross(points[j] - points[i], points[k] - points[i]);
+        double len = glm::length(normal);
+        if (len < eps * extent) continue;
+        normal /= len;
+        bool above = false, below = false;
+        for (size_t m = 0; m < n; ++m) {
+          double d = glm::dot(points[m] - points[i], normal);
+          above |= d > eps;
+          below |= d < -eps;
+        }
+        if (above && below) continue;
+        if (above || below) has_volume = true;
+        on_hull[i] = on_hull[j] = on_hull[k] = true;
+      }
+  if (!has_volume) return std::string("the points lie in one plane: the shape has no volume");
+  for (size_t m = 0; m < n; ++m) {
+    if (on_hull[m]) continue;
+    return fmt::format("point {} lies inside the hull of the others: the shape as written is not convex", m);
+  }
+  return std::nullopt;
+}
+
+Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
+  CharacterDef c;
+  c.name = root.String("name");
+
+  TableReader body = root.Table("body");
+  c.mass_kg = body.Number("mass_kg", Positive());
+  c.inertia_kg_m2 = body.Vec3("inertia_kg_m2");
+  if (body.ok() && !(c.inertia_kg_m2.x > 0 && c.inertia_kg_m2.y > 0 && c.inertia_kg_m2.z > 0))
+    body.Error("inertia_kg_m2", "every principal moment must be > 0");
+  c.com_m = body.Vec3("com_m");
+  c.height_m = body.Number("height_m", Positive());
+  c.friction = body.Number("friction", NonNegative());
+  c.restitution = body.Number("restitution", Between(0.0, 1.0));
+  c.collision_margin_m = body.Number("collision_margin_m", Between(0.0, 0.01));
+
+  TableReader shape = root.Table("shape");
+  c.floor_contact = ReadShape(shape.Table("floor_contact"));
+  c.can_contact = ReadShape(shape.Table("can_contact"));
+
+  TableReader control = root.Table("control");
+  c.kpf_n_s_per_m = control.Number("kpf_n_s_per_m", Positive());
+  c.kpn_nm_s_per_rad = control.Number("kpn_nm_s_per_rad", Positive());
+  c.push_point_from_top = control.Number("push_point_from_top", Between(0.0, 1.0));
+  TableReader actions = control.Table("actions");
+  c.walk = ReadAction(actions.Table("walk"));
+  c.run = ReadAction(actions.Table("run"));
+  c.turn_left = ReadAction(actions.Table("turn_left"));
+  c.turn_right = ReadAction(actions.Table("turn_right"));
+  c.push = ReadAction(actions.Table("push"));
+
+  TableReader posture = control.Table("posture");
+  PostureGains& g = c.posture;
+  g.normal_pitch_stiffness_nm_per_rad = posture.Number("normal_pitch_stiffness_nm_per_rad", NonNegative());
+  g.balance_pitch_gain_n_per_rad = posture.Number("balance_pitch_gain_n_per_rad", NonNegative());
+  g.balance_velocity_gain_n_s_per_m = posture.Number("balance_velocity_gain_n_s_per_m");
+  g.balance_rate_gain_n_s_per_rad = posture.Number("balance_rate_gain_n_s_per_rad", NonNegative());
+  g.settle_damping_n_s_per_m = posture.Number("settle_damping_n_s_per_m", NonNegative());
+  g.standup_stiffness_nm_per_rad = posture.Number("standup_stiffness_nm_per_rad", NonNegative());
+  g.standup_damping_nm_s_per_rad = posture.Number("standup_damping_nm_s_per_rad", NonNegative());
+
+  TableReader tr = root.Table("posture_transitions");
+  PostureTransitions& p = c.transitions;
+  p.balance_enter_pitch = Degrees(tr, "balance_enter_pitch_deg");
+  p.balance_exit_pitch = Degrees(tr, "balance_exit_pitch_deg");
+  p.balance_exit_rate_rad_s = tr.Number("balance_exit_rate_rad_s", Positive());
+  p.fall_pitch = Degrees(tr, "fall_pitch_deg");
+  p.fall_roll = Degrees(tr, "fall_roll_deg", 90.0);
+  p.balance_timeout_s = tr.Number("balance_timeout_s", Positive());
+  p.rest_speed_m_s = tr.Number("rest_speed_m_s", Positive());
+  p.rest_rate_rad_s = tr.Number("rest_rate_rad_s", Positive());
+  p.rest_time_s = tr.Number("rest_time_s", NonNegative());
+  p.lying_roll_max = Degrees(tr, "lying_roll_max_deg", 90.0);
+  p.standup_done_pitch = Degrees(tr, "standup_done_pitch_deg");
+  p.standup_done_roll = Degrees(tr, "standup_done_roll_deg", 90.0);
+  p.standup_done_rate_rad_s = tr.Number("standup_done_rate_rad_s", Positive());
+  p.standup_timeout_s = tr.Number("standup_timeout_s", Positive());
+  if (tr.ok() && !(p.balance_exit_pitch < p.balance_enter_pitch && p.balance_enter_pitch < p.fall_pitch))
+    tr.Error({}, "need balance_exit_pitch_deg < balance_enter_pitch_deg < fall_pitch_deg");
+
+  TableReader b = root.Table("behaviour");
+  BehaviourDef& h = c.behaviour;
+  h.turn_enter = Degrees(b, "turn_enter_deg");
+  h.turn_exit = Degrees(b, "turn_exit_deg");
+  h.run_enter_m = b.Number("run_enter_m", Positive());
+  h.run_exit_m = b.Number("run_exit_m", Positive());
+  h.push_max_heading = Degrees(b, "push_max_heading_deg");
+  h.touch_distance_m = b.Number("touch_distance_m", NonNegative());
+  h.edge_margin_m = b.Number("edge_margin_m", NonNegative());
+  h.edge_lookahead_m = b.Number("edge_lookahead_m", NonNegative());
+  if (b.ok() && !(h.turn_exit < h.turn_enter)) b.Error("turn_exit_deg", "must be below turn_enter_deg");
+  if (b.ok() && !(h.run_exit_m < h.run_enter_m)) b.Error("run_exit_m", "must be below run_enter_m");
+
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return c;
+}
+
+}  // namespace kobito

@@ -1,0 +1,368 @@
+// TOML reading on top of toml++ (no exceptions), keeping toml++ out of the public header.
+#define TOML_EXCEPTIONS 0
+#define TOML_HEADER_ONLY 1
+#include "kobito/config/reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <set>
+#include <toml++/toml.h>
+
+namespace kobito {
+namespace detail {
+
+struct ReaderState {
+  std::filesystem::path path;
+  toml::table root;
+  std::optional<kobito::Error> first_error;
+  std::map<const toml::table*, std::set<std::string, std::less<>>> used;
+  std::map<const toml::table*, std::string> table_paths;  // every table handed to a reader
+};
+
+struct TableHandle {
+  const toml::table* table = nullptr;  // null for a missing table: reads then fail quietly
+  std::string path;                    // dotted path of this table, "" for the root
+};
+
+}  // namespace detail
+
+namespace {
+
+std::string Join(std::string_view prefix, std::string_view key) {
+  if (prefix.empty()) return std::string(key);
+  return fmt::format("{}.{}", prefix, key);
+}
+
+std::string FormatRange(const Range& r) {
+  std::string lo = std::isinf(r.min) ? "" : fmt::format("{} {}", r.min_open ? ">" : ">=", r.min);
+  std::string hi = std::isinf(r.max) ? "" : fmt::format("{} {}", r.max_open ? "<" : "<=", r.max);
+  if (!lo.empty() && !hi.empty()) return lo + " and " + hi;
+  return lo.empty() ? hi : lo;
+}
+
+bool InRange(double v, const Range& r) {
+  if (!std::isfinite(v)) return false;
+  if (r.min_open ? !(v > r.min) : !(v >= r.min)) return false;
+  if (r.max_open ? !(v < r.max) : !(v <= r.max)) return false;
+  return true;
+}
+
+std::optional<double> AsNumber(const toml::node* n) {
+  if (!n) return std::nullopt;
+  if (auto d = n->value_exact<double>()) return *d;
+  if (auto i = n->value_exact<int64_t>()) return static_cast<double>(*i);
+  return std::nullopt;
+}
+
+std::string TypeName(const toml::node* n) {
+  switch (n->type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date or time";
+  }
+}
+
+}  // namespace
+
+TableReader::TableReader(std::shared_ptr<detail::ReaderState> state,
+                         std::shared_ptr<detail::TableHandle> t)
+    : state_(std::move(state)), table_(std::move(t)) {
+  if (table_->table) state_->table_paths.emplace(table_->table, table_->path);
+}
+
+bool TableReader::ok() const { return !state_->first_error; }
+
+std::string TableReader::Where(std::string_view key) const {
+  int line = 0;
+  if (table_->table) {
+    line = static_cast<int>(table_->table->source().begin.line);
+    if (!key.empty()) {
+      if (const toml::node* n = table_->table->get(key)) line = static_cast<int>(n->source().begin.line);
+    }
+  }
+  std::string where = state_->path.string();
+  if (line > 0) where += fmt::format(":{}", line);
+  std::string field = key.empty() ? table_->path : Join(table_->path, key);
+  if (!field.empty()) where += ": " + field;
+  return where;
+}
+
+void TableReader::Error(std::string_view key, std::string what) {
+  if (state_->first_error || !table_->table) return;
+  std::string where = Where(key);
+  state_->first_error = kobito::Error{std::move(where), std::move(what)};
+}
+
+bool TableReader::Has(std::string_view key) const {
+  return table_->table && table_->table->contains(key);
+}
+
+std::vector<std::string> TableReader::Keys() const {
+  std::vector<std::string> keys;
+  if (!table_->table) return keys;
+  for (auto&& [k, v] : *table_->table) keys.emplace_back(k.str());
+  // toml++ keeps keys sorted; file order is what a user expects to see.
+  std::ranges::sort(keys, [&](const std::string& a, const std::string& b) {
+    auto sa = table_->table->get(a)->source().begin, sb = table_->table->get(b)->source().begin;
+    return sa.line != sb.line ? sa.line < sb.line : sa.column < sb.column;
+  });
+  return keys;
+}
+
+// Marks `key` used and returns its node, or records "missing field" and returns null.
+static const toml::node* Field(detail::ReaderState& s, detail::TableHandle& t, TableReader& r,
+                               std::string_view key, bool required = true) {
+  if (!t.table) return nullptr;
+  s.used[t.table].emplace(key);
+  const toml::node* n = t.table->get(key);
+  if (!n && required) r.Error({}, fmt::format("missing field '{}'", key));
+  return n;
+}
+
+double TableReader::Number(std::string_view key, Range range) {
+  const toml::node* n = Field(*state_, *table_, *this, key);
+  if (!n) return 0.0;
+  auto v = AsNumber(n);
+  if (!v) {
+    Error(key, fmt::format("expected a number, found {}", TypeName(n)));
+    return 0.0;
+  }
+  if (!InRange(*v, range)) {
+    Error(key, fmt::format("must be {} (got {})", FormatRange(range), *v));
+    return 0.0;
+  }
+  return *v;
+}
+
+double TableReader::NumberOr(std::string_view key, double fallback, Range range) {
+  if (!Has(key)) {
+    Field(*state_, *table_, *this, key, false);
+    return fallback;
+  }
+  return Number(key, range);
+}
+
+int TableReader::Integer(std::string_view key, Range range) {
+  const toml::node* n = Field(*state_, *table_, *this, key);
+  if (!n) return 0;
+  auto v = n->value_exact<int64_t>();
+  if (!v) {
+    Error(key, fmt::format("expected an integer, found {}", TypeName(n)));
+    return 0;
+  }
+  if (!InRange(static_cast<double>(*v), range)) {
+    Error(key, fmt::format("must be {} (got {})", FormatRange(range), *v));
+    return 0;
+  }
+  return static_cast<int>(*v);
+}
+
+bool TableReader::Bool(std::string_view key) {
+  const toml::node* n = Field(*state_, *table_, *this, key);
+  if (!n) return false;
+  auto v = n->value_exact<bool>();
+  if (!v) Error(key, fmt::format("expected true or false, found {}", TypeName(n)));
+  return v.value_or(false);
+}
+
+std::string TableReader::String(std::string_view key) {
+  const toml::node* n = Field(*state_, *table_, *this, key);
+  if (!n) return {};
+  auto v = n->value_exact<std::string>();
+  if (!v) Error(key, fmt::format("expected a string, found {}", TypeName(n)));
+  return v.value_or(std::string{});
+}
+
+std::string TableReader::Choice(std::string_view key, const std::vector<std::string>& choices) {
+  std::string v = String(key);
+  if (!ok() || std::ranges::find(choices, v) != choices.end()) return v;
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  Error(key, fmt::format("unknown value '{}' (expected one of: {})", v, list));
+  return {};
+}
+
+std::vector<double> TableReader::NumberList(std::string_view key, Range range) {
+  std::vector<double> out;
+  const toml::node* n = Field(*state_, *table_, *this, key);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) {
+    Error(key, fmt::format("expected an array of numbers, found {}", TypeName(n)));
+    return out;
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    auto v = AsNumber(a->get(i));
+    if (!v) {
+      Error(key, fmt::format("element {} is not a number", i));
+      return {};
+    }
+    if (!InRange(*v, range)) {
+      Error(key, fmt::format("element {} must be {} (got {})", i, FormatRange(range), *v));
+      return {};
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
+std::vector<std::string> TableReader::StringList(std::string_view key) {
+  std::vector<std::string> out;
+  const toml::node* n = Field(*state_, *table_, *this, key);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) {
+    Error(key, fmt::format("expected an array of strings, found {}", TypeName(n)));
+    return out;
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    auto v = a->get(i)->value_exact<std::string>();
+    if (!v) {
+      Error(key, fmt::format("element {} is not a string", i));
+      return {};
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
+glm::dvec2 TableReader::Vec2(std::string_view key) {
+  auto v = NumberList(key);
+  if (!ok()) return glm::dvec2(0.0);
+  if (v.size() != 2) {
+    Error(key, fmt::format("expected 2 numbers, found {}", v.size()));
+    return glm::dvec2(0.0);
+  }
+  return {v[0], v[1]};
+}
+
+glm::dvec3 TableReader::Vec3(std::string_view key) {
+  auto v = NumberList(key);
+  if (!ok()) return glm::dvec3(0.0);
+  if (v.size() != 3) {
+    Error(key, fmt::format("expected 3 numbers [x, y, z], found {}", v.size()));
+    return glm::dvec3(0.0);
+  }
+  return {v[0], v[1], v[2]};
+}
+
+glm::dquat TableReader::Quat(std::string_view key) {
+  const glm::dquat identity(1.0, 0.0, 0.0, 0.0);
+  auto v = NumberList(key);
+  if (!ok()) return identity;
+  if (v.size() != 4) {
+    Error(key, fmt::format("expected 4 numbers [w, x, y, z], found {}", v.size()));
+    return identity;
+  }
+  glm::dquat q(v[0], v[1], v[2], v[3]);
+  double norm = std::sqrt(glm::dot(q, q));
+  if (std::abs(norm - 1.0) > 1e-6) {
+    Error(key, fmt::format("quaternion must have unit norm (got {:.9f})", norm));
+    return identity;
+  }
+  return q;
+}
+
+std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key) {
+  std::vector<glm::dvec3> out;
+  const toml::node* n = Field(*state_, *table_, *this, key);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) {
+    Error(key, fmt::format("expected an array of [x, y, z] points, found {}", TypeName(n)));
+    return out;
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    const toml::array* p = a->get(i)->as_array();
+    std::optional<double> x, y, z;
+    if (p && p->size() == 3) x = AsNumber(p->get(0)), y = AsNumber(p->get(1)), z = AsNumber(p->get(2));
+    if (!x || !y || !z || !std::isfinite(*x + *y + *z)) {
+      Error(key, fmt::format("point {} is not three finite numbers [x, y, z]", i));
+      return {};
+    }
+    out.emplace_back(*x, *y, *z);
+  }
+  return out;
+}
+
+TableReader TableReader::Table(std::string_view key) {
+  auto child = std::make_shared<detail::TableHandle>();
+  child->path = Join(table_->path, key);
+  if (const toml::node* n = Field(*state_, *table_, *this, key)) {
+    child->table = n->as_table();
+    if (!child->table) Error(key, fmt::format("expected a table, found {}", TypeName(n)));
+  }
+  return TableReader(state_, child);
+}
+
+std::vector<TableReader> TableReader::TableArray(std::string_view key) {
+  std::vector<TableReader> out;
+  const toml::node* n = Field(*state_, *table_, *this, key, false);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) {
+    Error(key, fmt::format("expected an array of tables ([[{}]]), found {}", key, TypeName(n)));
+    return out;
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    auto child = std::make_shared<detail::TableHandle>();
+    child->table = a->get(i)->as_table();
+    child->path = fmt::format("{}[{}]", Join(table_->path, key), i);
+    out.push_back(TableReader(state_, child));
+  }
+  return out;
+}
+
+TomlFile::TomlFile(std::shared_ptr<detail::ReaderState> state) : state_(std::move(state)) {}
+
+const std::filesystem::path& TomlFile::path() const { return state_->path; }
+
+TableReader TomlFile::root() {
+  auto handle = std::make_shared<detail::TableHandle>();
+  handle->table = &state_->root;
+  return TableReader(state_, handle);
+}
+
+std::optional<Error> TomlFile::Finish() {
+  if (state_->first_error) return state_->first_error;
+  for (const auto& [table, path] : state_->table_paths) {
+    const auto& used = state_->used[table];
+    for (auto&& [k, v] : *table) {
+      if (used.contains(k.str())) continue;
+      std::string where = fmt::format("{}:{}: {}", state_->path.string(), v.source().begin.line,
+                                      Join(path, k.str()));
+      return kobito::Error{where, "unknown field (misspelt, or not used by this version)"};
+    }
+  }
+  return std::nullopt;
+}
+
+Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name) {
+  auto parsed = toml::parse(text, name.string());
+  if (!parsed) {
+    const auto& e = parsed.error();
+    return Fail(fmt::format("{}:{}:{}", name.string(), e.source().begin.line, e.source().begin.column),
+                fmt::format("TOML syntax error: {}", e.description()));
+  }
+  auto state = std::make_shared<detail::ReaderState>();
+  state->path = name;
+  state->root = std::move(parsed).table();
+  return TomlFile(std::move(state));
+}
+
+Result<TomlFile> LoadToml(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  if (!in || !std::filesystem::is_regular_file(path, ec)) return Fail(path.string(), "cannot open file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return ParseToml(text, path);
+}
+
+}  // namespace kobito

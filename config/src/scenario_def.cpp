@@ -1,0 +1,70 @@
+#include "kobito/config/scenario_def.hpp"
+
+#include <fmt/format.h>
+
+#include "kobito/config/reader.hpp"
+
+namespace kobito {
+
+Result<const ScenarioDef*> ScenarioSet::Find(const std::string& name) const {
+  std::string known;
+  for (const auto& s : scenarios) {
+    if (s.name == name) return &s;
+    known += (known.empty() ? "" : ", ") + s.name;
+  }
+  return Fail("--scenario", fmt::format("unknown scenario '{}' (known: {})", name, known));
+}
+
+Result<ScenarioSet> LoadScenarioSet(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
+  ScenarioSet set;
+  set.jitter_mm = root.Number("jitter_mm", NonNegative());
+  set.jitter_deg = root.Number("jitter_deg", NonNegative());
+  for (const std::string& name : root.Keys()) {
+    if (name == "jitter_mm" || name == "jitter_deg") continue;
+    TableReader t = root.Table(name);
+    ScenarioDef s;
+    s.name = name;
+    s.description = t.String("description");
+    s.seconds = t.Number("seconds", Positive());
+    for (TableReader k : t.TableArray("kobito")) {
+      KobitoSpawnDef d;
+      d.p_m = k.Vec3("p_m");
+      d.yaw_deg = k.NumberOr("yaw_deg", 0.0, Between(-360, 360));
+      d.pitch_deg = k.NumberOr("pitch_deg", 0.0, Between(-360, 360));
+      d.roll_deg = k.NumberOr("roll_deg", 0.0, Between(-360, 360));
+      d.behaviour = k.Choice("behaviour", {"seek_can", "stand"}) == "stand" ? Behaviour::kStand
+                                                                           : Behaviour::kSeekCan;
+      s.kobitos.push_back(d);
+    }
+    for (TableReader c : t.TableArray("can")) {
+      CanSpawnDef d;
+      d.mode = c.Choice("mode", {"dynamic", "kinematic"}) == "kinematic" ? CanMode::kKinematic
+                                                                        : CanMode::kDynamic;
+      d.p_m = c.Vec3("p_m");
+      for (TableReader w : c.TableArray("waypoints")) {
+        WaypointDef wp{.t_s = w.Number("t_s", NonNegative()), .p_m = w.Vec3("p_m")};
+        if (w.ok() && !d.waypoints.empty() && !(wp.t_s > d.waypoints.back().t_s))
+          w.Error("t_s", "waypoint times must increase");
+        d.waypoints.push_back(wp);
+      }
+      if (c.ok() && d.mode == CanMode::kDynamic && !d.waypoints.empty())
+        c.Error("waypoints", "only a kinematic can follows waypoints");
+      s.cans.push_back(d);
+    }
+    if (t.Has("crowd")) {
+      TableReader c = t.Table("crowd");
+      s.crowd = CrowdDef{.count = c.Integer("count", Between(1, 100000)),
+                         .spacing_m = c.Number("spacing_m", Positive()),
+                         .kobitos_per_can = c.Integer("kobitos_per_can", Between(1, 100000))};
+    }
+    if (t.ok() && s.kobitos.empty() && !s.crowd) t.Error({}, "a scenario needs a kobito or a crowd");
+    set.scenarios.push_back(std::move(s));
+  }
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return set;
+}
+
+}  // namespace kobito

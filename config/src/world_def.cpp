@@ -1,0 +1,45 @@
+#include "kobito/config/world_def.hpp"
+
+#include "kobito/config/reader.hpp"
+
+namespace kobito {
+namespace {
+
+SurfaceDef ReadSurface(TableReader t) {
+  SurfaceDef s;
+  s.friction = t.Number("friction", NonNegative());
+  s.restitution = t.Number("restitution", Between(0.0, 1.0));
+  s.collision_margin_m = t.Number("collision_margin_m", Between(0.0, 0.01));
+  return s;
+}
+
+}  // namespace
+
+Result<WorldDef> LoadWorldDef(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
+  WorldDef w;
+  TableReader step = root.Table("step");
+  w.tick_hz = step.Integer("tick_hz", Between(1, 1000));
+  w.substeps = step.Integer("substeps", Between(1, 64));
+  w.solver_iterations = step.Integer("solver_iterations", Between(1, 1000));
+  w.gravity_m_s2 = root.Table("gravity").Vec3("m_s2");
+  TableReader table = root.Table("table");
+  w.table_size_m = table.Vec3("size_m");
+  if (table.ok() && !(w.table_size_m.x > 0 && w.table_size_m.y > 0 && w.table_size_m.z > 0))
+    table.Error("size_m", "every size must be > 0");
+  w.table = ReadSurface(table);
+  TableReader can = root.Table("can");
+  w.can_size_m = can.Number("size_m", Positive());
+  w.can_mass_kg = can.Number("mass_kg", Positive());
+  w.can = ReadSurface(can);
+  TableReader limits = root.Table("limits");
+  w.max_speed_m_s = limits.Number("speed_m_s", Positive());
+  w.max_angular_speed_rad_s = limits.Number("angular_speed_rad_s", Positive());
+  w.fallen_below_m = limits.Number("fallen_below_m", {.max = 0.0, .max_open = true});
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return w;
+}
+
+}  // namespace kobito

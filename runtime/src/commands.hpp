@@ -1,0 +1,16 @@
+// The `kobito` program's subcommands. Each Add*Command registers one subcommand on `app`; its
+// callback stores the process exit code in `exit_code`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace kobito::runtime {
+
+// Exit codes that mean something to a script calling `kobito`.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;   // the job ran and failed (e.g. a device vanished)
+inline constexpr int kExitBadInput = 2;  // bad arguments, data files or config: nothing was run
+
+void AddSimCommand(CLI::App& app, int& exit_code);
+
+}  // namespace kobito::runtime

@@ -1,0 +1,98 @@
+// The default data loads, and bad data is refused with the file and field named.
+#include <fstream>
+#include <gtest/gtest.h>
+#include <regex>
+
+#include "kobito/config/character_def.hpp"
+#include "kobito/config/data_dir.hpp"
+#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/world_def.hpp"
+
+namespace kobito {
+namespace {
+
+std::filesystem::path Data(const char* f) { return DefaultDataDir() / f; }
+
+// Copies a default file with one regex replacement applied, into a temporary file.
+std::filesystem::path Edited(const char* file, const std::string& pattern, const std::string& repl) {
+  std::ifstream in(Data(file));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string edited = std::regex_replace(text, std::regex(pattern), repl,
+                                          std::regex_constants::format_first_only);
+  EXPECT_NE(edited, text) << "pattern " << pattern << " not found in " << file;
+  auto out = std::filesystem::temp_directory_path() / (std::string("edited_") + file);
+  std::ofstream(out) << edited;
+  return out;
+}
+
+TEST(Defaults, LoadCleanly) {
+  auto world = LoadWorldDef(Data("world.toml"));
+  ASSERT_TRUE(world) << world.error().message();
+  EXPECT_EQ(world->tick_hz, 60);
+  auto kobito = LoadCharacterDef(Data("kobito.toml"));
+  ASSERT_TRUE(kobito) << kobito.error().message();
+  EXPECT_DOUBLE_EQ(kobito->mass_kg, 0.04);  // paper: 4.0 model units x 0.01 kg
+  auto scenarios = LoadScenarioSet(Data("scenarios.toml"));
+  ASSERT_TRUE(scenarios) << scenarios.error().message();
+  for (const char* name : {"push", "poke-front", "poke-back", "poke-left", "poke-right",
+                           "upside-down", "trio", "crowd", "stand"})
+    EXPECT_TRUE(scenarios->Find(name)) << name;
+}
+
+TEST(Defaults, NegativeMassNamesFileAndField) {
+  auto path = Edited("kobito.toml", "mass_kg = 0.04", "mass_kg = -0.04");
+  auto k = LoadCharacterDef(path);
+  ASSERT_FALSE(k);
+  EXPECT_NE(k.error().where.find("edited_kobito.toml:"), std::string::npos);
+  EXPECT_NE(k.error().where.find("body.mass_kg"), std::string::npos);
+  EXPECT_EQ(k.error().what, "must be > 0 (got -0.04)");
+}
+
+TEST(Defaults, MissingConstantNamesTheTable) {
+  auto path = Edited("kobito.toml", "settle_damping_n_s_per_m = [0-9.]+", "");
+  auto k = LoadCharacterDef(path);
+  ASSERT_FALSE(k);
+  EXPECT_NE(k.error().where.find("control.posture"), std::string::npos) << k.error().message();
+  EXPECT_EQ(k.error().what, "missing field 'settle_damping_n_s_per_m'");
+}
+
+TEST(Defaults, EmptyShapeIsRefused) {
+  // The floor-contact shape's point list is renamed away and replaced by an empty one.
+  auto path = Edited("kobito.toml", "(collides_with = \\[\"table\"\\]\\n)points_m", "$1points_m = []\nunused");
+  auto k = LoadCharacterDef(path);
+  ASSERT_FALSE(k);
+  EXPECT_NE(k.error().where.find("shape.floor_contact.points_m"), std::string::npos);
+  EXPECT_EQ(k.error().what, "a convex shape needs at least 4 points (got 0)");
+}
+
+TEST(Defaults, NonConvexShapeIsRefused) {
+  // Pull one vertex of the can-contact shape into the middle of the body.
+  auto path = Edited("kobito.toml", "\\[ 0\\.016, 0\\.08, 0\\.022\\]", "[ 0.0, 0.04, 0.0]");
+  auto k = LoadCharacterDef(path);
+  ASSERT_FALSE(k);
+  EXPECT_NE(k.error().where.find("shape.can_contact.points_m"), std::string::npos);
+  EXPECT_EQ(k.error().what, "point 4 lies inside the hull of the others: the shape as written is not convex");
+}
+
+TEST(Defaults, UnknownScenarioListsTheKnownOnes) {
+  auto s = LoadScenarioSet(Data("scenarios.toml"));
+  ASSERT_TRUE(s);
+  auto f = s->Find("dance");
+  ASSERT_FALSE(f);
+  EXPECT_NE(f.error().what.find("unknown scenario 'dance' (known: stand, push,"), std::string::npos);
+}
+
+TEST(ConvexHull, FlatPointsHaveNoVolume) {
+  auto why = CheckConvexHull({{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {1, 0, 1}});
+  ASSERT_TRUE(why);
+  EXPECT_EQ(*why, "the points lie in one plane: the shape has no volume");
+}
+
+TEST(ConvexHull, CubeIsConvex) {
+  std::vector<glm::dvec3> cube;
+  for (int i = 0; i < 8; ++i) cube.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+  EXPECT_FALSE(CheckConvexHull(cube));
+}
+
+}  // namespace
+}  // namespace kobito

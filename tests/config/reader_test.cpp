@@ -1,0 +1,98 @@
+// The TOML reader: values, ranges, and errors that name file, line and field.
+#include "kobito/config/reader.hpp"
+
+#include <gtest/gtest.h>
+
+namespace kobito {
+namespace {
+
+TEST(Reader, ReadsValuesOfEveryKind) {
+  auto doc = ParseToml(R"(
+name = "k"
+[body]
+mass_kg = 0.04
+count = 3
+on = true
+p = [1.0, 2, 3.5]
+q = [1.0, 0.0, 0.0, 0.0]
+pts = [[0, 0, 0], [1, 0, 0]]
+)", "mem.toml");
+  ASSERT_TRUE(doc);
+  TableReader root = doc->root();
+  EXPECT_EQ(root.String("name"), "k");
+  TableReader body = root.Table("body");
+  EXPECT_DOUBLE_EQ(body.Number("mass_kg", Positive()), 0.04);
+  EXPECT_EQ(body.Integer("count"), 3);
+  EXPECT_TRUE(body.Bool("on"));
+  EXPECT_EQ(body.Vec3("p"), glm::dvec3(1.0, 2.0, 3.5));
+  EXPECT_EQ(body.Quat("q"), glm::dquat(1.0, 0.0, 0.0, 0.0));
+  EXPECT_EQ(body.Vec3List("pts").size(), 2u);
+  EXPECT_FALSE(doc->Finish());
+}
+
+TEST(Reader, MissingFieldNamesFileLineAndPath) {
+  auto doc = ParseToml("[body]\nheight_m = 1.0\n", "kobito.toml");
+  ASSERT_TRUE(doc);
+  doc->root().Table("body").Number("mass_kg");
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->where, "kobito.toml:1: body");
+  EXPECT_EQ(err->what, "missing field 'mass_kg'");
+}
+
+TEST(Reader, OutOfRangeNamesTheField) {
+  auto doc = ParseToml("[body]\n\nmass_kg = -4.0\n", "kobito.toml");
+  ASSERT_TRUE(doc);
+  doc->root().Table("body").Number("mass_kg", Positive());
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->message(), "kobito.toml:3: body.mass_kg: must be > 0 (got -4)");
+}
+
+TEST(Reader, WrongTypeIsAnError) {
+  auto doc = ParseToml("mass_kg = \"heavy\"\n", "w.toml");
+  ASSERT_TRUE(doc);
+  doc->root().Number("mass_kg");
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->message(), "w.toml:1: mass_kg: expected a number, found a string");
+}
+
+TEST(Reader, UnknownFieldIsReported) {
+  auto doc = ParseToml("[body]\nmass_kg = 1.0\nmas_kg = 2.0\n", "k.toml");
+  ASSERT_TRUE(doc);
+  doc->root().Table("body").Number("mass_kg");
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->where, "k.toml:3: body.mas_kg");
+}
+
+TEST(Reader, NonUnitQuaternionIsRejected) {
+  auto doc = ParseToml("q = [1.0, 0.1, 0.0, 0.0]\n", "q.toml");
+  ASSERT_TRUE(doc);
+  doc->root().Quat("q");
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->what.find("unit norm"), std::string::npos);
+}
+
+TEST(Reader, SyntaxErrorNamesLineAndColumn) {
+  auto doc = ParseToml("a = 1\nb = = 2\n", "bad.toml");
+  ASSERT_FALSE(doc);
+  EXPECT_EQ(doc.error().where.rfind("bad.toml:2:", 0), 0u) << doc.error().message();
+}
+
+TEST(Reader, MissingFileIsAnError) {
+  auto doc = LoadToml("/nonexistent/world.toml");
+  ASSERT_FALSE(doc);
+  EXPECT_EQ(doc.error().message(), "/nonexistent/world.toml: cannot open file");
+}
+
+TEST(Reader, KeysComeInFileOrder) {
+  auto doc = ParseToml("zeta = 1\nalpha = 2\nmid = 3\n", "o.toml");
+  ASSERT_TRUE(doc);
+  EXPECT_EQ(doc->root().Keys(), (std::vector<std::string>{"zeta", "alpha", "mid"}));
+}
+
+}  // namespace
+}  // namespace kobito
