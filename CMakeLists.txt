@@ -22,6 +22,7 @@ include(cmake/KobitoModule.cmake)
 set(KOBITO_DEFAULT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config/default")
 
 add_subdirectory(config)
+add_subdirectory(animation)
 add_subdirectory(sim)
 add_subdirectory(runtime)
 

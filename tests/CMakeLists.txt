@@ -20,3 +20,4 @@ function(kobito_bench name)
 endfunction()
 
 add_subdirectory(config)
+add_subdirectory(animation)

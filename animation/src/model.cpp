@@ -1,0 +1,149 @@
+// glTF loading through tinygltf (Debian's shared libtinygltf); tinygltf types stay in this file.
+#include "kobito/animation/model.hpp"
+
+#include <fmt/format.h>
+#include <tiny_gltf.h>
+
+#include <cstring>
+#include <optional>
+
+namespace kobito::animation {
+namespace {
+
+// The bytes of element i of an accessor, or null when the accessor does not fit its buffer.
+const unsigned char* Element(const tinygltf::Model& m, const tinygltf::Accessor& a, size_t i) {
+  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(m.bufferViews.size())) return nullptr;
+  const tinygltf::BufferView& view = m.bufferViews[a.bufferView];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(m.buffers.size())) return nullptr;
+  const size_t size = static_cast<size_t>(tinygltf::GetComponentSizeInBytes(a.componentType)) *
+                      static_cast<size_t>(tinygltf::GetNumComponentsInType(a.type));
+  const size_t stride = view.byteStride ? view.byteStride : size;
+  const size_t offset = view.byteOffset + a.byteOffset + i * stride;
+  if (offset + size > view.byteOffset + view.byteLength ||
+      offset + size > m.buffers[view.buffer].data.size())
+    return nullptr;
+  return m.buffers[view.buffer].data.data() + offset;
+}
+
+std::optional<std::vector<glm::dvec3>> ReadVec3(const tinygltf::Model& m, int index) {
+  if (index < 0 || index >= static_cast<int>(m.accessors.size())) return std::nullopt;
+  const tinygltf::Accessor& a = m.accessors[index];
+  if (a.type != TINYGLTF_TYPE_VEC3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+    return std::nullopt;
+  std::vector<glm::dvec3> out;
+  for (size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = Element(m, a, i);
+    if (!p) return std::nullopt;
+    float v[3];
+    std::memcpy(v, p, sizeof v);
+    out.emplace_back(v[0], v[1], v[2]);
+  }
+  return out;
+}
+
+std::optional<std::vector<uint32_t>> ReadIndices(const tinygltf::Model& m, int index) {
+  if (index < 0 || index >= static_cast<int>(m.accessors.size())) return std::nullopt;
+  const tinygltf::Accessor& a = m.accessors[index];
+  if (a.type != TINYGLTF_TYPE_SCALAR) return std::nullopt;
+  std::vector<uint32_t> out;
+  for (size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = Element(m, a, i);
+    if (!p) return std::nullopt;
+    switch (a.componentType) {
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        out.push_back(*p);
+        break;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t v;
+        std::memcpy(&v, p, sizeof v);
+        out.push_back(v);
+        break;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+        uint32_t v;
+        std::memcpy(&v, p, sizeof v);
+        out.push_back(v);
+        break;
+      }
+      default:
+        return std::nullopt;
+    }
+  }
+  return out;
+}
+
+// Appends node `n` and its subtree to `model`, depth first. Returns an error text or nullopt.
+std::optional<std::string> AddJoint(const tinygltf::Model& g, int n, int parent, Model& model,
+                                    int depth) {
+  if (n < 0 || n >= static_cast<int>(g.nodes.size()))
+    return fmt::format("node {} does not exist", n);
+  if (depth > static_cast<int>(g.nodes.size()))
+    return fmt::format("node {} is its own ancestor", n);
+  const tinygltf::Node& node = g.nodes[n];
+  const std::string name = node.name.empty() ? fmt::format("node{}", n) : node.name;
+  if (model.skeleton.Find(name) >= 0)
+    return fmt::format("node '{}': two joints share this name", name);
+  if (!node.scale.empty() || !node.matrix.empty() || node.skin >= 0)
+    return fmt::format(
+        "node '{}': scale, matrix and skins are not supported (rigid mesh per joint)", name);
+  Skeleton& s = model.skeleton;
+  s.names.push_back(name);
+  s.parents.push_back(parent);
+  const auto& t = node.translation;
+  s.rest_translations_m.push_back(t.size() == 3 ? glm::dvec3(t[0], t[1], t[2]) : glm::dvec3(0.0));
+  const auto& r = node.rotation;  // glTF order x, y, z, w
+  s.rest_rotations.push_back(r.size() == 4 ? glm::normalize(glm::dquat(r[3], r[0], r[1], r[2]))
+                                           : glm::dquat(1.0, 0.0, 0.0, 0.0));
+  JointMesh mesh;
+  if (node.mesh >= 0) {
+    if (node.mesh >= static_cast<int>(g.meshes.size()))
+      return fmt::format("node '{}': mesh {} does not exist", name, node.mesh);
+    for (const tinygltf::Primitive& p : g.meshes[node.mesh].primitives) {
+      if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1)
+        return fmt::format("node '{}': only triangle meshes are supported", name);
+      auto pos = p.attributes.find("POSITION");
+      auto nrm = p.attributes.find("NORMAL");
+      auto positions = pos == p.attributes.end() ? std::nullopt : ReadVec3(g, pos->second);
+      auto normals = nrm == p.attributes.end() ? std::nullopt : ReadVec3(g, nrm->second);
+      auto indices = ReadIndices(g, p.indices);
+      if (!positions || !normals || !indices || normals->size() != positions->size())
+        return fmt::format("node '{}': a primitive needs float POSITION and NORMAL and indices",
+                           name);
+      const auto base = static_cast<uint32_t>(mesh.positions_m.size());
+      for (uint32_t i : *indices) {
+        if (i >= positions->size())
+          return fmt::format("node '{}': index {} is past the last vertex", name, i);
+        mesh.indices.push_back(base + i);
+      }
+      mesh.positions_m.insert(mesh.positions_m.end(), positions->begin(), positions->end());
+      mesh.normals.insert(mesh.normals.end(), normals->begin(), normals->end());
+    }
+  }
+  model.meshes.push_back(std::move(mesh));
+  const int self = static_cast<int>(s.size()) - 1;
+  for (int child : node.children)
+    if (auto err = AddJoint(g, child, self, model, depth + 1)) return err;
+  return std::nullopt;
+}
+
+}  // namespace
+
+Result<Model> LoadModel(const std::filesystem::path& file) {
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model g;
+  std::string err, warn;
+  const bool binary = file.extension() == ".glb";
+  const bool ok = binary ? loader.LoadBinaryFromFile(&g, &err, &warn, file.string())
+                         : loader.LoadASCIIFromFile(&g, &err, &warn, file.string());
+  if (!ok)
+    return Fail(file.string(), fmt::format("cannot load glTF: {}", err.empty() ? warn : err));
+  const int scene = g.defaultScene >= 0 ? g.defaultScene : 0;
+  if (scene >= static_cast<int>(g.scenes.size()) || g.scenes[scene].nodes.size() != 1)
+    return Fail(file.string(), "the scene must have exactly one root node (the root joint)");
+  Model model;
+  if (auto why = AddJoint(g, g.scenes[scene].nodes[0], -1, model, 0))
+    return Fail(file.string(), *why);
+  return model;
+}
+
+}  // namespace kobito::animation
