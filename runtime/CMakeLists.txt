@@ -1,0 +1,12 @@
+find_package(CLI11 REQUIRED)
+
+# Subcommands and the wiring between modules; each cmd_*.cpp adds one `kobito` subcommand.
+kobito_module(runtime SOURCES
+  src/cmd_sim.cpp
+  src/state_log.cpp
+  src/sim_stats.cpp)
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim CLI11::CLI11)
+
+add_executable(kobito src/main.cpp)
+target_include_directories(kobito PRIVATE src)
+target_link_libraries(kobito PRIVATE kobito::runtime)

@@ -90,7 +90,8 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
     body.Error("inertia_kg_m2", "every principal moment must be > 0");
   c.com_m = body.Vec3("com_m");
   c.height_m = body.Number("height_m", Positive());
-  c.friction = body.Number("friction", NonNegative());
+  c.friction_standing = body.Number("friction_standing", NonNegative());
+  c.friction_moving = body.Number("friction_moving", NonNegative());
   c.restitution = body.Number("restitution", Between(0.0, 1.0));
   c.collision_margin_m = body.Number("collision_margin_m", Between(0.0, 0.01));
 
@@ -113,7 +114,7 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   PostureGains& g = c.posture;
   g.normal_pitch_stiffness_nm_per_rad = posture.Number("normal_pitch_stiffness_nm_per_rad", NonNegative());
   g.balance_pitch_gain_n_per_rad = posture.Number("balance_pitch_gain_n_per_rad", NonNegative());
-  g.balance_velocity_gain_n_s_per_m = posture.Number("balance_velocity_gain_n_s_per_m");
+  g.balance_velocity_gain_n_s_per_m = posture.Number("balance_velocity_gain_n_s_per_m", NonNegative());
   g.balance_rate_gain_n_s_per_rad = posture.Number("balance_rate_gain_n_s_per_rad", NonNegative());
   g.settle_damping_n_s_per_m = posture.Number("settle_damping_n_s_per_m", NonNegative());
   g.standup_stiffness_nm_per_rad = posture.Number("standup_stiffness_nm_per_rad", NonNegative());
@@ -131,6 +132,8 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   p.rest_rate_rad_s = tr.Number("rest_rate_rad_s", Positive());
   p.rest_time_s = tr.Number("rest_time_s", NonNegative());
   p.lying_roll_max = Degrees(tr, "lying_roll_max_deg", 90.0);
+  p.lying_pitch_min = Degrees(tr, "lying_pitch_min_deg");
+  p.lying_pitch_max = Degrees(tr, "lying_pitch_max_deg");
   p.standup_done_pitch = Degrees(tr, "standup_done_pitch_deg");
   p.standup_done_roll = Degrees(tr, "standup_done_roll_deg", 90.0);
   p.standup_done_rate_rad_s = tr.Number("standup_done_rate_rad_s", Positive());

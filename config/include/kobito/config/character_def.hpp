@@ -51,6 +51,8 @@ struct PostureTransitions {
   double rest_rate_rad_s = 0.0;
   double rest_time_s = 0.0;
   double lying_roll_max = 0.0;
+  double lying_pitch_min = 0.0;
+  double lying_pitch_max = 0.0;
   double standup_done_pitch = 0.0;
   double standup_done_roll = 0.0;
   double standup_done_rate_rad_s = 0.0;
@@ -74,7 +76,8 @@ struct CharacterDef {
   glm::dvec3 inertia_kg_m2{0.0};  // principal moments about the body axes at the centre of mass
   glm::dvec3 com_m{0.0};
   double height_m = 0.0;
-  double friction = 0.0;
+  double friction_standing = 0.0;  // against the table when not moving itself
+  double friction_moving = 0.0;    // while walking, running, turning or pushing
   double restitution = 0.0;
   double collision_margin_m = 0.0;
   ConvexShapeDef floor_contact;

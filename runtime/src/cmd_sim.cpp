@@ -1,0 +1,128 @@
+// `kobito sim`: a headless scenario run that writes the state log and prints a summary.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "kobito/config/character_def.hpp"
+#include "kobito/config/data_dir.hpp"
+#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/world_def.hpp"
+#include "kobito/runtime/sim_stats.hpp"
+#include "kobito/runtime/state_log.hpp"
+#include "kobito/sim/scenario.hpp"
+
+namespace kobito::runtime {
+namespace {
+
+struct SimArgs {
+  std::string scenario;
+  double seconds = 0.0;  // 0: the scenario's own length
+  std::string out;
+  int count = 0;
+  std::uint64_t seed = 0;
+  std::string data_dir;
+};
+
+struct SimData {
+  WorldDef world;
+  CharacterDef character;
+  ScenarioSet scenarios;
+};
+
+Result<SimData> LoadSimData(const std::filesystem::path& dir) {
+  auto world = LoadWorldDef(dir / "world.toml");
+  if (!world) return std::unexpected(world.error());
+  auto character = LoadCharacterDef(dir / "kobito.toml");
+  if (!character) return std::unexpected(character.error());
+  auto scenarios = LoadScenarioSet(dir / "scenarios.toml");
+  if (!scenarios) return std::unexpected(scenarios.error());
+  return SimData{*world, *character, *scenarios};
+}
+
+int RunSim(const SimArgs& args) {
+  auto data = LoadSimData(args.data_dir.empty() ? DefaultDataDir() : std::filesystem::path(args.data_dir));
+  if (!data) {
+    fmt::print(stderr, "kobito sim: {}\n", data.error().message());
+    return kExitBadInput;
+  }
+  const WorldDef* world_def = &data->world;
+  const ScenarioSet* scenarios = &data->scenarios;
+  auto scenario = scenarios->Find(args.scenario);
+  if (!scenario) {
+    fmt::print(stderr, "kobito sim: {}\n", scenario.error().message());
+    return kExitBadInput;
+  }
+  auto run = sim::ScenarioRun::Create(*world_def, data->character, *scenarios, **scenario,
+                                      {.count = args.count, .seed = args.seed});
+  if (!run) {
+    fmt::print(stderr, "kobito sim: {}\n", run.error().message());
+    return kExitBadInput;
+  }
+  // Written beside the target and renamed at the end: an existing log is never half-overwritten.
+  const std::filesystem::path out = args.out, tmp = args.out + ".partial";
+  std::ofstream log(tmp, std::ios::binary | std::ios::trunc);
+  if (!log) {
+    fmt::print(stderr, "kobito sim: {}: cannot write the state log\n", args.out);
+    return kExitBadInput;
+  }
+  const double seconds = args.seconds > 0 ? args.seconds : (*scenario)->seconds;
+  const auto ticks = std::int64_t(std::llround(seconds * world_def->tick_hz));
+  log << StateLogHeader(args.scenario, run->world(), args.seed) << '\n';
+  SimStats stats;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t i = 0; i < ticks; ++i) {
+    run->Tick();
+    stats.Observe(run->world());
+    log << StateLogLine(run->world()) << '\n';
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  log.close();
+  if (!log) {
+    fmt::print(stderr, "kobito sim: {}: writing the state log failed\n", tmp.string());
+    return kExitFailure;
+  }
+  std::filesystem::rename(tmp, out);
+
+  const sim::World& w = run->world();
+  fmt::print("scenario {} ({}): {:.1f} s simulated, {} ticks of {} steps, {} Kobitos, {} cans\n",
+             args.scenario, (*scenario)->description, w.time_s(), w.tick(), world_def->substeps,
+             w.kobito_count(), w.can_count());
+  fmt::print("wall time {:.2f} s, {:.0f}x real time, {:.3f} ms per tick\n", wall_s,
+             w.time_s() / std::max(wall_s, 1e-9), 1e3 * wall_s / double(std::max<std::int64_t>(ticks, 1)));
+  const int shown = std::min(w.kobito_count(), 10);
+  for (int i = 0; i < shown; ++i) {
+    const KobitoStats& s = stats.kobitos()[size_t(i)];
+    const sim::KobitoView& k = w.kobito(i);
+    fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}, max pitch {:.0f} deg, "
+               "max roll {:.0f} deg, now {} / {}\n",
+               i, s.distance_m, s.falls, s.standups, s.pushes, s.max_abs_pitch_deg, s.max_abs_roll_deg,
+               sim::Name(k.ai.posture), sim::Name(k.ai.action));
+  }
+  if (w.kobito_count() > shown) fmt::print("  ... and {} more\n", w.kobito_count() - shown);
+  if (w.can_count() > 0) fmt::print("  can 0 travelled {:.3f} m\n", stats.can_travel_m());
+  if (w.resets().kobitos + w.resets().cans > 0)
+    fmt::print("  resets after numerical blow-ups or falls off the table: {} Kobitos, {} cans\n",
+               w.resets().kobitos, w.resets().cans);
+  fmt::print("state log: {}\n", out.string());
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddSimCommand(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<SimArgs>();
+  CLI::App* cmd = app.add_subcommand("sim", "Run a simulation scenario headless; write its state log");
+  cmd->add_option("--scenario", args->scenario, "Scenario name from scenarios.toml (push, trio, crowd, ...)")
+      ->required();
+  cmd->add_option("--seconds", args->seconds, "Simulated seconds (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", args->out, "State log to write (JSON Lines)")->required();
+  cmd->add_option("--count", args->count, "Number of Kobitos in a crowd scenario")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)");
+  cmd->add_option("--data", args->data_dir, "Data folder (default: config/default)");
+  cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });
+}
+
+}  // namespace kobito::runtime

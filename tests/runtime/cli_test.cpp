@@ -1,0 +1,78 @@
+// `kobito sim` as a user runs it: a summary, a state log, and clear errors with exit code 2.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <regex>
+
+#include "kobito/config/data_dir.hpp"
+
+namespace {
+
+struct Output {
+  int exit_code;
+  std::string text;  // stdout and stderr
+};
+
+Output RunKobito(const std::string& args) {
+  const std::string cmd = std::string(KOBITO_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  std::array<char, 4096> buf{};
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
+  int status = pclose(p);
+  return {WEXITSTATUS(status), text};
+}
+
+std::filesystem::path Temp(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / "kobito_cli_test";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+TEST(Cli, SimWritesTheStateLogAndASummary) {
+  const auto out = Temp("push.jsonl");
+  Output r = RunKobito("sim --scenario push --seconds 2 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("scenario push"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("kobito 0: walked"), std::string::npos) << r.text;
+  std::ifstream log(out);
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 120);  // header + 2 s at 60 Hz
+}
+
+TEST(Cli, UnknownScenarioIsABadInput) {
+  Output r = RunKobito("sim --scenario dance --out " + Temp("x.jsonl").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.text.find("unknown scenario 'dance' (known: stand, push,"), std::string::npos) << r.text;
+}
+
+TEST(Cli, BadDataNamesFileAndFieldAndLeavesTheOldLogAlone) {
+  const auto data = Temp("data");
+  std::filesystem::create_directories(data);
+  for (const char* f : {"world.toml", "kobito.toml", "scenarios.toml"})
+    std::filesystem::copy_file(kobito::DefaultDataDir() / f, data / f, std::filesystem::copy_options::overwrite_existing);
+  std::ifstream in(data / "kobito.toml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(data / "kobito.toml") << std::regex_replace(text, std::regex("mass_kg = 0.04"), "mass_kg = -4.0");
+  const auto out = Temp("kept.jsonl");
+  std::ofstream(out) << "precious\n";
+  Output r = RunKobito("sim --scenario push --data " + data.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.text.find("kobito.toml:"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("body.mass_kg: must be > 0 (got -4)"), std::string::npos) << r.text;
+  std::ifstream kept(out);
+  std::string first;
+  std::getline(kept, first);
+  EXPECT_EQ(first, "precious");
+}
+
+TEST(Cli, MissingArgumentsAreABadInput) {
+  Output r = RunKobito("sim --scenario push");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.text.find("--out is required"), std::string::npos) << r.text;
+}
+
+}  // namespace
