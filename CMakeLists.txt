@@ -23,6 +23,7 @@ set(KOBITO_DEFAULT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config/default")
 
 add_subdirectory(config)
 add_subdirectory(animation)
+add_subdirectory(tracking)
 add_subdirectory(sim)
 add_subdirectory(runtime)
 

@@ -1,0 +1,67 @@
+// The per-frame tracking pipeline after detection: the camera's pose from the table's tags, the
+// can's from its own, the prop state, and the regions to detect in on the next frame.
+// Update() depends only on its arguments and earlier calls, so replaying recorded detections
+// reproduces the live results bit for bit.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "kobito/tracking/detector.hpp"
+#include "kobito/tracking/object_pose.hpp"
+#include "kobito/tracking/prop_filter.hpp"
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::tracking {
+
+struct TrackOutput {
+  StampNs stamp_ns = 0;
+  std::int64_t frame = 0;
+  int detections = 0;                        // accepted detections of any layout
+  bool full_frame = true;                    // the detections came from a full-frame pass
+  bool camera_known = false;                 // a camera pose exists (this frame's or held)
+  Pose T_table_camera;                       // the camera in the table frame
+  std::optional<ObjectPose> table;           // this frame's measurement of T_camera_table, if any
+  std::optional<ObjectPose> can;             // this frame's measurement of T_camera_can, if any
+  std::optional<Pose> T_table_can_measured;  // the unfiltered can pose in the table frame
+  PropState prop;                            // the filtered can for the simulation
+};
+
+// The plan for detecting in the next frame.
+struct DetectionPlan {
+  bool full_frame = true;
+  std::vector<PixelRect> regions;  // when !full_frame
+};
+
+class Tracker {
+ public:
+  explicit Tracker(const TrackingDef& def);
+
+  // One frame's detections (live or replayed), `full_frame` as planned for it.
+  const TrackOutput& Update(StampNs stamp_ns, std::int64_t frame,
+                            std::span<const TagDetection> detections, bool full_frame);
+  // Where to detect in the next frame: regions predicted from the last poses, or the full frame
+  // on loss, before the camera pose is known, or every roi.full_frame_interval frames.
+  DetectionPlan Plan() const;
+  const TrackOutput& output() const { return out_; }
+
+ private:
+  void UpdateCamera(std::span<const TagDetection> detections);
+  void AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
+                 std::span<const glm::dvec3> points) const;
+
+  TrackingDef def_;
+  PropFilter filter_;
+  TrackOutput out_;
+  std::optional<Pose> T_camera_table_;  // current estimate (held in static mode)
+  int static_count_ = 0;                // camera measurements averaged so far (static mode)
+  glm::dvec3 static_p_sum_{0};
+  glm::dvec4 static_q_sum_{0};
+  std::optional<Pose> last_T_camera_can_;  // the last measurement, however old: a prior
+  bool can_seen_last_frame_ = false;       // regions are predicted only from last frame's pose
+  int frames_since_full_ = 0;
+  std::vector<glm::dvec3> can_corners_;  // the cube's corners, can frame
+};
+
+}  // namespace kobito::tracking

@@ -1,0 +1,99 @@
+// The tracking configuration (config/default/tracking/): camera model, tag layouts of the table
+// and the can, detector, ROI, pose and prop-state settings. Loaded from TOML with errors that
+// name file, line and field.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kobito/config/error.hpp"
+#include "kobito/config/types.hpp"
+
+namespace kobito::tracking {
+
+// OpenCV's pinhole camera with plumb-bob distortion. Pixel (0, 0) is the centre of the top-left
+// pixel; the camera frame is x right, y down, z forward.
+struct CameraModel {
+  int width_px = 0;
+  int height_px = 0;
+  double fx_px = 0, fy_px = 0, cx_px = 0, cy_px = 0;
+  std::array<double, 5> distortion{};  // k1, k2, p1, p2, k3
+};
+
+// One tag on an object. The tag frame has its origin at the tag's centre, x to the right of the
+// printed tag, y down it and z into the surface it is stuck on.
+struct TagPlacement {
+  int id = 0;
+  double size_m = 0;  // edge of the black square
+  Pose T_object_tag;
+};
+
+struct TagLayout {
+  std::string name;    // "table", "can"
+  std::string family;  // apriltag family name, e.g. "tag36h11"
+  std::vector<TagPlacement> tags;
+
+  const TagPlacement* Find(int id) const;
+};
+
+// The four corners of a tag in its own frame, in the order the detector reports them:
+// bottom-left, bottom-right, top-right, top-left of the printed tag.
+std::array<glm::dvec3, 4> TagCornersInTag(double size_m);
+
+struct DetectorSettings {
+  std::string family = "tag36h11";
+  double quad_decimate = 2.0;  // full-frame passes
+  double roi_decimate = 1.0;   // region passes
+  double quad_sigma = 0.0;
+  bool refine_edges = true;
+  double decode_sharpening = 0.25;
+  int max_hamming = 1;
+  double min_decision_margin = 25.0;
+};
+
+struct RoiSettings {
+  bool enabled = true;
+  double margin_px = 20;
+  int full_frame_interval = 30;
+  double min_size_px = 48;
+};
+
+enum class CameraMode { kStatic, kMoving };
+
+struct PoseSettings {
+  double ambiguity_ratio = 2.0;
+  double max_err_px = 3.0;
+  double resting_slack_m = 0.01;
+  CameraMode camera_mode = CameraMode::kStatic;
+  int static_refine_frames = 60;
+};
+
+struct PropSettings {
+  double hold_s = 0.25;
+  double held_above_m = 0.015;
+  double min_cutoff_hz = 1.5;
+  double beta = 20.0;
+  double derivative_cutoff_hz = 10.0;
+};
+
+struct TrackingDef {
+  CameraModel camera;
+  TagLayout table;
+  TagLayout can;
+  double can_edge_m = 0.08;  // from world.toml; the can rests with its centre at half this
+  DetectorSettings detector;
+  RoiSettings roi;
+  PoseSettings pose;
+  PropSettings prop;
+};
+
+// Reads tracking.toml and the camera and layout files it names (relative to it). `can_edge_m`
+// comes from the world (config/default/world.toml). Layout tags must be unique, of the detector's
+// family, and the camera's size positive.
+Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m);
+Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
+Result<TagLayout> LoadTagLayout(const std::filesystem::path& file);
+
+}  // namespace kobito::tracking

@@ -1,0 +1,20 @@
+// Conversions between the module's value types and OpenCV's (internal).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "kobito/config/types.hpp"
+#include "kobito/tracking/image.hpp"
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::tracking {
+
+cv::Matx33d CameraMatrix(const CameraModel& c);
+cv::Mat DistortionVector(const CameraModel& c);  // 1x5 CV_64F
+// Rodrigues vector and translation of T_camera_object, and back.
+void ToRvecTvec(const Pose& T, cv::Vec3d& rvec, cv::Vec3d& tvec);
+Pose FromRvecTvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec);
+// A view of the image's bytes (no copy); valid while the image lives.
+cv::Mat View(const GrayImage& image);
+
+}  // namespace kobito::tracking

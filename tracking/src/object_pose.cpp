@@ -1,0 +1,164 @@
+#include "kobito/tracking/object_pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+
+#include "cv_util.hpp"
+#include "kobito/tracking/projection.hpp"
+
+namespace kobito::tracking {
+namespace {
+
+// Two candidate rotations closer than this are the same solution.
+constexpr double kSameRotationRad = 0.09;  // ~5 deg
+// Resting on a face: an object axis within this of the table's up axis.
+constexpr double kRestingTiltRad = 0.17;  // ~10 deg
+
+struct Correspondences {
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+};
+
+struct Candidate {
+  Pose T_camera_object;
+  double err_px = 0;
+};
+
+double RmsError(const Correspondences& c, const cv::Matx33d& K, const cv::Mat& dist,
+                const Pose& T) {
+  cv::Vec3d rvec, tvec;
+  ToRvecTvec(T, rvec, tvec);
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(c.object, rvec, tvec, K, dist, projected);
+  double sum = 0;
+  for (size_t i = 0; i < projected.size(); ++i) {
+    const cv::Point2d d = projected[i] - c.image[i];
+    sum += d.dot(d);
+  }
+  return std::sqrt(sum / double(projected.size()));
+}
+
+// The smallest angle between any of the object's axes (either sign) and the table's up axis.
+double TiltFromResting(const Pose& T_table_object) {
+  double best = std::numbers::pi;
+  for (int axis = 0; axis < 3; ++axis) {
+    glm::dvec3 a(0);
+    a[axis] = 1;
+    const double c = std::abs(glm::dot(T_table_object.q * a, glm::dvec3(0, 1, 0)));
+    best = std::min(best, std::acos(std::min(1.0, c)));
+  }
+  return best;
+}
+
+}  // namespace
+
+std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLayout& layout,
+                                          std::span<const TagDetection> detections,
+                                          const PoseSettings& settings, const PosePriors& priors) {
+  const cv::Matx33d K = CameraMatrix(camera);
+  const cv::Mat dist = DistortionVector(camera);
+  Correspondences all;
+  std::vector<Candidate> candidates;
+  if (priors.previous) candidates.push_back({*priors.previous});
+  int tags = 0;
+  for (const TagDetection& det : detections) {
+    const TagPlacement* tag = layout.Find(det.id);
+    if (!tag) continue;
+    ++tags;
+    const auto corners = TagCornersInTag(tag->size_m);
+    std::vector<cv::Point3d> tag_pts;
+    std::vector<cv::Point2d> img_pts;
+    for (int k = 0; k < 4; ++k) {
+      const glm::dvec3 p = tag->T_object_tag * corners[k];
+      all.object.emplace_back(p.x, p.y, p.z);
+      all.image.emplace_back(det.corners_px[k].x, det.corners_px[k].y);
+      tag_pts.emplace_back(corners[k].x, corners[k].y, corners[k].z);
+      img_pts.push_back(all.image.back());
+    }
+    // IPPE_SQUARE wants the corners in its own order: (-h, h), (h, h), (h, -h), (-h, -h).
+    std::vector<cv::Mat> rvecs, tvecs;
+    try {
+      cv::solvePnPGeneric(tag_pts, img_pts, K, dist, rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
+    } catch (const cv::Exception&) {
+      continue;  // a degenerate quad gives no candidate; the other tags may
+    }
+    const Pose T_tag_object = Inverse(tag->T_object_tag);
+    for (size_t i = 0; i < rvecs.size(); ++i)
+      candidates.push_back({FromRvecTvec(rvecs[i], tvecs[i]) * T_tag_object});
+  }
+  if (tags == 0 || candidates.empty()) return std::nullopt;
+
+  // Score every candidate on all corners, refine the distinct good ones jointly.
+  for (Candidate& c : candidates) c.err_px = RmsError(all, K, dist, c.T_camera_object);
+  std::ranges::stable_sort(candidates, {}, &Candidate::err_px);
+  std::vector<Candidate> refined;
+  for (const Candidate& c : candidates) {
+    if (!std::isfinite(c.err_px) || c.T_camera_object.p.z <= 0) continue;
+    bool duplicate = false;
+    for (const Candidate& r : refined)
+      duplicate |= AngleBetween(r.T_camera_object.q, c.T_camera_object.q) < kSameRotationRad;
+    if (duplicate) continue;
+    cv::Vec3d rvec, tvec;
+    ToRvecTvec(c.T_camera_object, rvec, tvec);
+    try {
+      cv::solvePnPRefineLM(
+          all.object, all.image, K, dist, rvec, tvec,
+          cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 1e-12));
+    } catch (const cv::Exception&) {
+      continue;
+    }
+    Candidate r{FromRvecTvec(rvec, tvec)};
+    r.err_px = RmsError(all, K, dist, r.T_camera_object);
+    if (std::isfinite(r.err_px) && r.T_camera_object.p.z > 0) refined.push_back(r);
+    if (refined.size() == 3) break;
+  }
+  if (refined.empty()) return std::nullopt;
+  std::ranges::stable_sort(refined, {}, &Candidate::err_px);
+
+  // Ambiguity: the runner-up (a different rotation) nearly as good as the best.
+  const Candidate* chosen = &refined[0];
+  bool ambiguous = false;
+  if (refined.size() > 1) {
+    const Candidate& second = refined[1];
+    // A single tag's two solutions are both plausible as long as both fit its corners: noise
+    // alone can make the wrong one fit better by more than the ratio.
+    const bool close =
+        (second.err_px <= settings.ambiguity_ratio * std::max(refined[0].err_px, 0.05) ||
+         (tags == 1 && second.err_px <= settings.max_err_px)) &&
+        AngleBetween(second.T_camera_object.q, refined[0].T_camera_object.q) > kSameRotationRad;
+    if (close) {
+      ambiguous = true;
+      const Candidate* pair[2] = {&refined[0], &second};
+      bool decided = false;
+      // A low object rests on one of its faces.
+      if (priors.T_camera_table) {
+        const Pose T_table_camera = Inverse(*priors.T_camera_table);
+        double tilt[2];
+        bool low[2];
+        for (int i = 0; i < 2; ++i) {
+          const Pose T_table_object = T_table_camera * pair[i]->T_camera_object;
+          tilt[i] = TiltFromResting(T_table_object);
+          low[i] = T_table_object.p.y < priors.resting_height_m + settings.resting_slack_m;
+        }
+        for (int i = 0; i < 2 && !decided; ++i) {
+          if (low[i] && tilt[i] < kRestingTiltRad && tilt[1 - i] >= kRestingTiltRad) {
+            chosen = pair[i];
+            decided = true;
+          }
+        }
+      }
+      // Otherwise the one nearer last frame's rotation.
+      if (!decided && priors.previous) {
+        const double a0 = AngleBetween(pair[0]->T_camera_object.q, priors.previous->q);
+        const double a1 = AngleBetween(pair[1]->T_camera_object.q, priors.previous->q);
+        chosen = a1 < a0 ? pair[1] : pair[0];
+      }
+    }
+  }
+  if (chosen->err_px > settings.max_err_px) return std::nullopt;
+  return ObjectPose{chosen->T_camera_object, tags, chosen->err_px, ambiguous};
+}
+
+}  // namespace kobito::tracking

@@ -1,0 +1,109 @@
+#include "kobito/tracking/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kobito/tracking/projection.hpp"
+
+namespace kobito::tracking {
+
+Tracker::Tracker(const TrackingDef& def) : def_(def), filter_(def.prop, def.can_edge_m / 2) {
+  const double h = def.can_edge_m / 2;
+  for (int i = 0; i < 8; ++i)
+    can_corners_.emplace_back(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
+}
+
+void Tracker::UpdateCamera(std::span<const TagDetection> detections) {
+  const bool holding = def_.pose.camera_mode == CameraMode::kStatic &&
+                       static_count_ >= def_.pose.static_refine_frames;
+  PosePriors priors{.previous = T_camera_table_, .T_camera_table = std::nullopt};
+  out_.table = holding ? std::nullopt
+                       : SolveObjectPose(def_.camera, def_.table, detections, def_.pose, priors);
+  if (!out_.table) return;
+  if (def_.pose.camera_mode == CameraMode::kMoving) {
+    T_camera_table_ = out_.table->T_camera_object;
+    return;
+  }
+  // Static window: the mean of the measurements so far (quaternions sign-aligned to the first).
+  const Pose& m = out_.table->T_camera_object;
+  glm::dvec4 q(m.q.w, m.q.x, m.q.y, m.q.z);
+  if (static_count_ > 0 && glm::dot(q, static_q_sum_) < 0) q = -q;
+  static_p_sum_ += m.p;
+  static_q_sum_ += q;
+  ++static_count_;
+  const glm::dvec4 qn = glm::normalize(static_q_sum_);
+  T_camera_table_ = Pose{static_p_sum_ / double(static_count_), glm::dquat(qn.x, qn.y, qn.z, qn.w)};
+}
+
+const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
+                                   std::span<const TagDetection> detections, bool full_frame) {
+  out_.stamp_ns = stamp_ns;
+  out_.frame = frame;
+  out_.full_frame = full_frame;
+  out_.detections = 0;
+  for (const TagDetection& d : detections)
+    out_.detections += def_.table.Find(d.id) || def_.can.Find(d.id) ? 1 : 0;
+  frames_since_full_ = full_frame ? 0 : frames_since_full_ + 1;
+
+  UpdateCamera(detections);
+  out_.camera_known = T_camera_table_.has_value();
+  if (out_.camera_known) out_.T_table_camera = Inverse(*T_camera_table_);
+
+  PosePriors priors{.previous = last_T_camera_can_,
+                    .T_camera_table = T_camera_table_,
+                    .resting_height_m = def_.can_edge_m / 2};
+  out_.can = SolveObjectPose(def_.camera, def_.can, detections, def_.pose, priors);
+  can_seen_last_frame_ = out_.can.has_value();
+  if (out_.can) last_T_camera_can_ = out_.can->T_camera_object;
+  out_.T_table_can_measured = std::nullopt;
+  if (out_.can && out_.camera_known)
+    out_.T_table_can_measured = out_.T_table_camera * out_.can->T_camera_object;
+  out_.prop = filter_.Update(stamp_ns, out_.T_table_can_measured);
+  return out_;
+}
+
+void Tracker::AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
+                        std::span<const glm::dvec3> points) const {
+  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+  for (const glm::dvec3& p : points) {
+    const glm::dvec3 pc = T_camera_object * p;
+    if (pc.z <= 0.01) return;  // too close or behind: leave it to the full-frame pass
+    const glm::dvec2 px = Project(def_.camera, pc);
+    x0 = std::min(x0, px.x), y0 = std::min(y0, px.y), x1 = std::max(x1, px.x),
+    y1 = std::max(y1, px.y);
+  }
+  const double m = def_.roi.margin_px;
+  const double grow_x = std::max(0.0, def_.roi.min_size_px - (x1 - x0 + 2 * m)) / 2;
+  const double grow_y = std::max(0.0, def_.roi.min_size_px - (y1 - y0 + 2 * m)) / 2;
+  const int left = int(std::floor(x0 - m - grow_x)), top = int(std::floor(y0 - m - grow_y));
+  const int right = int(std::ceil(x1 + m + grow_x)), bottom = int(std::ceil(y1 + m + grow_y));
+  const int cl = std::clamp(left, 0, def_.camera.width_px),
+            ct = std::clamp(top, 0, def_.camera.height_px);
+  const int cr = std::clamp(right, 0, def_.camera.width_px),
+            cb = std::clamp(bottom, 0, def_.camera.height_px);
+  if (cr > cl && cb > ct) plan.regions.push_back({cl, ct, cr - cl, cb - ct});
+}
+
+DetectionPlan Tracker::Plan() const {
+  DetectionPlan plan;
+  const bool camera_settled = def_.pose.camera_mode == CameraMode::kStatic
+                                  ? static_count_ >= def_.pose.static_refine_frames
+                                  : out_.table.has_value();
+  if (!def_.roi.enabled || !can_seen_last_frame_ || !camera_settled ||
+      frames_since_full_ + 1 >= def_.roi.full_frame_interval)
+    return plan;
+  plan.full_frame = false;
+  // The can where it was last frame; the margin covers its motion over one frame.
+  AddRegion(plan, *last_T_camera_can_, can_corners_);
+  if (def_.pose.camera_mode == CameraMode::kMoving) {
+    for (const TagPlacement& tag : def_.table.tags) {
+      std::vector<glm::dvec3> corners;
+      for (const glm::dvec3& c : TagCornersInTag(tag.size_m))
+        corners.push_back(tag.T_object_tag * c);
+      AddRegion(plan, *T_camera_table_, corners);
+    }
+  }
+  return plan;
+}
+
+}  // namespace kobito::tracking

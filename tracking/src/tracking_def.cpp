@@ -1,0 +1,139 @@
+#include "kobito/tracking/tracking_def.hpp"
+
+#include <fmt/format.h>
+
+#include <set>
+
+#include "families.hpp"
+#include "kobito/config/reader.hpp"
+
+namespace kobito::tracking {
+
+const TagPlacement* TagLayout::Find(int id) const {
+  for (const TagPlacement& t : tags)
+    if (t.id == id) return &t;
+  return nullptr;
+}
+
+std::array<glm::dvec3, 4> TagCornersInTag(double size_m) {
+  const double h = size_m / 2;
+  return {glm::dvec3{-h, h, 0}, glm::dvec3{h, h, 0}, glm::dvec3{h, -h, 0}, glm::dvec3{-h, -h, 0}};
+}
+
+Result<CameraModel> LoadCameraModel(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
+  CameraModel c;
+  c.width_px = root.Integer("width_px", Between(16, 16384));
+  c.height_px = root.Integer("height_px", Between(16, 16384));
+  c.fx_px = root.Number("fx_px", Positive());
+  c.fy_px = root.Number("fy_px", Positive());
+  c.cx_px = root.Number("cx_px");
+  c.cy_px = root.Number("cy_px");
+  std::vector<double> d = root.NumberList("distortion", Between(-10.0, 10.0));
+  if (root.ok() && d.size() != 5)
+    root.Error("distortion",
+               fmt::format("expected 5 numbers [k1, k2, p1, p2, k3], found {}", d.size()));
+  if (root.ok()) std::copy(d.begin(), d.end(), c.distortion.begin());
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return c;
+}
+
+Result<TagLayout> LoadTagLayout(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
+  TagLayout layout;
+  layout.name = root.String("name");
+  layout.family = root.String("family");
+  FamilyPtr family = root.ok() ? CreateFamily(layout.family) : nullptr;
+  if (root.ok() && !family)
+    root.Error("family", fmt::format("unknown tag family '{}'", layout.family));
+  std::set<int> seen;
+  for (TableReader t : root.TableArray("tag")) {
+    TagPlacement tag;
+    tag.id = t.Integer("id", NonNegative());
+    tag.size_m = t.Number("size_m", Between(0.005, 2.0));
+    tag.T_object_tag.p = t.Vec3("p");
+    tag.T_object_tag.q = t.Quat("q");
+    if (t.ok() && family && tag.id >= static_cast<int>(family->ncodes))
+      t.Error("id", fmt::format("{} has ids 0..{}", layout.family, family->ncodes - 1));
+    if (t.ok() && !seen.insert(tag.id).second)
+      t.Error("id", fmt::format("tag {} appears twice in the layout", tag.id));
+    layout.tags.push_back(tag);
+  }
+  if (root.ok() && layout.tags.empty()) root.Error("tag", "a layout needs at least one [[tag]]");
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return layout;
+}
+
+Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m) {
+  auto doc = LoadToml(tracking_toml);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
+  const std::filesystem::path dir = tracking_toml.parent_path();
+  std::string camera_file = root.String("camera");
+  std::string table_file = root.String("table_layout");
+  std::string can_file = root.String("can_layout");
+
+  TrackingDef def;
+  def.can_edge_m = can_edge_m;
+  TableReader det = root.Table("detector");
+  def.detector.family = det.String("family");
+  if (det.ok() && !CreateFamily(def.detector.family))
+    det.Error("family", fmt::format("unknown tag family '{}'", def.detector.family));
+  def.detector.quad_decimate = det.Number("quad_decimate", Between(1.0, 8.0));
+  def.detector.roi_decimate = det.Number("roi_decimate", Between(1.0, 8.0));
+  def.detector.quad_sigma = det.Number("quad_sigma", Between(0.0, 5.0));
+  def.detector.refine_edges = det.Bool("refine_edges");
+  def.detector.decode_sharpening = det.Number("decode_sharpening", Between(0.0, 5.0));
+  def.detector.max_hamming = det.Integer("max_hamming", Between(0, 3));
+  def.detector.min_decision_margin = det.Number("min_decision_margin", NonNegative());
+
+  TableReader roi = root.Table("roi");
+  def.roi.enabled = roi.Bool("enabled");
+  def.roi.margin_px = roi.Number("margin_px", NonNegative());
+  def.roi.full_frame_interval = roi.Integer("full_frame_interval", Between(1, 100000));
+  def.roi.min_size_px = roi.Number("min_size_px", Between(8, 4096));
+
+  TableReader pose = root.Table("pose");
+  def.pose.ambiguity_ratio = pose.Number("ambiguity_ratio", {.min = 1.0});
+  def.pose.max_err_px = pose.Number("max_err_px", Positive());
+  def.pose.resting_slack_m = pose.Number("resting_slack_m", NonNegative());
+  def.pose.camera_mode = pose.Choice("camera_mode", {"static", "moving"}) == "moving"
+                             ? CameraMode::kMoving
+                             : CameraMode::kStatic;
+  def.pose.static_refine_frames = pose.Integer("static_refine_frames", Between(1, 100000));
+
+  TableReader prop = root.Table("prop");
+  def.prop.hold_s = prop.Number("hold_s", NonNegative());
+  def.prop.held_above_m = prop.Number("held_above_m", Positive());
+  def.prop.min_cutoff_hz = prop.Number("min_cutoff_hz", Positive());
+  def.prop.beta = prop.Number("beta", NonNegative());
+  def.prop.derivative_cutoff_hz = prop.Number("derivative_cutoff_hz", Positive());
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+
+  auto camera = LoadCameraModel(dir / camera_file);
+  if (!camera) return std::unexpected(camera.error());
+  def.camera = *camera;
+  auto table = LoadTagLayout(dir / table_file);
+  if (!table) return std::unexpected(table.error());
+  def.table = std::move(*table);
+  auto can = LoadTagLayout(dir / can_file);
+  if (!can) return std::unexpected(can.error());
+  def.can = std::move(*can);
+  for (const TagLayout* l : {&def.table, &def.can}) {
+    if (l->family != def.detector.family)
+      return Fail(tracking_toml.string(),
+                  fmt::format("layout '{}' uses {} but the detector looks for {}", l->name,
+                              l->family, def.detector.family));
+  }
+  for (const TagPlacement& t : def.can.tags)
+    if (def.table.Find(t.id))
+      return Fail(tracking_toml.string(),
+                  fmt::format("tag {} is in both the table and the can layout", t.id));
+  return def;
+}
+
+}  // namespace kobito::tracking
