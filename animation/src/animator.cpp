@@ -135,7 +135,8 @@ bool Animator::Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_
     fade_elapsed_s_ += dt_s;
     if (from_set_ >= 0) Evaluate(a, from_set_, phases_[from_set_], tilt, from_);
     Evaluate(a, set_, phases_[set_], tilt, to_);
-    const double s = std::min(1.0, fade_elapsed_s_ / a.crossfade_s);
+    // Done within rounding of crossfade_s, so a 0.2 s fade at 60 Hz takes 12 ticks.
+    const double s = std::min(1.0, fade_elapsed_s_ / a.crossfade_s * (1.0 + 1e-9));
     BlendPoses(from_, to_, s * s * (3.0 - 2.0 * s), current_);
     fading_ = s < 1.0;
   } else {

@@ -132,9 +132,60 @@ class SetBuilder {
     return static_cast<int>(out_.nodes_.size()) - 1;
   }
 
+  // The bound documented at KeyframeSet::lipschitz_rad, over the built tree.
+  double Lipschitz() const {
+    const size_t joints = out_.joint_count_;
+    std::vector<double> rate2(joints * kAxisCount, 0.0);  // per joint and axis: (chord / gap)^2
+    std::vector<double> min_dot(joints, 1.0);
+    auto quat = [&](int leaf, size_t j) {
+      const double* d = &out_.leaf_data_[leaf * (3 + 4 * joints) + 3 + 4 * j];
+      return glm::dquat(d[0], d[1], d[2], d[3]);
+    };
+    for (const KeyframeSet::Node& n : out_.nodes_) {
+      const AxisDef& axis = space_.axes[n.axis];
+      const int pairs = axis.wrap ? n.count : n.count - 1;
+      for (int p = 0; n.count > 1 && p < pairs; ++p) {
+        const KeyframeSet::Entry& lo = out_.entries_[n.first + p];
+        const KeyframeSet::Entry& hi = out_.entries_[n.first + (p + 1) % n.count];
+        const double gap =
+            p + 1 < n.count ? hi.coord - lo.coord : hi.coord + axis.max - axis.min - lo.coord;
+        for (int a : Leaves(lo.child))
+          for (int b : Leaves(hi.child))
+            for (size_t j = 0; j < joints; ++j) {
+              const glm::dquat d = quat(a, j) - quat(b, j);
+              double& r = rate2[j * kAxisCount + n.axis];
+              r = std::max(r, glm::dot(d, d) / (gap * gap));
+            }
+      }
+    }
+    for (size_t a = 0; a < out_.coords_.size(); ++a)
+      for (size_t b = 0; b < a; ++b)
+        for (size_t j = 0; j < joints; ++j)
+          min_dot[j] = std::min(
+              min_dot[j], glm::dot(quat(static_cast<int>(a), j), quat(static_cast<int>(b), j)));
+    double bound = 0.0;
+    for (size_t j = 0; j < joints; ++j) {
+      double sum = 0.0;
+      for (int a = 0; a < kAxisCount; ++a) sum += rate2[j * kAxisCount + a];
+      // Rotation angle = 2 x the unit quaternion's arc; the arc moves at most |ds| / |s|.
+      bound = std::max(bound, 2.0 * std::sqrt(sum) / std::sqrt(min_dot[j]));
+    }
+    return bound;
+  }
+
   std::string Who(int m) const { return fmt::format("set '{}', keyframe {}", raw_.name, m); }
 
  private:
+  // The keyframes under an Entry::child.
+  std::vector<int> Leaves(int child) const {
+    if (child < 0) return {~child};
+    std::vector<int> out;
+    const KeyframeSet::Node& n = out_.nodes_[child];
+    for (int e = n.first; e < n.first + n.count; ++e)
+      for (int leaf : Leaves(out_.entries_[e].child)) out.push_back(leaf);
+    return out;
+  }
+
   const RawKeyframeSet& raw_;
   const KeyframeSpace& space_;
   KeyframeSet& out_;
@@ -226,6 +277,7 @@ Result<KeyframeSet> BuildKeyframeSet(const RawKeyframeSet& raw, const KeyframeSp
   auto root = builder.Build(all, 0);
   if (!root) return std::unexpected(root.error());
   set.root_ = *root;
+  set.lipschitz_rad_ = builder.Lipschitz();
   return set;
 }
 

@@ -1,16 +1,156 @@
+// The Animator as the simulation drives it: action -> set, cross-fades without jumps, stand-up
+// side chosen from how the body lies, determinism.
 #include "kobito/animation/animator.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cstring>
+#include <numbers>
 
 #include "kobito/config/data_dir.hpp"
 
 namespace kobito::animation {
 namespace {
 
-TEST(CharacterAnimation, LoadsKobitosDefaultData) {
-  auto a = LoadCharacterAnimation(DefaultDataDir(), "kobito");
-  ASSERT_TRUE(a) << a.error().message();
-  EXPECT_EQ(a->sets.size(), 5u);
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kDt = 1.0 / 60.0;
+const glm::dquat kUpright(1, 0, 0, 0);
+
+const CharacterAnimation& Kobito() {
+  static const CharacterAnimation a = [] {
+    auto r = LoadCharacterAnimation(DefaultDataDir(), "kobito");
+    EXPECT_TRUE(r) << r.error().message();
+    return r ? std::move(*r) : CharacterAnimation{};
+  }();
+  return a;
+}
+
+double MaxAngle(const Pose& a, const Pose& b) {
+  double m = 0.0;
+  for (size_t j = 0; j < a.local_rotations.size(); ++j)
+    m = std::max(m, AngleBetween(a.local_rotations[j], b.local_rotations[j]));
+  return m;
+}
+
+// Runs `ticks` ticks of `action` at forward speed v (m/s), returning the largest per-tick joint
+// change; `pose` carries the previous output in and the last one out.
+double Step(Animator& an, Pose& pose, const char* action, double v, int ticks,
+            const glm::dquat& q = kUpright) {
+  double worst = 0.0;
+  Pose next = pose;
+  for (int i = 0; i < ticks; ++i) {
+    EXPECT_TRUE(an.Update(q, q * glm::dvec3(0, 0, v), kDt, action, next));
+    worst = std::max(worst, MaxAngle(pose, next));
+    pose = next;
+  }
+  return worst;
+}
+
+TEST(CharacterAnimation, MapsEveryActionToASet) {
+  const CharacterAnimation& a = Kobito();
+  ASSERT_EQ(a.sets.size(), 5u);
+  EXPECT_DOUBLE_EQ(a.crossfade_s, 0.2);
+  for (const char* walking : {"idle", "turn_left", "turn_right", "walk"}) {
+    Animator an(a);
+    Pose p = RestPose(a.model.skeleton);
+    ASSERT_TRUE(an.Update(kUpright, {}, kDt, walking, p));
+    EXPECT_EQ(an.set_name(), "walk") << walking;
+  }
+}
+
+TEST(Animator, WalkPhaseFollowsDistanceAndKIsReported) {
+  Animator an(Kobito());
+  Pose p = RestPose(Kobito().model.skeleton);
+  Step(an, p, "walk", 0.15, 30);  // 0.075 m at stride 0.024 m: 3.125 cycles
+  EXPECT_EQ(an.set_name(), "walk");
+  EXPECT_NEAR(an.k()[kZ], 0.125, 1e-9);
+  EXPECT_NEAR(an.k()[kThetaX], 0.0, 1e-12);
+}
+
+// The tick of a set change moves no more than one frame of normal motion (no jump). While the
+// fade runs, the blend weight's own motion adds to the sets' motion: allowed 10% over normal.
+constexpr double kFadeAllowance = 1.1;
+
+// One frame's normal motion: the largest per-tick joint change of steady `action` at speed v.
+double NormalMotion(const char* action, double v) {
+  Animator an(Kobito());
+  Pose p = RestPose(Kobito().model.skeleton);
+  Step(an, p, action, v, 60);
+  return Step(an, p, action, v, 120);
+}
+
+TEST(Animator, CrossFadeMidStrideHasNoJumpBeyondOneFramesNormalMotion) {
+  const double normal = std::max(NormalMotion("walk", 0.06), NormalMotion("run", 0.06));
+  Animator an(Kobito());
+  Pose pose = RestPose(Kobito().model.skeleton);
+  Step(an, pose, "walk", 0.06, 50);  // 0.05 m: 2.08 cycles, mid-stride
+  ASSERT_NEAR(an.k()[kZ], 0.083, 0.001);
+  const double change = Step(an, pose, "run", 0.06, 1);  // the tick the set changes
+  EXPECT_TRUE(an.fading());
+  EXPECT_EQ(an.set_name(), "run");
+  const double fade = Step(an, pose, "run", 0.06, 11);
+  EXPECT_FALSE(an.fading());  // 0.2 s = 12 ticks
+  std::printf("  per-tick joint change: normal %.2f deg, at the change %.2f deg, fading %.2f deg\n",
+              normal / kDeg, change / kDeg, fade / kDeg);
+  EXPECT_LE(change, normal);
+  EXPECT_LE(fade, kFadeAllowance * normal);
+}
+
+TEST(Animator, ChangeDuringAFadeStartsFromTheBlendedPose) {
+  const double normal =
+      std::max({NormalMotion("walk", 0.06), NormalMotion("run", 0.06), NormalMotion("push", 0.06)});
+  Animator an(Kobito());
+  Pose pose = RestPose(Kobito().model.skeleton);
+  Step(an, pose, "walk", 0.06, 40);
+  Step(an, pose, "run", 0.06, 4);  // a third of the way to run...
+  ASSERT_TRUE(an.fading());
+  const double change = Step(an, pose, "push", 0.06, 1);  // ...then push
+  EXPECT_EQ(an.set_name(), "push");
+  EXPECT_LE(change, normal);
+  EXPECT_LE(Step(an, pose, "push", 0.06, 12), kFadeAllowance * normal);
+  EXPECT_FALSE(an.fading());
+}
+
+TEST(Animator, StandUpSideIsChosenFromHowTheBodyLiesAndHeld) {
+  const CharacterAnimation& a = Kobito();
+  const glm::dvec3 x(1, 0, 0);
+  Pose pose = RestPose(a.model.skeleton);
+  Animator face_down(a);
+  Step(face_down, pose, "standup", 0.0, 1, glm::angleAxis(80 * kDeg, x));
+  EXPECT_EQ(face_down.set_name(), "stand_up_1");
+  // Overshooting upright to a slight backward pitch does not switch sides mid stand-up.
+  Step(face_down, pose, "standup", 0.0, 1, glm::angleAxis(-3 * kDeg, x));
+  EXPECT_EQ(face_down.set_name(), "stand_up_1");
+  Animator face_up(a);
+  Step(face_up, pose, "standup", 0.0, 1, glm::angleAxis(-80 * kDeg, x));
+  EXPECT_EQ(face_up.set_name(), "stand_up_2");
+}
+
+TEST(Animator, RefusesUnknownActionsAndBadInput) {
+  Animator an(Kobito());
+  Pose p = RestPose(Kobito().model.skeleton);
+  EXPECT_FALSE(an.Update(kUpright, {}, kDt, "dance", p));
+  EXPECT_FALSE(an.Update(kUpright, {}, 0.0, "walk", p));
+  EXPECT_FALSE(an.Update(kUpright, {std::nan(""), 0, 0}, kDt, "walk", p));
+  Pose wrong;
+  EXPECT_FALSE(an.Update(kUpright, {}, kDt, "walk", wrong));
+}
+
+TEST(Animator, SameInputsGiveBitIdenticalPoses) {
+  const CharacterAnimation& a = Kobito();
+  Animator one(a), two(a);
+  Pose p1 = RestPose(a.model.skeleton), p2 = p1;
+  const char* actions[] = {"walk", "run", "push", "turn_left", "standup", "walk"};
+  for (int i = 0; i < 300; ++i) {
+    const glm::dquat q = glm::angleAxis(0.01 * i, glm::normalize(glm::dvec3(1, 2, 3)));
+    const glm::dvec3 v(0.1 * std::sin(0.1 * i), 0, 0.2);
+    ASSERT_TRUE(one.Update(q, v, kDt, actions[i / 50], p1));
+    ASSERT_TRUE(two.Update(q, v, kDt, actions[i / 50], p2));
+  }
+  EXPECT_EQ(std::memcmp(&p1.root_m, &p2.root_m, sizeof p1.root_m), 0);
+  EXPECT_EQ(std::memcmp(p1.local_rotations.data(), p2.local_rotations.data(),
+                        p1.local_rotations.size() * sizeof(glm::dquat)),
+            0);
 }
 
 }  // namespace

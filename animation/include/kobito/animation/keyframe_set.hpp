@@ -97,6 +97,12 @@ class KeyframeSet {
     return coords_[i];
   }
   Pose keyframe_pose(size_t i) const;
+  // A Lipschitz constant of the set (radians per unit of K): along any path through K, no joint's
+  // rotation changes by more than this times the path's length, measured with x and z in cycles
+  // and the angles in radians. From the rule above: each axis's rate is bounded by the largest
+  // chord between quaternions of neighbouring subtrees over their spacing, and normalising the
+  // sum at most divides by sqrt(c), c the smallest dot product between a joint's keyframes.
+  double lipschitz_rad() const { return lipschitz_rad_; }
 
  private:
   friend Result<KeyframeSet> BuildKeyframeSet(const RawKeyframeSet&, const KeyframeSpace&,
@@ -114,6 +120,7 @@ class KeyframeSet {
   };
   std::string name_;
   double stride_m_ = 0.0;
+  double lipschitz_rad_ = 0.0;
   std::vector<int> axes_;
   size_t joint_count_ = 0;
   std::array<AxisDef, kAxisCount> space_axes_;
