@@ -89,7 +89,7 @@ int RunSim(const SimArgs& args) {
   fmt::print("scenario {} ({}): {:.1f} s simulated, {} ticks of {} steps, {} Kobitos, {} cans\n",
              args.scenario, (*scenario)->description, w.time_s(), w.tick(), world_def->substeps,
              w.kobito_count(), w.can_count());
-  fmt::print("wall time {:.2f} s, {:.0f}x real time, {:.3f} ms per tick\n", wall_s,
+  fmt::print("wall time {:.2f} s, {:.2f}x real time, {:.3f} ms per tick\n", wall_s,
              w.time_s() / std::max(wall_s, 1e-9), 1e3 * wall_s / double(std::max<std::int64_t>(ticks, 1)));
   const int shown = std::min(w.kobito_count(), 10);
   for (int i = 0; i < shown; ++i) {

@@ -8,6 +8,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include "bullet_convert.hpp"
+#include "bullet_world.hpp"
 
 namespace kobito::sim {
 namespace {
@@ -58,17 +59,14 @@ struct CanBody {
 struct World::Impl {
   WorldDef def;
   CharacterDef character;
-  btDefaultCollisionConfiguration collision_config;
-  btCollisionDispatcher dispatcher{&collision_config};
-  btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config};
+  std::unique_ptr<BulletWorld> bullet;
+  btDiscreteDynamicsWorld& world;
+  btCollisionDispatcher& dispatcher;
 
-  std::unique_ptr<btBoxShape> table_shape, can_shape;
+  std::unique_ptr<btBoxShape> can_shape;
   std::unique_ptr<btConvexHullShape> floor_hull, can_hull;
   std::unique_ptr<btCompoundShape> kobito_shape;
   btVector3 kobito_inertia;
-  std::unique_ptr<btRigidBody> table;
   std::vector<KobitoBody> kobitos;
   std::vector<CanBody> cans;
   std::int64_t ticks = 0;
@@ -77,8 +75,10 @@ struct World::Impl {
   ~Impl() {
     for (auto& k : kobitos) world.removeRigidBody(k.body.get());
     for (auto& c : cans) world.removeRigidBody(c.body.get());
-    if (table) world.removeRigidBody(table.get());
   }
+
+  explicit Impl(const WorldDef& d)
+      : def(d), bullet(std::make_unique<BulletWorld>(d)), world(bullet->world), dispatcher(bullet->dispatcher) {}
 
   btTransform ComOf(const Pose& T_table_body) const {
     return ToBt(T_table_body) * btTransform(btQuaternion::getIdentity(), ToBt(character.com_m));
@@ -173,27 +173,11 @@ World::~World() = default;
 Result<World> World::Create(const WorldDef& def, const CharacterDef& character) {
   gCompoundChildShapePairCallback = PartnersMeet;
   gCompoundCompoundChildShapePairCallback = PartnersMeet;
-  auto impl = std::make_unique<Impl>();
+  auto impl = std::make_unique<Impl>(def);
   Impl& w = *impl;
-  w.def = def;
   w.character = character;
-  w.world.setGravity(ToBt(def.gravity_m_s2));
-  btContactSolverInfo& solver = w.world.getSolverInfo();
-  solver.m_numIterations = def.solver_iterations;
-  solver.m_splitImpulse = true;
-  solver.m_splitImpulsePenetrationThreshold = btScalar(-def.split_impulse_threshold_m);
-
-  w.table_shape = std::make_unique<btBoxShape>(ToBt(def.table_size_m * 0.5));
-  w.table_shape->setMargin(btScalar(def.table.collision_margin_m));
-  w.table_shape->setUserIndex(ShapeTag(Partner::kTable, kAll));
-  w.table_shape->initializePolyhedralFeatures();
-  btRigidBody::btRigidBodyConstructionInfo table_info(0, nullptr, w.table_shape.get());
-  table_info.m_startWorldTransform.setOrigin(btVector3(0, btScalar(-def.table_size_m.y / 2), 0));
-  table_info.m_friction = btScalar(def.table.friction);
-  table_info.m_restitution = btScalar(def.table.restitution);
-  w.table = std::make_unique<btRigidBody>(table_info);
-  w.table->setUserIndex2(int(Kind::kTable));
-  w.world.addRigidBody(w.table.get());
+  w.bullet->table_shape->setUserIndex(ShapeTag(Partner::kTable, kAll));
+  w.bullet->table->setUserIndex2(int(Kind::kTable));
 
   const double half = def.can_size_m / 2;
   w.can_shape = std::make_unique<btBoxShape>(btVector3(btScalar(half), btScalar(half), btScalar(half)));
@@ -283,7 +267,7 @@ void World::Tick() {
       k.body->applyCentralForce(ToBt(u.force_n));
       k.body->applyTorque(ToBt(u.torque_nm));
     }
-    w.world.stepSimulation(btScalar(dt), 0);  // exactly one step of dt
+    w.bullet->Step(dt);
   }
   for (auto& c : w.cans) c.from = c.to;
   w.ResetRunaways();

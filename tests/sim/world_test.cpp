@@ -1,6 +1,7 @@
 // The Bullet world: partner-filtered shapes, kinematic cans, the table edge, resets.
 #include <cmath>
 
+#include "kobito/sim/ragdoll_baseline.hpp"
 #include "kobito/sim/world.hpp"
 #include "sim_fixture.hpp"
 
@@ -80,6 +81,21 @@ TEST(World, CanThatFallsOffTheTableIsPutBackAndCounted) {
     ASSERT_GT(w.can(0).T_table_can.p.y, d.world.fallen_below_m);
   }
   EXPECT_GE(w.resets().cans, 1);
+}
+
+}  // namespace
+}  // namespace kobito::sim
+
+namespace kobito::sim {
+namespace {
+
+// The benchmark's baseline must be a ragdoll that works: standing on its motors, not a heap.
+TEST(RagdollBaseline, StandsOnItsMotorsAndPins) {
+  RagdollBaseline ragdolls(DefaultData::Get().world, 4, 0.15);
+  EXPECT_EQ(ragdolls.body_count(), 44);
+  EXPECT_EQ(ragdolls.joint_count(), 40);
+  for (int i = 0; i < 120; ++i) ragdolls.Tick();
+  for (int i = 0; i < 4; ++i) EXPECT_GT(ragdolls.head_height_m(i), 0.06) << "ragdoll " << i << " collapsed";
 }
 
 }  // namespace
