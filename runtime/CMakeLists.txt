@@ -3,9 +3,10 @@ find_package(CLI11 REQUIRED)
 # Subcommands and the wiring between modules; each cmd_*.cpp adds one `kobito` subcommand.
 kobito_module(runtime SOURCES
   src/cmd_sim.cpp
+  src/cmd_keyframes.cpp
   src/state_log.cpp
   src/sim_stats.cpp)
-target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim CLI11::CLI11)
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)
 target_include_directories(kobito PRIVATE src)

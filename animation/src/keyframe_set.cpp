@@ -312,7 +312,8 @@ Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
     raw.stride_m = root.Number("stride_m", Positive());
   for (TableReader t : root.TableArray("keyframe")) {
     RawKeyframe k;
-    k.where = t.Where();
+    k.where = t.Where();  // "file:line: keyframe[i]": keep "file:line", the message names the rest
+    k.where.resize(std::min(k.where.size(), k.where.find(": ", file.string().size())));
     if (t.Has("at")) {
       TableReader at = t.Table("at");
       for (const std::string& key : at.Keys()) {

@@ -15,6 +15,8 @@ struct Case {
   const char* what;  // the message, exactly
 };
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
+
 class Validation : public testing::TestWithParam<Case> {};
 
 TEST_P(Validation, NamesFileLineAndKeyframe) {
