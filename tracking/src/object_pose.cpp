@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/gtx/quaternion.hpp>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
 
@@ -15,6 +16,8 @@ namespace {
 constexpr double kSameRotationRad = 0.09;  // ~5 deg
 // Resting on a face: an object axis within this of the table's up axis.
 constexpr double kRestingTiltRad = 0.17;  // ~10 deg
+// Tried as resting (the reprojection error then decides): a single face's free tilt is noisy.
+constexpr double kTryRestingTiltRad = 0.35;  // ~20 deg
 
 struct Correspondences {
   std::vector<cv::Point3d> object;
@@ -50,6 +53,72 @@ double TiltFromResting(const Pose& T_table_object) {
     best = std::min(best, std::acos(std::min(1.0, c)));
   }
   return best;
+}
+
+// The object resting on one of its faces: centre at resting height, that face's axis exactly up;
+// only x, z and the yaw about the table's up axis are free. Gauss-Newton on the reprojection
+// error, from `start` (which must be nearly resting). Returns T_camera_object and its RMS error.
+Candidate RefineResting(const Correspondences& c, const CameraModel& camera,
+                        const Pose& T_camera_table, double resting_height_m,
+                        const Pose& start_T_camera_object) {
+  const Pose T_table_camera = Inverse(T_camera_table);
+  const Pose start = T_table_camera * start_T_camera_object;
+  // Level the start: turn the object axis nearest to up onto up.
+  const glm::dvec3 up(0, 1, 0);
+  glm::dvec3 best_axis = up;
+  double best_dot = -2;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double sign : {-1.0, 1.0}) {
+      glm::dvec3 a(0);
+      a[axis] = sign;
+      const glm::dvec3 world = start.q * a;
+      if (glm::dot(world, up) > best_dot) best_dot = glm::dot(world, up), best_axis = world;
+    }
+  }
+  const glm::dquat level = glm::normalize(glm::rotation(glm::normalize(best_axis), up) * start.q);
+  double params[3] = {start.p.x, start.p.z, 0.0};  // x, z, yaw (rad)
+  auto pose_of = [&](const double* x) {
+    Pose T_table_object{{x[0], resting_height_m, x[1]}, glm::angleAxis(x[2], up) * level};
+    return T_camera_table * T_table_object;
+  };
+  const size_t n = c.object.size();
+  std::vector<double> r(2 * n), r2(2 * n);
+  auto residuals = [&](const double* x, std::vector<double>& out) {
+    const Pose T = pose_of(x);
+    for (size_t i = 0; i < n; ++i) {
+      const glm::dvec2 px =
+          Project(camera, T * glm::dvec3(c.object[i].x, c.object[i].y, c.object[i].z));
+      out[2 * i] = px.x - c.image[i].x;
+      out[2 * i + 1] = px.y - c.image[i].y;
+    }
+  };
+  for (int iter = 0; iter < 10; ++iter) {
+    residuals(params, r);
+    cv::Matx33d JtJ = cv::Matx33d::zeros();
+    cv::Vec3d Jtr(0, 0, 0);
+    std::vector<double> J[3];
+    for (int k = 0; k < 3; ++k) {
+      const double h = 1e-6;  // metres or radians
+      double xp[3] = {params[0], params[1], params[2]};
+      xp[k] += h;
+      residuals(xp, r2);
+      J[k].resize(2 * n);
+      for (size_t i = 0; i < 2 * n; ++i) J[k][i] = (r2[i] - r[i]) / h;
+    }
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b)
+        for (size_t i = 0; i < 2 * n; ++i) JtJ(a, b) += J[a][i] * J[b][i];
+      for (size_t i = 0; i < 2 * n; ++i) Jtr[a] += J[a][i] * r[i];
+    }
+    cv::Vec3d step;
+    if (!cv::solve(JtJ, -Jtr, step, cv::DECOMP_CHOLESKY)) break;
+    for (int k = 0; k < 3; ++k) params[k] += step[k];
+    if (cv::norm(step) < 1e-10) break;
+  }
+  residuals(params, r);
+  double sum = 0;
+  for (double v : r) sum += v * v;
+  return {pose_of(params), std::sqrt(sum / double(n))};
 }
 
 }  // namespace
@@ -122,11 +191,8 @@ std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLa
   bool ambiguous = false;
   if (refined.size() > 1) {
     const Candidate& second = refined[1];
-    // A single tag's two solutions are both plausible as long as both fit its corners: noise
-    // alone can make the wrong one fit better by more than the ratio.
     const bool close =
-        (second.err_px <= settings.ambiguity_ratio * std::max(refined[0].err_px, 0.05) ||
-         (tags == 1 && second.err_px <= settings.max_err_px)) &&
+        second.err_px <= settings.ambiguity_ratio * std::max(refined[0].err_px, 0.05) &&
         AngleBetween(second.T_camera_object.q, refined[0].T_camera_object.q) > kSameRotationRad;
     if (close) {
       ambiguous = true;
@@ -157,8 +223,35 @@ std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLa
       }
     }
   }
+  // A clear winner that would turn the object further than it can in a frame, while the
+  // runner-up continues the previous pose and fits too: a flip on noise, keep the continuation.
+  if (!ambiguous && priors.previous && refined.size() > 1 &&
+      refined[1].err_px <= settings.max_err_px &&
+      AngleBetween(refined[0].T_camera_object.q, priors.previous->q) > settings.max_turn_rad &&
+      AngleBetween(refined[1].T_camera_object.q, priors.previous->q) <= settings.max_turn_rad) {
+    chosen = &refined[1];
+    ambiguous = true;
+  }
   if (chosen->err_px > settings.max_err_px) return std::nullopt;
-  return ObjectPose{chosen->T_camera_object, tags, chosen->err_px, ambiguous};
+  ObjectPose result{chosen->T_camera_object, tags, chosen->err_px, ambiguous, false};
+  // A low, nearly level object is taken to rest on the table when that explains the corners
+  // about as well: fewer free parameters, so a single face's tilt and depth noise vanish.
+  if (priors.T_camera_table) {
+    const Pose T_table_object = Inverse(*priors.T_camera_table) * chosen->T_camera_object;
+    if (T_table_object.p.y < priors.resting_height_m + settings.resting_slack_m &&
+        TiltFromResting(T_table_object) < kTryRestingTiltRad) {
+      const Candidate resting = RefineResting(all, camera, *priors.T_camera_table,
+                                              priors.resting_height_m, chosen->T_camera_object);
+      if (std::isfinite(resting.err_px) &&
+          resting.err_px <= std::max(settings.resting_err_ratio * chosen->err_px,
+                                     chosen->err_px + settings.resting_err_slack_px)) {
+        result.T_camera_object = resting.T_camera_object;
+        result.err_px = resting.err_px;
+        result.resting = true;
+      }
+    }
+  }
+  return result;
 }
 
 }  // namespace kobito::tracking

@@ -49,7 +49,12 @@ const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
   out_.camera_known = T_camera_table_.has_value();
   if (out_.camera_known) out_.T_table_camera = Inverse(*T_camera_table_);
 
-  PosePriors priors{.previous = last_T_camera_can_,
+  // The filtered pose is the steadier prior for the planar ambiguity; the last raw pose when the
+  // prop state has none (camera unknown, or the can lost).
+  std::optional<Pose> previous = last_T_camera_can_;
+  if (T_camera_table_ && filter_.state().tracked)
+    previous = *T_camera_table_ * filter_.state().T_table_can;
+  PosePriors priors{.previous = previous,
                     .T_camera_table = T_camera_table_,
                     .resting_height_m = def_.can_edge_m / 2};
   out_.can = SolveObjectPose(def_.camera, def_.can, detections, def_.pose, priors);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <glm/trigonometric.hpp>
 #include <set>
 
 #include "families.hpp"
@@ -100,7 +101,10 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
   TableReader pose = root.Table("pose");
   def.pose.ambiguity_ratio = pose.Number("ambiguity_ratio", {.min = 1.0});
   def.pose.max_err_px = pose.Number("max_err_px", Positive());
+  def.pose.max_turn_rad = glm::radians(pose.Number("max_turn_deg", Between(1, 180)));
   def.pose.resting_slack_m = pose.Number("resting_slack_m", NonNegative());
+  def.pose.resting_err_ratio = pose.Number("resting_err_ratio", {.min = 1.0});
+  def.pose.resting_err_slack_px = pose.Number("resting_err_slack_px", NonNegative());
   def.pose.camera_mode = pose.Choice("camera_mode", {"static", "moving"}) == "moving"
                              ? CameraMode::kMoving
                              : CameraMode::kStatic;

@@ -17,6 +17,7 @@ struct ObjectPose {
   int tags = 0;            // tags of the layout that were used
   double err_px = 0;       // RMS reprojection error over their corners
   bool ambiguous = false;  // a second pose explained the corners nearly as well; priors chose
+  bool resting = false;    // solved as resting on the table (level, at resting height)
 };
 
 struct PosePriors {

@@ -65,7 +65,10 @@ enum class CameraMode { kStatic, kMoving };
 struct PoseSettings {
   double ambiguity_ratio = 2.0;
   double max_err_px = 3.0;
+  double max_turn_rad = 0.52;  // largest plausible rotation between frames the object is seen in
   double resting_slack_m = 0.01;
+  double resting_err_ratio = 1.5;
+  double resting_err_slack_px = 0.15;
   CameraMode camera_mode = CameraMode::kStatic;
   int static_refine_frames = 60;
 };
