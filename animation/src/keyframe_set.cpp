@@ -310,6 +310,13 @@ Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
   }
   if (std::ranges::any_of(raw.axes, [](int a) { return a == kX || a == kZ; }))
     raw.stride_m = root.Number("stride_m", Positive());
+  // Poses may come from a glTF file's animations (e.g. exported from Blender).
+  std::optional<GltfAnimations> gltf;
+  if (root.Has("gltf")) {
+    auto loaded = GltfAnimations::Load(file.parent_path() / root.String("gltf"));
+    if (!loaded) return std::unexpected(loaded.error());
+    gltf = std::move(*loaded);
+  }
   for (TableReader t : root.TableArray("keyframe")) {
     RawKeyframe k;
     k.where = t.Where();  // "file:line: keyframe[i]": keep "file:line", the message names the rest
@@ -349,6 +356,21 @@ Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
           joints.Error(name, "joint is given in both joints and joints_deg");
         k.rotations.emplace_back(name, FromEulerDeg(v[0], v[1], v[2]));
       }
+    }
+    if (t.Has("from_gltf") && root.ok()) {
+      TableReader from = t.Table("from_gltf");
+      const std::string animation = from.String("animation");
+      const double time_s = from.Number("time_s");
+      if (!gltf) from.Error({}, "from_gltf needs the set's `gltf` file");
+      if (!from.ok()) break;
+      auto sample = gltf->At(animation, time_s);
+      if (!sample)
+        return Fail(k.where, fmt::format("set '{}', keyframe {}: {}", raw.name,
+                                         raw.keyframes.size(), sample.error().message()));
+      // Joints the keyframe gives itself win over the sampled ones: the builder keeps the last.
+      k.rotations.insert(k.rotations.begin(), sample->rotations.begin(), sample->rotations.end());
+      for (const auto& [node, p] : sample->translations)
+        if (!k.root_m && skeleton.size() > 0 && node == skeleton.names[0]) k.root_m = p;
     }
     raw.keyframes.push_back(std::move(k));
   }

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cstring>
 #include <optional>
 
@@ -72,6 +73,24 @@ std::optional<std::vector<uint32_t>> ReadIndices(const tinygltf::Model& m, int i
   return out;
 }
 
+std::optional<std::vector<double>> ReadFloats(const tinygltf::Model& m, int index, int type) {
+  if (index < 0 || index >= static_cast<int>(m.accessors.size())) return std::nullopt;
+  const tinygltf::Accessor& a = m.accessors[index];
+  if (a.type != type || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) return std::nullopt;
+  const int n = tinygltf::GetNumComponentsInType(type);
+  std::vector<double> out;
+  for (size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = Element(m, a, i);
+    if (!p) return std::nullopt;
+    for (int c = 0; c < n; ++c) {
+      float v;
+      std::memcpy(&v, p + c * sizeof v, sizeof v);
+      out.push_back(v);
+    }
+  }
+  return out;
+}
+
 // Appends node `n` and its subtree to `model`, depth first. Returns an error text or nullopt.
 std::optional<std::string> AddJoint(const tinygltf::Model& g, int n, int parent, Model& model,
                                     int depth) {
@@ -126,9 +145,7 @@ std::optional<std::string> AddJoint(const tinygltf::Model& g, int n, int parent,
   return std::nullopt;
 }
 
-}  // namespace
-
-Result<Model> LoadModel(const std::filesystem::path& file) {
+Result<tinygltf::Model> LoadGltf(const std::filesystem::path& file) {
   tinygltf::TinyGLTF loader;
   tinygltf::Model g;
   std::string err, warn;
@@ -137,6 +154,72 @@ Result<Model> LoadModel(const std::filesystem::path& file) {
                          : loader.LoadASCIIFromFile(&g, &err, &warn, file.string());
   if (!ok)
     return Fail(file.string(), fmt::format("cannot load glTF: {}", err.empty() ? warn : err));
+  return g;
+}
+
+}  // namespace
+
+struct GltfAnimations::Impl {
+  std::filesystem::path file;
+  tinygltf::Model gltf;
+};
+
+Result<GltfAnimations> GltfAnimations::Load(const std::filesystem::path& file) {
+  auto g = LoadGltf(file);
+  if (!g) return std::unexpected(g.error());
+  GltfAnimations out;
+  out.impl_ = std::make_shared<const Impl>(Impl{file, std::move(*g)});
+  return out;
+}
+
+Result<GltfAnimations::Sample> GltfAnimations::At(std::string_view name, double time_s) const {
+  const tinygltf::Model& g = impl_->gltf;
+  const std::string where = impl_->file.string();
+  auto anim = std::ranges::find_if(g.animations, [&](const auto& a) { return a.name == name; });
+  if (anim == g.animations.end()) return Fail(where, fmt::format("no animation named '{}'", name));
+  Sample out;
+  for (const tinygltf::AnimationChannel& ch : anim->channels) {
+    const bool rotation = ch.target_path == "rotation";
+    if (!rotation && ch.target_path != "translation") continue;  // scale, weights: not posed
+    if (ch.target_node < 0 || ch.target_node >= static_cast<int>(g.nodes.size()) ||
+        ch.sampler < 0 || ch.sampler >= static_cast<int>(anim->samplers.size()))
+      return Fail(where, fmt::format("animation '{}': a channel points nowhere", name));
+    const tinygltf::AnimationSampler& s = anim->samplers[ch.sampler];
+    const std::string& node = g.nodes[ch.target_node].name;
+    if (s.interpolation != "LINEAR" && s.interpolation != "STEP")
+      return Fail(where, fmt::format("animation '{}', node '{}': {} interpolation is not "
+                                     "supported (bake the animation with linear keys)",
+                                     name, node, s.interpolation));
+    const size_t n = rotation ? 4 : 3;
+    auto times = ReadFloats(g, s.input, TINYGLTF_TYPE_SCALAR);
+    auto values = ReadFloats(g, s.output, rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3);
+    if (!times || !values || times->empty() || values->size() != times->size() * n)
+      return Fail(where, fmt::format("animation '{}', node '{}': unreadable {} keys", name, node,
+                                     ch.target_path));
+    // The keys around time_s, clamped to the first and the last.
+    const std::vector<double>& t = *times;
+    const size_t after = std::ranges::upper_bound(t, time_s) - t.begin();
+    const size_t lo = after == 0 ? 0 : after - 1, hi = std::min(after, t.size() - 1);
+    const double w = s.interpolation == "STEP" || hi == lo
+                         ? 0.0
+                         : std::clamp((time_s - t[lo]) / (t[hi] - t[lo]), 0.0, 1.0);
+    const double* a = &(*values)[lo * n];
+    const double* b = &(*values)[hi * n];
+    if (rotation) {  // glTF order x, y, z, w
+      const glm::dquat qa(a[3], a[0], a[1], a[2]), qb(b[3], b[0], b[1], b[2]);
+      out.rotations.emplace_back(node, glm::slerp(qa, qb, w));
+    } else {
+      out.translations.emplace_back(
+          node, glm::mix(glm::dvec3(a[0], a[1], a[2]), glm::dvec3(b[0], b[1], b[2]), w));
+    }
+  }
+  return out;
+}
+
+Result<Model> LoadModel(const std::filesystem::path& file) {
+  auto loaded = LoadGltf(file);
+  if (!loaded) return std::unexpected(loaded.error());
+  const tinygltf::Model& g = *loaded;
   const int scene = g.defaultScene >= 0 ? g.defaultScene : 0;
   if (scene >= static_cast<int>(g.scenes.size()) || g.scenes[scene].nodes.size() != 1)
     return Fail(file.string(), "the scene must have exactly one root node (the root joint)");

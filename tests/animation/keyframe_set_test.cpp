@@ -149,6 +149,28 @@ TEST(KeyframeSet, ClampedAxisHoldsItsEndKeyframes) {
   EXPECT_LT(MaxAngle(Eval(walk, {0, 0, 0, -3.0}), Eval(walk, {0, 0, 0, -kPi / 2})), 1e-12);
 }
 
+TEST(KeyframeSet, PosesComeFromAGltfAnimationWithJointNamesMatched) {
+  const std::string dir = std::string(KOBITO_TEST_DATA_DIR) + "/animation/";
+  auto f = LoadKeyframeSetFile(dir + "from_gltf.toml");
+  ASSERT_TRUE(f) << f.error().message();
+  const Skeleton& s = f->model.skeleton;
+  auto pitch_deg = [](const glm::dquat& q) { return 2 * std::atan2(q.x, q.w) / kDeg; };
+  const Pose half = f->set.keyframe_pose(0), end = f->set.keyframe_pose(1);
+  EXPECT_NEAR(pitch_deg(half.local_rotations[s.Find("thigh_l")]), -30.0, 1e-4);  // slerp, t = 0.5
+  EXPECT_NEAR(pitch_deg(half.local_rotations[s.Find("head")]), 10.0, 1e-4);      // the file's own
+  EXPECT_NEAR(half.root_m.y, 0.028, 1e-7);
+  EXPECT_NEAR(pitch_deg(end.local_rotations[s.Find("thigh_l")]), -60.0, 1e-4);
+  EXPECT_NEAR(pitch_deg(end.local_rotations[s.Find("head")]), 30.0, 1e-4);
+  EXPECT_NEAR(end.root_m.y, 0.030, 1e-7);
+  EXPECT_NEAR(pitch_deg(end.local_rotations[s.Find("thigh_r")]), 0.0, 1e-12);  // not animated
+
+  auto bad = LoadKeyframeSetFile(dir + "gltf_unknown_animation.toml");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().where, dir + "gltf_unknown_animation.toml:7");
+  EXPECT_EQ(bad.error().what,
+            "set 'bad', keyframe 0: " + dir + "kick.gltf: no animation named 'jump'");
+}
+
 TEST(EvaluateJob, RefusesBadInputWithoutTouchingTheOutput) {
   const KeyframeSet& set = Kobito().sets[0];
   Pose p = RestPose(Kobito().model.skeleton);

@@ -139,7 +139,16 @@ Result<KeyframeSet> BuildKeyframeSet(const RawKeyframeSet& raw, const KeyframeSp
                                      const Skeleton& skeleton);
 
 // Reads a keyframe-set file against a given space and skeleton. The file's `space` must name
-// the same space file as `space_file`.
+// the same space file as `space_file`. Format (docs/animation.md; config/default/keyframes/):
+//   name, space, axes (outermost first), stride_m (sets along x or z), optional gltf (a file of
+//   animations to take poses from), then [[keyframe]] tables with
+//     at = { axis = coordinate, ... }       file units (cycles, degrees); omitted axes hold
+//     root_m = [x, y, z]                    optional, default the skeleton's rest position
+//     joints = { name = [w, x, y, z] }      local rotations as unit quaternions, and/or
+//     joints_deg = { name = [x, y, z] }     as angles in degrees, R = Rz Ry Rx
+//     from_gltf = { animation = "walk", time_s = 0.25 }   optional: every animated joint (and
+//                                           the root joint's translation) sampled from `gltf`;
+//                                           joints and root_m given in the keyframe win.
 Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
                                     const std::filesystem::path& space_file,
                                     const KeyframeSpace& space, const Skeleton& skeleton);

@@ -5,7 +5,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "kobito/animation/skeleton.hpp"
@@ -23,6 +28,26 @@ struct JointMesh {
 struct Model {
   Skeleton skeleton;
   std::vector<JointMesh> meshes;  // one per joint; empty for a joint without geometry
+};
+
+// The animations of a glTF 2.0 file (e.g. exported from Blender), to take keyframe poses from.
+// Nodes are matched to joints by name. Channels: rotation (any node) and translation (used for
+// the root joint only; a pose has no other translations), interpolation LINEAR (slerp for
+// rotations) or STEP.
+class GltfAnimations {
+ public:
+  struct Sample {
+    std::vector<std::pair<std::string, glm::dquat>> rotations;     // node name, local rotation
+    std::vector<std::pair<std::string, glm::dvec3>> translations;  // node name, metres
+  };
+  static Result<GltfAnimations> Load(const std::filesystem::path& file);
+  // The animated nodes of animation `name` at time_s (clamped to the animation's time range).
+  // Fails for an unknown animation or a channel this loader cannot read (e.g. CUBICSPLINE).
+  Result<Sample> At(std::string_view name, double time_s) const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<const Impl> impl_;
 };
 
 // Loads a .gltf/.glb file. Joints are the nodes of the default scene, which must have a single
