@@ -4,10 +4,22 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <cstring>
+#include <new>
 #include <numbers>
 
 #include "kobito/config/data_dir.hpp"
+
+// Counts heap allocations, to check the per-tick path makes none.
+static std::size_t g_allocations = 0;
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace kobito::animation {
 namespace {
@@ -134,6 +146,22 @@ TEST(Animator, RefusesUnknownActionsAndBadInput) {
   EXPECT_FALSE(an.Update(kUpright, {std::nan(""), 0, 0}, kDt, "walk", p));
   Pose wrong;
   EXPECT_FALSE(an.Update(kUpright, {}, kDt, "walk", wrong));
+}
+
+TEST(Animator, UpdateDoesNotAllocate) {
+  Animator an(Kobito());
+  Pose p = RestPose(Kobito().model.skeleton);
+  const char* actions[] = {"walk", "run", "push", "standup", "idle"};
+  const std::size_t counting = g_allocations;
+  int* volatile probe = new int(1);  // volatile: the pair may not be optimised away
+  delete probe;
+  ASSERT_EQ(g_allocations, counting + 1);  // the counter sees allocations
+  const std::size_t before = g_allocations;
+  for (int i = 0; i < 200; ++i) {  // set changes and cross-fades included
+    const glm::dquat q = glm::angleAxis(0.02 * i, glm::dvec3(1, 0, 0));
+    an.Update(q, q * glm::dvec3(0, 0, 0.06), kDt, actions[(i / 20) % 5], p);
+  }
+  EXPECT_EQ(g_allocations, before);
 }
 
 TEST(Animator, SameInputsGiveBitIdenticalPoses) {
