@@ -18,5 +18,7 @@ kobito_module(tracking SOURCES
   src/detector.cpp
   src/object_pose.cpp
   src/prop_filter.cpp
-  src/tracker.cpp)
+  src/tracker.cpp
+  src/tag_track.cpp
+  src/pose_log.cpp)
 target_link_libraries(kobito_tracking PUBLIC kobito::config PRIVATE kobito_opencv apriltag::apriltag)

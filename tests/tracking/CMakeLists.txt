@@ -1,3 +1,9 @@
 kobito_test(tracking_tests LABEL unit
-  SOURCES detector_test.cpp accuracy_test.cpp tracker_test.cpp
+  SOURCES detector_test.cpp accuracy_test.cpp tracker_test.cpp tag_track_test.cpp
   LIBS kobito::tracking)
+
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(tag_track_fuzz tag_track_fuzz.cpp)
+  target_compile_options(tag_track_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(tag_track_fuzz PRIVATE kobito::tracking -fsanitize=fuzzer)
+endif()

@@ -91,16 +91,16 @@ void Tracker::AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
 
 DetectionPlan Tracker::Plan() const {
   DetectionPlan plan;
-  const bool camera_settled = def_.pose.camera_mode == CameraMode::kStatic
-                                  ? static_count_ >= def_.pose.static_refine_frames
-                                  : out_.table.has_value();
-  if (!def_.roi.enabled || !can_seen_last_frame_ || !camera_settled ||
+  const bool camera_held = def_.pose.camera_mode == CameraMode::kStatic &&
+                           static_count_ >= def_.pose.static_refine_frames;
+  if (!def_.roi.enabled || !can_seen_last_frame_ || !(camera_held || out_.table) ||
       frames_since_full_ + 1 >= def_.roi.full_frame_interval)
     return plan;
   plan.full_frame = false;
   // The can where it was last frame; the margin covers its motion over one frame.
   AddRegion(plan, *last_T_camera_can_, can_corners_);
-  if (def_.pose.camera_mode == CameraMode::kMoving) {
+  // The table's tags while the camera pose is measured every frame.
+  if (!camera_held) {
     for (const TagPlacement& tag : def_.table.tags) {
       std::vector<glm::dvec3> corners;
       for (const glm::dvec3& c : TagCornersInTag(tag.size_m))
@@ -109,6 +109,14 @@ DetectionPlan Tracker::Plan() const {
     }
   }
   return plan;
+}
+
+const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,
+                              std::vector<TagDetection>& detections) {
+  const DetectionPlan plan = tracker.Plan();
+  detections = plan.full_frame ? detector.Detect(frame.image)
+                               : detector.DetectInRegions(frame.image, plan.regions);
+  return tracker.Update(frame.stamp_ns, frame.index, detections, plan.full_frame);
 }
 
 }  // namespace kobito::tracking

@@ -64,4 +64,9 @@ class Tracker {
   std::vector<glm::dvec3> can_corners_;  // the cube's corners, can frame
 };
 
+// One live frame: detect where the tracker plans to (the regions or the full frame), then update.
+// `detections` receives what was detected, for recording.
+const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,
+                              std::vector<TagDetection>& detections);
+
 }  // namespace kobito::tracking

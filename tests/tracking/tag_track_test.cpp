@@ -1,0 +1,202 @@
+// Tag tracks: round trip, byte-identical replay, cut-off tail, corrupt and out-of-range records.
+#include "kobito/tracking/tag_track.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <fstream>
+#include <random>
+
+#include "fixture.hpp"
+#include "kobito/tracking/pose_log.hpp"
+#include "kobito/tracking/tracker.hpp"
+
+namespace kobito::tracking {
+namespace {
+
+std::filesystem::path TempPath(const std::string& name) {
+  auto p = std::filesystem::temp_directory_path() /
+           fmt::format("kobito_{}_{}_{}",
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name(), ::getpid(),
+                       name);
+  std::filesystem::remove(p);
+  return p;
+}
+
+std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A short live run on rendered frames: records the track, returns the pose log.
+std::string LiveRun(const DefaultData& d, const std::filesystem::path& track, int frames) {
+  auto renderer = SceneRenderer::Create(d.tracking, d.scene.look, TableTop(d.world));
+  auto detector = TagDetector::Create(d.tracking.detector);
+  auto writer = TagTrackWriter::Create(track, HeaderFor(d.tracking));
+  EXPECT_TRUE(writer) << writer.error().message();
+  Tracker tracker(d.tracking);
+  std::string log;
+  std::vector<TagDetection> found;
+  for (int i = 0; i < frames; ++i) {
+    Frame frame{renderer->Render(ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, i), i),
+                StampNs(1'000'000'000) + StampNs(i) * 33'333'333, i};
+    const TrackOutput& out = TrackFrame(*detector, tracker, frame, found);
+    EXPECT_TRUE(writer->Append(
+        {i, frame.stamp_ns, frame.image.width, frame.image.height, out.full_frame, found}));
+    log += PoseLogLine(out, i / 30.0, std::nullopt) + "\n";
+  }
+  return log;
+}
+
+std::string Replay(const DefaultData& d, const TagTrack& track) {
+  auto def = WithRecordedModels(d.tracking, track.header);
+  EXPECT_TRUE(def) << def.error().message();
+  Tracker tracker(*def);
+  std::string log;
+  for (const TagTrackFrame& f : track.frames) {
+    const TrackOutput& out = tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame);
+    log += PoseLogLine(out, double(f.frame) / 30.0, std::nullopt) + "\n";
+  }
+  return log;
+}
+
+TEST(TagTrack, ReplayReproducesTheLivePoseLogByteForByte) {
+  DefaultData d = LoadDefaultData();
+  const auto path = TempPath("live.ktt");
+  const std::string live = LiveRun(d, path, 20);
+  auto track = ReadTagTrack(path);
+  ASSERT_TRUE(track) << track.error().message();
+  EXPECT_FALSE(track->warning);
+  ASSERT_EQ(track->frames.size(), 20u);
+  EXPECT_GT(track->frames[5].detections.size(), 5u);
+  EXPECT_EQ(Replay(d, *track), live);
+  // Recording again over the same file is refused: nothing a user made is overwritten.
+  auto again = TagTrackWriter::Create(path, HeaderFor(d.tracking));
+  ASSERT_FALSE(again);
+  EXPECT_NE(again.error().message().find("already exists"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
+// A synthetic track without rendering, for the format tests.
+std::vector<std::uint8_t> SmallTrack(const DefaultData& d, int frames) {
+  const auto path = TempPath("small.ktt");
+  auto writer = TagTrackWriter::Create(path, HeaderFor(d.tracking));
+  EXPECT_TRUE(writer);
+  std::mt19937 rng(1);
+  const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  for (int i = 0; i < frames; ++i) {
+    TagTrackFrame f{i, StampNs(i) * 33'333'333, 1280, 720, true, {}};
+    AppendSyntheticDetections(d.tracking.camera, d.tracking.can,
+                              Inverse(truth.T_table_camera) * truth.T_table_can, 0.1, rng,
+                              f.detections);
+    EXPECT_TRUE(writer->Append(f));
+  }
+  writer = std::unexpected(Error{});  // closes the file
+  auto bytes = ReadBytes(path);
+  std::filesystem::remove(path);
+  return bytes;
+}
+
+TEST(TagTrack, RoundTripKeepsEveryValue) {
+  DefaultData d = LoadDefaultData();
+  auto bytes = SmallTrack(d, 5);
+  auto track = ParseTagTrack(bytes, "t.ktt");
+  ASSERT_TRUE(track) << track.error().message();
+  ASSERT_EQ(track->frames.size(), 5u);
+  EXPECT_EQ(track->header.camera.fx_px, d.tracking.camera.fx_px);
+  EXPECT_EQ(track->header.camera.distortion, d.tracking.camera.distortion);
+  ASSERT_EQ(track->header.layouts.size(), 2u);
+  EXPECT_EQ(track->header.layouts[1].tags[2].T_object_tag.q, d.tracking.can.tags[2].T_object_tag.q);
+  EXPECT_EQ(track->frames[3].stamp_ns, 3 * 33'333'333);
+  EXPECT_FALSE(track->frames[3].detections.empty());
+}
+
+TEST(TagTrack, CutOffTailIsAWarningAndKeepsTheFramesBefore) {
+  DefaultData d = LoadDefaultData();
+  auto bytes = SmallTrack(d, 5);
+  bytes.resize(bytes.size() - 10);
+  auto track = ParseTagTrack(bytes, "t.ktt");
+  ASSERT_TRUE(track) << track.error().message();
+  EXPECT_EQ(track->frames.size(), 4u);
+  ASSERT_TRUE(track->warning);
+  EXPECT_NE(track->warning->find("record 5"), std::string::npos) << *track->warning;
+  EXPECT_NE(track->warning->find("cut off"), std::string::npos) << *track->warning;
+}
+
+TEST(TagTrack, CorruptRecordIsAnErrorNamingItsNumber) {
+  DefaultData d = LoadDefaultData();
+  const auto good = SmallTrack(d, 5);
+  auto track = ParseTagTrack(good, "t.ktt");
+  ASSERT_TRUE(track);
+  // Flip one byte inside the third frame's record (record 3).
+  size_t at = 12;
+  std::vector<size_t> starts;
+  while (at < good.size()) {
+    starts.push_back(at);
+    std::uint32_t len;
+    std::memcpy(&len, good.data() + at, 4);
+    at += 8 + len;
+  }
+  auto bad = good;
+  bad[starts[3] + 20] ^= 0x10;
+  auto r = ParseTagTrack(bad, "t.ktt");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message(),
+            fmt::format("t.ktt: record 3 (byte {}): checksum mismatch: the record is corrupt",
+                        starts[3]));
+}
+
+TEST(TagTrack, OutOfRangeRecordIsAnErrorNamingItsNumber) {
+  DefaultData d = LoadDefaultData();
+  const auto path = TempPath("range.ktt");
+  auto writer = TagTrackWriter::Create(path, HeaderFor(d.tracking));
+  ASSERT_TRUE(writer);
+  TagDetection far{.id = 1, .hamming = 0, .margin = 50.f, .corners_px = {}};
+  far.corners_px = {glm::dvec2(10, 10), glm::dvec2(20, 10), glm::dvec2(20, 20),
+                    glm::dvec2(10, 9000)};
+  ASSERT_TRUE(writer->Append({0, 0, 1280, 720, true, {}}));
+  ASSERT_TRUE(writer->Append({1, 10, 1280, 720, true, {far}}));
+  writer = std::unexpected(Error{});
+  auto r = ReadTagTrack(path);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("record 2"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().message().find("corner 3 at (10, 9000) is far outside the 1280x720 image"),
+            std::string::npos)
+      << r.error().message();
+  std::filesystem::remove(path);
+}
+
+// What the fuzz target (tag_track_fuzz.cpp, clang builds) does, deterministically: mutated
+// tracks give a track or an error, never a crash (the sanitizers watch).
+TEST(TagTrack, MutatedTracksNeverCrashTheReader) {
+  DefaultData d = LoadDefaultData();
+  const auto good = SmallTrack(d, 3);
+  std::mt19937 rng(11);
+  int errors = 0;
+  for (int i = 0; i < 3000; ++i) {
+    auto bytes = good;
+    const int edits = 1 + int(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % bytes.size();
+      switch (rng() % 3) {
+        case 0:
+          bytes[at] = std::uint8_t(rng());
+          break;
+        case 1:
+          bytes.resize(at);
+          break;
+        default:
+          bytes.insert(bytes.begin() + std::ptrdiff_t(at), std::uint8_t(rng()));
+          break;
+      }
+      if (bytes.empty()) break;
+    }
+    errors += ParseTagTrack(bytes, "fuzz.ktt") ? 0 : 1;
+  }
+  EXPECT_GT(errors, 1000);
+}
+
+}  // namespace
+}  // namespace kobito::tracking

@@ -1,0 +1,18 @@
+// The tracker's pose log (`kobito track --out`), JSON Lines as shared/DESIGN.md specifies: one
+// object per camera frame, `can` = T_table_can (filtered prop state), `camera` = T_table_camera,
+// `truth` only for the synthetic source. Numbers are printed in their shortest exact form, so
+// equal poses give equal bytes.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "kobito/tracking/synthetic_scene.hpp"
+#include "kobito/tracking/tracker.hpp"
+
+namespace kobito::tracking {
+
+// One line, without the newline; `t_s` is the time since the first frame.
+std::string PoseLogLine(const TrackOutput& out, double t_s, const std::optional<SceneTruth>& truth);
+
+}  // namespace kobito::tracking

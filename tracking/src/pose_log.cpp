@@ -1,0 +1,40 @@
+#include "kobito/tracking/pose_log.hpp"
+
+#include <fmt/format.h>
+
+namespace kobito::tracking {
+namespace {
+
+std::string PQ(const Pose& T) {
+  return fmt::format(R"("p": [{}, {}, {}], "q": [{}, {}, {}, {}])", T.p.x, T.p.y, T.p.z, T.q.w,
+                     T.q.x, T.q.y, T.q.z);
+}
+
+}  // namespace
+
+std::string PoseLogLine(const TrackOutput& out, double t_s,
+                        const std::optional<SceneTruth>& truth) {
+  std::string line =
+      fmt::format(R"({{"t": {}, "frame": {}, "stamp_ns": {})", t_s, out.frame, out.stamp_ns);
+  const PropState& prop = out.prop;
+  if (prop.ever_seen) {
+    line += fmt::format(
+        R"(, "can": {{{}, "v": [{}, {}, {}], "w": [{}, {}, {}], "tracked": {}, "held": {}, )"
+        R"("tags": {}, "err_px": {}}})",
+        PQ(prop.T_table_can), prop.v_m_s.x, prop.v_m_s.y, prop.v_m_s.z, prop.w_rad_s.x,
+        prop.w_rad_s.y, prop.w_rad_s.z, prop.tracked, prop.held, out.can ? out.can->tags : 0,
+        out.can ? out.can->err_px : 0.0);
+  }
+  if (out.camera_known) {
+    line += fmt::format(R"(, "camera": {{{}, "tags": {}, "err_px": {}}})", PQ(out.T_table_camera),
+                        out.table ? out.table->tags : 0, out.table ? out.table->err_px : 0.0);
+  }
+  if (truth) {
+    line += fmt::format(R"(, "truth": {{"can": {{{}}}, "camera": {{{}}}}})", PQ(truth->T_table_can),
+                        PQ(truth->T_table_camera));
+  }
+  line += "}";
+  return line;
+}
+
+}  // namespace kobito::tracking

@@ -1,0 +1,367 @@
+#include "kobito/tracking/tag_track.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <utility>
+
+#include "families.hpp"
+
+namespace kobito::tracking {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "tag tracks are written little-endian");
+
+constexpr char kMagic[8] = {'K', 'O', 'B', 'I', 'T', 'O', 'T', 'T'};
+constexpr std::uint32_t kVersion = 1;
+constexpr size_t kFileHeaderBytes = sizeof(kMagic) + 4;
+constexpr size_t kRecordHeaderBytes = 8;               // payload length, CRC-32 of the payload
+constexpr std::uint32_t kMaxPayloadBytes = 16u << 20;  // far above any real record
+constexpr std::uint32_t kMaxDetections = 4096;
+constexpr std::uint32_t kMaxLayouts = 64, kMaxTags = 4096;
+constexpr std::uint8_t kHeaderKind = 1, kFrameKind = 2;
+
+std::uint32_t Crc32(std::span<const std::uint8_t> data) {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::uint8_t b : data) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+// Writing: fixed-width little-endian values.
+struct Out {
+  std::vector<std::uint8_t>& b;
+  template <class T>
+  void Put(T v) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+    b.insert(b.end(), p, p + sizeof(T));
+  }
+  void Str(const std::string& s) {
+    Put(std::uint16_t(s.size()));
+    b.insert(b.end(), s.begin(), s.end());
+  }
+};
+
+// Reading one record's payload; the first problem is kept and later reads return zeros.
+struct In {
+  std::span<const std::uint8_t> b;
+  size_t at = 0;
+  std::string error;
+  template <class T>
+  T Get() {
+    T v{};
+    if (!error.empty()) return v;
+    if (b.size() - at < sizeof(T)) {
+      error = "record ends early";
+      return v;
+    }
+    std::memcpy(&v, b.data() + at, sizeof(T));
+    at += sizeof(T);
+    return v;
+  }
+  std::string Str() {
+    const auto n = Get<std::uint16_t>();
+    if (!error.empty()) return {};
+    if (b.size() - at < n) {
+      error = "record ends early";
+      return {};
+    }
+    std::string s(reinterpret_cast<const char*>(b.data() + at), n);
+    at += n;
+    return s;
+  }
+  double Finite(const char* what) {
+    const double v = Get<double>();
+    if (error.empty() && !std::isfinite(v)) error = fmt::format("{} is not finite", what);
+    return v;
+  }
+  void Fail(std::string what) {
+    if (error.empty()) error = std::move(what);
+  }
+};
+
+void PutPose(Out& o, const Pose& T) {
+  for (double v : {T.p.x, T.p.y, T.p.z, T.q.w, T.q.x, T.q.y, T.q.z}) o.Put(v);
+}
+
+void EncodeHeader(const TagTrackHeader& h, std::vector<std::uint8_t>& b) {
+  Out o{b};
+  o.Put(kHeaderKind);
+  o.Str(h.family);
+  const CameraModel& c = h.camera;
+  o.Put(std::uint32_t(c.width_px));
+  o.Put(std::uint32_t(c.height_px));
+  for (double v : {c.fx_px, c.fy_px, c.cx_px, c.cy_px}) o.Put(v);
+  for (double v : c.distortion) o.Put(v);
+  o.Put(std::uint32_t(h.layouts.size()));
+  for (const TagLayout& l : h.layouts) {
+    o.Str(l.name);
+    o.Str(l.family);
+    o.Put(std::uint32_t(l.tags.size()));
+    for (const TagPlacement& t : l.tags) {
+      o.Put(std::int32_t(t.id));
+      o.Put(t.size_m);
+      PutPose(o, t.T_object_tag);
+    }
+  }
+}
+
+void EncodeFrame(const TagTrackFrame& f, std::vector<std::uint8_t>& b) {
+  Out o{b};
+  o.Put(kFrameKind);
+  o.Put(std::int64_t(f.frame));
+  o.Put(std::int64_t(f.stamp_ns));
+  o.Put(std::uint32_t(f.width_px));
+  o.Put(std::uint32_t(f.height_px));
+  o.Put(std::uint8_t(f.full_frame ? 1 : 0));
+  o.Put(std::uint32_t(f.detections.size()));
+  for (const TagDetection& d : f.detections) {
+    o.Put(std::int32_t(d.id));
+    o.Put(std::uint8_t(d.hamming));
+    o.Put(d.margin);
+    for (const glm::dvec2& c : d.corners_px) o.Put(c.x), o.Put(c.y);
+  }
+}
+
+std::string DecodeHeader(In& in, TagTrackHeader& h, int& family_codes) {
+  if (in.Get<std::uint8_t>() != kHeaderKind) in.Fail("the first record is not a header");
+  h.family = in.Str();
+  FamilyPtr family = in.error.empty() ? CreateFamily(h.family) : nullptr;
+  if (!family) in.Fail(fmt::format("unknown tag family '{}'", h.family));
+  family_codes = family ? int(family->ncodes) : 0;
+  CameraModel& c = h.camera;
+  c.width_px = int(in.Get<std::uint32_t>());
+  c.height_px = int(in.Get<std::uint32_t>());
+  if (in.error.empty() &&
+      (c.width_px < 16 || c.width_px > 16384 || c.height_px < 16 || c.height_px > 16384))
+    in.Fail(fmt::format("camera size {}x{} out of range", c.width_px, c.height_px));
+  c.fx_px = in.Finite("fx");
+  c.fy_px = in.Finite("fy");
+  c.cx_px = in.Finite("cx");
+  c.cy_px = in.Finite("cy");
+  if (in.error.empty() && !(c.fx_px > 0 && c.fy_px > 0)) in.Fail("focal lengths must be > 0");
+  for (double& d : c.distortion) d = in.Finite("distortion");
+  const auto layouts = in.Get<std::uint32_t>();
+  if (layouts > kMaxLayouts) in.Fail(fmt::format("{} layouts (at most {})", layouts, kMaxLayouts));
+  for (std::uint32_t i = 0; i < layouts && in.error.empty(); ++i) {
+    TagLayout l;
+    l.name = in.Str();
+    l.family = in.Str();
+    const auto tags = in.Get<std::uint32_t>();
+    if (tags > kMaxTags)
+      in.Fail(fmt::format("layout '{}' has {} tags (at most {})", l.name, tags, kMaxTags));
+    for (std::uint32_t k = 0; k < tags && in.error.empty(); ++k) {
+      TagPlacement t;
+      t.id = in.Get<std::int32_t>();
+      t.size_m = in.Finite("tag size");
+      Pose& T = t.T_object_tag;
+      T.p = {in.Finite("tag position"), in.Finite("tag position"), in.Finite("tag position")};
+      const double w = in.Finite("tag rotation"), x = in.Finite("tag rotation");
+      const double y = in.Finite("tag rotation"), z = in.Finite("tag rotation");
+      T.q = glm::dquat(w, x, y, z);
+      if (in.error.empty() && (t.id < 0 || t.id >= family_codes))
+        in.Fail(fmt::format("layout '{}': tag id {} is not in {}", l.name, t.id, h.family));
+      if (in.error.empty() && !(t.size_m > 0))
+        in.Fail(fmt::format("layout '{}': tag {} has size {}", l.name, t.id, t.size_m));
+      if (in.error.empty() && std::abs(glm::length(T.q) - 1.0) > 1e-6)
+        in.Fail(fmt::format("layout '{}': tag {} rotation is not a unit quaternion", l.name, t.id));
+      l.tags.push_back(t);
+    }
+    h.layouts.push_back(std::move(l));
+  }
+  return in.error;
+}
+
+std::string DecodeFrame(In& in, const TagTrackHeader& h, int family_codes, TagTrackFrame& f) {
+  if (in.Get<std::uint8_t>() != kFrameKind) in.Fail("not a frame record");
+  f.frame = in.Get<std::int64_t>();
+  f.stamp_ns = in.Get<std::int64_t>();
+  f.width_px = int(in.Get<std::uint32_t>());
+  f.height_px = int(in.Get<std::uint32_t>());
+  const auto full = in.Get<std::uint8_t>();
+  if (in.error.empty() && full > 1) in.Fail(fmt::format("full-frame flag {} is not 0 or 1", full));
+  f.full_frame = full == 1;
+  if (in.error.empty() && (f.width_px != h.camera.width_px || f.height_px != h.camera.height_px))
+    in.Fail(fmt::format("image size {}x{} differs from the camera's {}x{}", f.width_px, f.height_px,
+                        h.camera.width_px, h.camera.height_px));
+  const auto n = in.Get<std::uint32_t>();
+  if (n > kMaxDetections) in.Fail(fmt::format("{} detections (at most {})", n, kMaxDetections));
+  for (std::uint32_t i = 0; i < n && in.error.empty(); ++i) {
+    TagDetection d;
+    d.id = in.Get<std::int32_t>();
+    d.hamming = in.Get<std::uint8_t>();
+    d.margin = in.Get<float>();
+    for (glm::dvec2& c : d.corners_px) c = {in.Finite("corner"), in.Finite("corner")};
+    if (!in.error.empty()) break;
+    if (d.id < 0 || d.id >= family_codes)
+      in.Fail(fmt::format("tag id {} is not in {}", d.id, h.family));
+    if (d.hamming > 3)
+      in.Fail(fmt::format("tag {}: hamming distance {} (at most 3)", d.id, d.hamming));
+    if (!std::isfinite(d.margin) || d.margin < 0)
+      in.Fail(fmt::format("tag {}: decision margin {} out of range", d.id, d.margin));
+    for (int k = 0; k < 4; ++k) {
+      const glm::dvec2& c = d.corners_px[k];
+      // Corners may lie a little outside the image (a tag cut by the border), not far.
+      if (c.x < -f.width_px || c.x > 2.0 * f.width_px || c.y < -f.height_px ||
+          c.y > 2.0 * f.height_px)
+        in.Fail(fmt::format("tag {}: corner {} at ({}, {}) is far outside the {}x{} image", d.id, k,
+                            c.x, c.y, f.width_px, f.height_px));
+    }
+    f.detections.push_back(d);
+  }
+  return in.error;
+}
+
+}  // namespace
+
+TagTrackHeader HeaderFor(const TrackingDef& def) {
+  return {def.detector.family, def.camera, {def.table, def.can}};
+}
+
+Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHeader& header) {
+  if (header.family != def.detector.family)
+    return Fail("tag track", fmt::format("recorded with {}, the config detects {}", header.family,
+                                         def.detector.family));
+  TrackingDef out = def;
+  out.camera = header.camera;
+  bool table = false, can = false;
+  for (const TagLayout& l : header.layouts) {
+    if (l.name == "table") out.table = l, table = true;
+    if (l.name == "can") out.can = l, can = true;
+  }
+  if (!table || !can)
+    return Fail("tag track", "the header lacks the \"table\" or the \"can\" layout");
+  return out;
+}
+
+TagTrackWriter::TagTrackWriter(std::FILE* file, std::filesystem::path path)
+    : file_(file), path_(std::move(path)) {}
+TagTrackWriter::~TagTrackWriter() {
+  if (file_) std::fclose(file_);
+}
+TagTrackWriter::TagTrackWriter(TagTrackWriter&& o) noexcept
+    : file_(std::exchange(o.file_, nullptr)),
+      path_(std::move(o.path_)),
+      buffer_(std::move(o.buffer_)) {}
+TagTrackWriter& TagTrackWriter::operator=(TagTrackWriter&& o) noexcept {
+  if (this != &o) {
+    if (file_) std::fclose(file_);
+    file_ = std::exchange(o.file_, nullptr);
+    path_ = std::move(o.path_);
+    buffer_ = std::move(o.buffer_);
+  }
+  return *this;
+}
+
+namespace {
+// One record: length, CRC, payload, written with one fwrite and flushed.
+bool WriteRecord(std::FILE* f, std::vector<std::uint8_t>& buffer, size_t payload_at) {
+  const auto len = std::uint32_t(buffer.size() - payload_at);
+  const std::uint32_t crc = Crc32(std::span(buffer).subspan(payload_at));
+  std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes, &len, 4);
+  std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes + 4, &crc, 4);
+  return std::fwrite(buffer.data(), 1, buffer.size(), f) == buffer.size() && std::fflush(f) == 0;
+}
+}  // namespace
+
+Result<TagTrackWriter> TagTrackWriter::Create(const std::filesystem::path& path,
+                                              const TagTrackHeader& header) {
+  std::FILE* f = std::fopen(path.c_str(), "wbx");  // x: never over an existing file
+  if (!f) {
+    std::error_code ec;
+    return Fail(path.string(), std::filesystem::exists(path, ec)
+                                   ? "already exists; not overwriting it"
+                                   : "cannot create the file");
+  }
+  TagTrackWriter w(f, path);
+  w.buffer_.assign(kMagic, kMagic + sizeof(kMagic));
+  Out{w.buffer_}.Put(kVersion);
+  w.buffer_.resize(w.buffer_.size() + kRecordHeaderBytes);
+  const size_t at = w.buffer_.size();
+  EncodeHeader(header, w.buffer_);
+  if (!WriteRecord(f, w.buffer_, at)) return Fail(path.string(), "cannot write the header");
+  return w;
+}
+
+Result<void> TagTrackWriter::Append(const TagTrackFrame& frame) {
+  buffer_.assign(kRecordHeaderBytes, 0);
+  EncodeFrame(frame, buffer_);
+  if (!WriteRecord(file_, buffer_, kRecordHeaderBytes))
+    return Fail(path_.string(), fmt::format("cannot write frame {}", frame.frame));
+  return {};
+}
+
+Result<TagTrack> ParseTagTrack(std::span<const std::uint8_t> bytes, const std::string& name) {
+  if (bytes.size() < kFileHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
+    return Fail(name, "not a tag track (no KOBITOTT magic at the start)");
+  std::uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + sizeof(kMagic), 4);
+  if (version != kVersion)
+    return Fail(
+        name, fmt::format("tag track version {} (this build reads version {})", version, kVersion));
+  TagTrack track;
+  int family_codes = 0;
+  size_t at = kFileHeaderBytes;
+  for (std::int64_t record = 0; at < bytes.size(); ++record) {
+    const std::string where = fmt::format("{}: record {} (byte {})", name, record, at);
+    const size_t left = bytes.size() - at;
+    std::uint32_t len = 0, crc = 0;
+    if (left >= kRecordHeaderBytes) {
+      std::memcpy(&len, bytes.data() + at, 4);
+      std::memcpy(&crc, bytes.data() + at + 4, 4);
+      if (len > kMaxPayloadBytes)
+        return Fail(where, fmt::format("length {} is not plausible", len));
+    }
+    if (left < kRecordHeaderBytes || left - kRecordHeaderBytes < len) {
+      if (record == 0) return Fail(where, "the header is cut off");
+      track.warning =
+          fmt::format("{}: cut off after {} bytes (a crash while recording?); {} frames read",
+                      where, left, track.frames.size());
+      break;
+    }
+    const auto payload = bytes.subspan(at + kRecordHeaderBytes, len);
+    if (Crc32(payload) != crc) return Fail(where, "checksum mismatch: the record is corrupt");
+    In in{payload, 0, {}};
+    std::string error;
+    if (record == 0) {
+      error = DecodeHeader(in, track.header, family_codes);
+    } else {
+      TagTrackFrame f;
+      error = DecodeFrame(in, track.header, family_codes, f);
+      if (error.empty() && !track.frames.empty() && f.frame <= track.frames.back().frame)
+        error =
+            fmt::format("frame {} does not follow frame {}", f.frame, track.frames.back().frame);
+      if (error.empty() && !track.frames.empty() && f.stamp_ns < track.frames.back().stamp_ns)
+        error = fmt::format("stamp {} ns goes back in time", f.stamp_ns);
+      if (error.empty()) track.frames.push_back(std::move(f));
+    }
+    if (error.empty() && in.at != payload.size())
+      error = fmt::format("{} unread bytes at the end", payload.size() - in.at);
+    if (!error.empty()) return Fail(where, error);
+    at += kRecordHeaderBytes + len;
+  }
+  if (at == kFileHeaderBytes) return Fail(name, "no header record");
+  return track;
+}
+
+Result<TagTrack> ReadTagTrack(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Fail(path.string(), "cannot open the file");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
+  return ParseTagTrack(bytes, path.string());
+}
+
+}  // namespace kobito::tracking
