@@ -5,7 +5,8 @@ kobito_module(runtime SOURCES
   src/cmd_sim.cpp
   src/cmd_keyframes.cpp
   src/state_log.cpp
-  src/sim_stats.cpp)
+  src/sim_stats.cpp
+  src/kobito_poses.cpp)
 target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)

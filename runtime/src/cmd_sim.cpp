@@ -9,6 +9,8 @@
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/animation/animator.hpp"
+#include "kobito/runtime/kobito_poses.hpp"
 #include "kobito/runtime/sim_stats.hpp"
 #include "kobito/runtime/state_log.hpp"
 #include "kobito/sim/scenario.hpp"
@@ -29,6 +31,7 @@ struct SimData {
   WorldDef world;
   CharacterDef character;
   ScenarioSet scenarios;
+  animation::CharacterAnimation animation;
 };
 
 Result<SimData> LoadSimData(const std::filesystem::path& dir) {
@@ -38,7 +41,9 @@ Result<SimData> LoadSimData(const std::filesystem::path& dir) {
   if (!character) return std::unexpected(character.error());
   auto scenarios = LoadScenarioSet(dir / "scenarios.toml");
   if (!scenarios) return std::unexpected(scenarios.error());
-  return SimData{*world, *character, *scenarios};
+  auto animation = animation::LoadCharacterAnimation(dir, character->name);
+  if (!animation) return std::unexpected(animation.error());
+  return SimData{*world, *character, *scenarios, std::move(*animation)};
 }
 
 int RunSim(const SimArgs& args) {
@@ -71,11 +76,13 @@ int RunSim(const SimArgs& args) {
   const auto ticks = std::int64_t(std::llround(seconds * world_def->tick_hz));
   log << StateLogHeader(args.scenario, run->world(), args.seed) << '\n';
   SimStats stats;
+  KobitoPoses poses(data->animation);
   const auto start = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < ticks; ++i) {
     run->Tick();
+    poses.Update(run->world());
     stats.Observe(run->world());
-    log << StateLogLine(run->world()) << '\n';
+    log << StateLogLine(run->world(), poses) << '\n';
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log.close();

@@ -31,7 +31,7 @@ std::string StateLogHeader(const std::string& scenario, const sim::World& world,
       kStateLogVersion, scenario, seed, d.tick_hz, d.substeps, world.kobito_count(), world.can_count());
 }
 
-std::string StateLogLine(const sim::World& world) {
+std::string StateLogLine(const sim::World& world, const KobitoPoses& poses) {
   std::string out;
   out.reserve(256 + 256 * size_t(world.kobito_count()));
   fmt::format_to(std::back_inserter(out), "{{\"t\":{:.6f},\"frame\":{}", world.time_s(), world.tick());
@@ -59,8 +59,11 @@ std::string StateLogLine(const sim::World& world) {
     Vec(out, k.v_m_s);
     out += ",\"w\":";
     Vec(out, k.w_rad_s);
-    fmt::format_to(std::back_inserter(out), ",\"posture\":\"{}\",\"action\":\"{}\"}}",
-                   sim::Name(k.ai.posture), sim::Name(k.ai.action));
+    const animation::Animator& a = poses.animator(i);
+    fmt::format_to(std::back_inserter(out),
+                   ",\"posture\":\"{}\",\"action\":\"{}\",\"set\":\"{}\",\"k\":[{:.6f},{:.6f},{:.6f},{:.6f}]}}",
+                   sim::Name(k.ai.posture), sim::Name(k.ai.action), a.set_name(), a.k()[0], a.k()[1], a.k()[2],
+                   a.k()[3]);
   }
   out += "]}";
   return out;

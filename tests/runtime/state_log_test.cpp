@@ -16,10 +16,14 @@ std::string RunLog(const std::string& scenario, double seconds, std::uint64_t se
   EXPECT_TRUE(s);
   auto run = sim::ScenarioRun::Create(d.world, d.character, d.scenarios, **s, {.seed = seed});
   EXPECT_TRUE(run);
+  static const auto animation = animation::LoadCharacterAnimation(DefaultDataDir(), d.character.name);
+  EXPECT_TRUE(animation) << animation.error().message();
+  KobitoPoses poses(*animation);
   std::string log = StateLogHeader(scenario, run->world(), seed) + "\n";
   for (int i = 0; i < int(seconds * d.world.tick_hz); ++i) {
     run->Tick();
-    log += StateLogLine(run->world()) + "\n";
+    poses.Update(run->world());
+    log += StateLogLine(run->world(), poses) + "\n";
   }
   return log;
 }
@@ -35,7 +39,7 @@ TEST(StateLog, LineHasTheDesignFields) {
   const std::string line = log.substr(log.find('\n') + 1);
   for (const char* field : {"\"t\":0.016667", "\"frame\":1", "\"can\":{\"p\":[", "\"q\":[", "\"tracked\":false",
                             "\"held\":false", "\"kobitos\":[{\"id\":0", "\"v\":[", "\"w\":[", "\"posture\":\"normal\"",
-                            "\"action\":\"turn_"})
+                            "\"action\":\"turn_", "\"set\":\"walk\"", "\"k\":[0.0"})
     EXPECT_NE(line.find(field), std::string::npos) << field << " in " << line;
 }
 

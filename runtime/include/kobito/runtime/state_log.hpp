@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "kobito/runtime/kobito_poses.hpp"
 #include "kobito/sim/world.hpp"
 
 namespace kobito::runtime {
@@ -16,7 +17,8 @@ inline constexpr int kStateLogVersion = 1;
 std::string StateLogHeader(const std::string& scenario, const sim::World& world, std::uint64_t seed);
 
 // One tick's line, without the trailing newline. "can" is can 0 (absent without cans); with
-// more than one can, "cans" lists them all.
-std::string StateLogLine(const sim::World& world);
+// more than one can, "cans" lists them all. Each Kobito's "set" and "k" (x, z, theta_x, theta_z;
+// radians) come from `poses`, updated for this tick.
+std::string StateLogLine(const sim::World& world, const KobitoPoses& poses);
 
 }  // namespace kobito::runtime
