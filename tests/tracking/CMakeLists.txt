@@ -7,3 +7,5 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(tag_track_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_libraries(tag_track_fuzz PRIVATE kobito::tracking -fsanitize=fuzzer)
 endif()
+
+kobito_bench(tracking_bench SOURCES tracking_bench.cpp LIBS kobito::tracking)
