@@ -289,10 +289,12 @@ Pose KeyframeSet::keyframe_pose(size_t i) const {
   return pose;
 }
 
-Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
+namespace {
+
+// Reads a parsed set file (from LoadToml or ParseToml) named `file` and builds it.
+Result<KeyframeSet> ReadKeyframeSet(Result<TomlFile> doc, const std::filesystem::path& file,
                                     const std::filesystem::path& space_file,
                                     const KeyframeSpace& space, const Skeleton& skeleton) {
-  auto doc = LoadToml(file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();
   RawKeyframeSet raw;
@@ -376,6 +378,20 @@ Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
   }
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return BuildKeyframeSet(raw, space, skeleton);
+}
+
+}  // namespace
+
+Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
+                                    const std::filesystem::path& space_file,
+                                    const KeyframeSpace& space, const Skeleton& skeleton) {
+  return ReadKeyframeSet(LoadToml(file), file, space_file, space, skeleton);
+}
+
+Result<KeyframeSet> ParseKeyframeSet(std::string_view text, const std::filesystem::path& name,
+                                     const std::filesystem::path& space_file,
+                                     const KeyframeSpace& space, const Skeleton& skeleton) {
+  return ReadKeyframeSet(ParseToml(text, name), name, space_file, space, skeleton);
 }
 
 Result<KeyframeSetFile> LoadKeyframeSetFile(const std::filesystem::path& file) {

@@ -2,9 +2,12 @@
 // the line and the keyframe, and says what is wrong.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <random>
 #include <string>
 
 #include "kobito/animation/keyframe_set.hpp"
+#include "kobito/config/data_dir.hpp"
 
 namespace kobito::animation {
 namespace {
@@ -61,6 +64,51 @@ INSTANTIATE_TEST_SUITE_P(
       std::string name = p.param.file;
       return name.substr(0, name.find('.'));
     });
+
+// The fuzz target's check, run deterministically under the sanitizers: mutated copies of the
+// walk set give a set that evaluates or an error with a place, never a crash.
+TEST(Validation, MutatedSetFilesGiveASetOrAnError) {
+  const std::filesystem::path dir = DefaultDataDir() / "keyframes";
+  auto space = LoadKeyframeSpace(dir / "kobito_space.toml");
+  ASSERT_TRUE(space);
+  auto model = LoadModel(space->model_file);
+  ASSERT_TRUE(model);
+  std::ifstream in(dir / "walk.toml");
+  const std::string walk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::mt19937 rng(5);
+  // No brackets or braces inserted: toml++ 3.3 (Debian 12) asserts in debug builds on some
+  // of them (e.g. "[[}keyframe]]"), which is the config reader's to guard against.
+  const std::string alphabet = "0123456789.-+=,\"' \nabcxyz_#";
+  int accepted = 0;
+  for (int i = 0; i < 100; ++i) {
+    std::string text = walk;
+    for (int m = 0; m <= i % 2; ++m) {  // one or two mutations
+      const size_t at = rng() % text.size();
+      const char c = alphabet[rng() % alphabet.size()];
+      switch (rng() % 3) {
+        case 0:
+          text[at] = c;
+          break;
+        case 1:
+          text.erase(at, 1 + rng() % 8);
+          break;
+        default:
+          text.insert(at, 1, c);
+          break;
+      }
+    }
+    auto set = ParseKeyframeSet(text, dir / "mutated.toml", dir / "kobito_space.toml", *space,
+                                model->skeleton);
+    if (set) {
+      ++accepted;
+      Pose pose = RestPose(model->skeleton);
+      EXPECT_TRUE((EvaluateJob{.set = &*set, .at = {0.3, 0.7, 1.0, -0.4}, .out = &pose}.Run()));
+    } else {
+      EXPECT_FALSE(set.error().where.empty()) << set.error().what;
+    }
+  }
+  std::printf("  %d of 100 mutated files were still valid sets\n", accepted);
+}
 
 }  // namespace
 }  // namespace kobito::animation

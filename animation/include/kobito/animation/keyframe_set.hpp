@@ -35,6 +35,7 @@
 #include <glm/vec3.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -152,6 +153,12 @@ Result<KeyframeSet> BuildKeyframeSet(const RawKeyframeSet& raw, const KeyframeSp
 Result<KeyframeSet> LoadKeyframeSet(const std::filesystem::path& file,
                                     const std::filesystem::path& space_file,
                                     const KeyframeSpace& space, const Skeleton& skeleton);
+
+// The same for text read as if from file `name` (tests, fuzzing): relative paths in it are
+// taken from name's folder.
+Result<KeyframeSet> ParseKeyframeSet(std::string_view text, const std::filesystem::path& name,
+                                     const std::filesystem::path& space_file,
+                                     const KeyframeSpace& space, const Skeleton& skeleton);
 
 // A set file with everything it refers to: its space and its model (`kobito keyframes check`).
 struct KeyframeSetFile {
