@@ -142,6 +142,33 @@ TEST(KeyframeSet, WalkLegsSwingInPhaseWithTheGait) {
   EXPECT_LT(MaxAngle(Eval(walk, {0, 0.999, 0, 0}), p0), 1.0 * kDeg);
 }
 
+// F advances z by distance / stride, so a stance foot that travels backwards by stride / 2 over
+// the half cycle it is down stays put on the table: the feet do not slide.
+TEST(KeyframeSet, WalkStanceFootStaysPutOnTheGround) {
+  const CharacterAnimation& a = Kobito();
+  const KeyframeSet& walk = a.sets[a.FindSet("walk")];
+  const Skeleton& s = a.model.skeleton;
+  const int foot = s.Find("foot_l");
+  std::vector<glm::dmat4> T(s.size());
+  auto ankle = [&](double z) {
+    BodyTransforms(s, Eval(walk, {0, z, 0, 0}), T);
+    return glm::dvec3(T[foot][3]);
+  };
+  const glm::dvec3 start = ankle(0.0);
+  double slide = 0.0, lift = 0.0;
+  for (int i = 0; i <= 50; ++i) {  // left stance: z in [0, 0.5]
+    const double z = 0.5 * i / 50;
+    const glm::dvec3 p = ankle(z);
+    // In the table frame the foot is at p.z + distance walked = p.z + z * stride.
+    slide = std::max(slide, std::abs(p.z + z * walk.stride_m() - start.z));
+    lift = std::max(lift, std::abs(p.y - start.y));
+  }
+  std::printf("  stance foot slides %.2f mm and lifts %.2f mm over the half cycle\n", slide * 1e3,
+              lift * 1e3);
+  EXPECT_LT(slide, 0.001);  // m
+  EXPECT_LT(lift, 0.001);
+}
+
 TEST(KeyframeSet, ClampedAxisHoldsItsEndKeyframes) {
   const CharacterAnimation& a = Kobito();
   const KeyframeSet& walk = a.sets[a.FindSet("walk")];
