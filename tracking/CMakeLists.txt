@@ -20,5 +20,6 @@ kobito_module(tracking SOURCES
   src/prop_filter.cpp
   src/tracker.cpp
   src/tag_track.cpp
-  src/pose_log.cpp)
+  src/pose_log.cpp
+  src/frame_source.cpp)
 target_link_libraries(kobito_tracking PUBLIC kobito::config PRIVATE kobito_opencv apriltag::apriltag)

@@ -1,6 +1,7 @@
 kobito_test(tracking_tests LABEL unit
   SOURCES detector_test.cpp accuracy_test.cpp tracker_test.cpp tag_track_test.cpp
-  LIBS kobito::tracking)
+          frame_source_test.cpp
+  LIBS kobito::tracking kobito_opencv)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_executable(tag_track_fuzz tag_track_fuzz.cpp)
