@@ -1,11 +1,11 @@
 #include "kobito/config/character_def.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
-#include <numbers>
-
 #include <glm/geometric.hpp>
+#include <numbers>
 
 #include "kobito/config/reader.hpp"
 
@@ -17,10 +17,15 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 ConvexShapeDef ReadShape(TableReader t) {
   ConvexShapeDef s;
   for (const std::string& name : t.StringList("collides_with")) {
-    if (name == "table") s.collides_with |= static_cast<unsigned>(Partner::kTable);
-    else if (name == "can") s.collides_with |= static_cast<unsigned>(Partner::kCan);
-    else if (name == "kobito") s.collides_with |= static_cast<unsigned>(Partner::kKobito);
-    else t.Error("collides_with", fmt::format("unknown partner '{}' (expected table, can, kobito)", name));
+    if (name == "table")
+      s.collides_with |= static_cast<unsigned>(Partner::kTable);
+    else if (name == "can")
+      s.collides_with |= static_cast<unsigned>(Partner::kCan);
+    else if (name == "kobito")
+      s.collides_with |= static_cast<unsigned>(Partner::kKobito);
+    else
+      t.Error("collides_with",
+              fmt::format("unknown partner '{}' (expected table, can, kobito)", name));
   }
   s.points_m = t.Vec3List("points_m");
   if (t.ok()) {
@@ -71,7 +76,8 @@ std::optional<std::string> CheckConvexHull(const std::vector<glm::dvec3>& points
   if (!has_volume) return std::string("the points lie in one plane: the shape has no volume");
   for (size_t m = 0; m < n; ++m) {
     if (on_hull[m]) continue;
-    return fmt::format("point {} lies inside the hull of the others: the shape as written is not convex", m);
+    return fmt::format(
+        "point {} lies inside the hull of the others: the shape as written is not convex", m);
   }
   return std::nullopt;
 }
@@ -112,9 +118,11 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
 
   TableReader posture = control.Table("posture");
   PostureGains& g = c.posture;
-  g.normal_pitch_stiffness_nm_per_rad = posture.Number("normal_pitch_stiffness_nm_per_rad", NonNegative());
+  g.normal_pitch_stiffness_nm_per_rad =
+      posture.Number("normal_pitch_stiffness_nm_per_rad", NonNegative());
   g.balance_pitch_gain_n_per_rad = posture.Number("balance_pitch_gain_n_per_rad", NonNegative());
-  g.balance_velocity_gain_n_s_per_m = posture.Number("balance_velocity_gain_n_s_per_m", NonNegative());
+  g.balance_velocity_gain_n_s_per_m =
+      posture.Number("balance_velocity_gain_n_s_per_m", NonNegative());
   g.balance_rate_gain_n_s_per_rad = posture.Number("balance_rate_gain_n_s_per_rad", NonNegative());
   g.settle_damping_n_s_per_m = posture.Number("settle_damping_n_s_per_m", NonNegative());
   g.standup_stiffness_nm_per_rad = posture.Number("standup_stiffness_nm_per_rad", NonNegative());
@@ -138,7 +146,8 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   p.standup_done_roll = Degrees(tr, "standup_done_roll_deg", 90.0);
   p.standup_done_rate_rad_s = tr.Number("standup_done_rate_rad_s", Positive());
   p.standup_timeout_s = tr.Number("standup_timeout_s", Positive());
-  if (tr.ok() && !(p.balance_exit_pitch < p.balance_enter_pitch && p.balance_enter_pitch < p.fall_pitch))
+  if (tr.ok() &&
+      !(p.balance_exit_pitch < p.balance_enter_pitch && p.balance_enter_pitch < p.fall_pitch))
     tr.Error({}, "need balance_exit_pitch_deg < balance_enter_pitch_deg < fall_pitch_deg");
 
   TableReader b = root.Table("behaviour");
@@ -151,7 +160,8 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   h.touch_distance_m = b.Number("touch_distance_m", NonNegative());
   h.edge_margin_m = b.Number("edge_margin_m", NonNegative());
   h.edge_lookahead_m = b.Number("edge_lookahead_m", NonNegative());
-  if (b.ok() && !(h.turn_exit < h.turn_enter)) b.Error("turn_exit_deg", "must be below turn_enter_deg");
+  if (b.ok() && !(h.turn_exit < h.turn_enter))
+    b.Error("turn_exit_deg", "must be below turn_enter_deg");
   if (b.ok() && !(h.run_exit_m < h.run_enter_m)) b.Error("run_exit_m", "must be below run_enter_m");
 
   if (auto err = doc->Finish()) return std::unexpected(*err);

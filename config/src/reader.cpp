@@ -3,13 +3,14 @@
 #define TOML_HEADER_ONLY 1
 #include "kobito/config/reader.hpp"
 
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <set>
-#include <toml++/toml.h>
 
 namespace kobito {
 namespace detail {
@@ -59,14 +60,41 @@ std::optional<double> AsNumber(const toml::node* n) {
 
 std::string TypeName(const toml::node* n) {
   switch (n->type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date or time";
   }
+}
+
+// The elements of the array `n` (field `key` of `r`), each converted by `element`, which records
+// an error and returns nullopt for a bad one; any error gives an empty result.
+template <class T, class Element>
+std::vector<T> ArrayOf(TableReader& r, std::string_view key, const toml::node* n,
+                       std::string_view what, Element element) {
+  std::vector<T> out;
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) {
+    r.Error(key, fmt::format("expected an array of {}, found {}", what, TypeName(n)));
+    return out;
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    std::optional<T> v = element(a->get(i), i);
+    if (!v) return {};
+    out.push_back(std::move(*v));
+  }
+  return out;
 }
 
 }  // namespace
@@ -84,7 +112,8 @@ std::string TableReader::Where(std::string_view key) const {
   if (table_->table) {
     line = static_cast<int>(table_->table->source().begin.line);
     if (!key.empty()) {
-      if (const toml::node* n = table_->table->get(key)) line = static_cast<int>(n->source().begin.line);
+      if (const toml::node* n = table_->table->get(key))
+        line = static_cast<int>(n->source().begin.line);
     }
   }
   std::string where = state_->path.string();
@@ -190,47 +219,27 @@ std::string TableReader::Choice(std::string_view key, const std::vector<std::str
 }
 
 std::vector<double> TableReader::NumberList(std::string_view key, Range range) {
-  std::vector<double> out;
-  const toml::node* n = Field(*state_, *table_, *this, key);
-  if (!n) return out;
-  const toml::array* a = n->as_array();
-  if (!a) {
-    Error(key, fmt::format("expected an array of numbers, found {}", TypeName(n)));
-    return out;
-  }
-  for (size_t i = 0; i < a->size(); ++i) {
-    auto v = AsNumber(a->get(i));
-    if (!v) {
-      Error(key, fmt::format("element {} is not a number", i));
-      return {};
-    }
-    if (!InRange(*v, range)) {
-      Error(key, fmt::format("element {} must be {} (got {})", i, FormatRange(range), *v));
-      return {};
-    }
-    out.push_back(*v);
-  }
-  return out;
+  return ArrayOf<double>(
+      *this, key, Field(*state_, *table_, *this, key), "numbers",
+      [&](const toml::node* e, size_t i) -> std::optional<double> {
+        auto v = AsNumber(e);
+        if (!v)
+          Error(key, fmt::format("element {} is not a number", i));
+        else if (!InRange(*v, range))
+          Error(key, fmt::format("element {} must be {} (got {})", i, FormatRange(range), *v));
+        else
+          return v;
+        return std::nullopt;
+      });
 }
 
 std::vector<std::string> TableReader::StringList(std::string_view key) {
-  std::vector<std::string> out;
-  const toml::node* n = Field(*state_, *table_, *this, key);
-  if (!n) return out;
-  const toml::array* a = n->as_array();
-  if (!a) {
-    Error(key, fmt::format("expected an array of strings, found {}", TypeName(n)));
-    return out;
-  }
-  for (size_t i = 0; i < a->size(); ++i) {
-    auto v = a->get(i)->value_exact<std::string>();
-    if (!v) {
-      Error(key, fmt::format("element {} is not a string", i));
-      return {};
-    }
-    out.push_back(*v);
-  }
-  return out;
+  return ArrayOf<std::string>(*this, key, Field(*state_, *table_, *this, key), "strings",
+                              [&](const toml::node* e, size_t i) -> std::optional<std::string> {
+                                auto v = e->value_exact<std::string>();
+                                if (!v) Error(key, fmt::format("element {} is not a string", i));
+                                return v;
+                              });
 }
 
 glm::dvec2 TableReader::Vec2(std::string_view key) {
@@ -271,25 +280,17 @@ glm::dquat TableReader::Quat(std::string_view key) {
 }
 
 std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key) {
-  std::vector<glm::dvec3> out;
-  const toml::node* n = Field(*state_, *table_, *this, key);
-  if (!n) return out;
-  const toml::array* a = n->as_array();
-  if (!a) {
-    Error(key, fmt::format("expected an array of [x, y, z] points, found {}", TypeName(n)));
-    return out;
-  }
-  for (size_t i = 0; i < a->size(); ++i) {
-    const toml::array* p = a->get(i)->as_array();
-    std::optional<double> x, y, z;
-    if (p && p->size() == 3) x = AsNumber(p->get(0)), y = AsNumber(p->get(1)), z = AsNumber(p->get(2));
-    if (!x || !y || !z || !std::isfinite(*x + *y + *z)) {
-      Error(key, fmt::format("point {} is not three finite numbers [x, y, z]", i));
-      return {};
-    }
-    out.emplace_back(*x, *y, *z);
-  }
-  return out;
+  return ArrayOf<glm::dvec3>(
+      *this, key, Field(*state_, *table_, *this, key), "[x, y, z] points",
+      [&](const toml::node* e, size_t i) -> std::optional<glm::dvec3> {
+        const toml::array* p = e->as_array();
+        std::optional<double> x, y, z;
+        if (p && p->size() == 3)
+          x = AsNumber(p->get(0)), y = AsNumber(p->get(1)), z = AsNumber(p->get(2));
+        if (x && y && z && std::isfinite(*x + *y + *z)) return glm::dvec3(*x, *y, *z);
+        Error(key, fmt::format("point {} is not three finite numbers [x, y, z]", i));
+        return std::nullopt;
+      });
 }
 
 TableReader TableReader::Table(std::string_view key) {
@@ -348,8 +349,9 @@ Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& n
   auto parsed = toml::parse(text, name.string());
   if (!parsed) {
     const auto& e = parsed.error();
-    return Fail(fmt::format("{}:{}:{}", name.string(), e.source().begin.line, e.source().begin.column),
-                fmt::format("TOML syntax error: {}", e.description()));
+    return Fail(
+        fmt::format("{}:{}:{}", name.string(), e.source().begin.line, e.source().begin.column),
+        fmt::format("TOML syntax error: {}", e.description()));
   }
   auto state = std::make_shared<detail::ReaderState>();
   state->path = name;
@@ -360,7 +362,8 @@ Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& n
 Result<TomlFile> LoadToml(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::error_code ec;
-  if (!in || !std::filesystem::is_regular_file(path, ec)) return Fail(path.string(), "cannot open file");
+  if (!in || !std::filesystem::is_regular_file(path, ec))
+    return Fail(path.string(), "cannot open file");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return ParseToml(text, path);
 }

@@ -36,13 +36,13 @@ Result<ScenarioSet> LoadScenarioSet(const std::filesystem::path& file) {
       d.pitch_deg = k.NumberOr("pitch_deg", 0.0, Between(-360, 360));
       d.roll_deg = k.NumberOr("roll_deg", 0.0, Between(-360, 360));
       d.behaviour = k.Choice("behaviour", {"seek_can", "stand"}) == "stand" ? Behaviour::kStand
-                                                                           : Behaviour::kSeekCan;
+                                                                            : Behaviour::kSeekCan;
       s.kobitos.push_back(d);
     }
     for (TableReader c : t.TableArray("can")) {
       CanSpawnDef d;
       d.mode = c.Choice("mode", {"dynamic", "kinematic"}) == "kinematic" ? CanMode::kKinematic
-                                                                        : CanMode::kDynamic;
+                                                                         : CanMode::kDynamic;
       d.p_m = c.Vec3("p_m");
       for (TableReader w : c.TableArray("waypoints")) {
         WaypointDef wp{.t_s = w.Number("t_s", NonNegative()), .p_m = w.Vec3("p_m")};
@@ -60,7 +60,8 @@ Result<ScenarioSet> LoadScenarioSet(const std::filesystem::path& file) {
                          .spacing_m = c.Number("spacing_m", Positive()),
                          .kobitos_per_can = c.Integer("kobitos_per_can", Between(1, 100000))};
     }
-    if (t.ok() && s.kobitos.empty() && !s.crowd) t.Error({}, "a scenario needs a kobito or a crowd");
+    if (t.ok() && s.kobitos.empty() && !s.crowd)
+      t.Error({}, "a scenario needs a kobito or a crowd");
     set.scenarios.push_back(std::move(s));
   }
   if (auto err = doc->Finish()) return std::unexpected(*err);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <glm/gtc/matrix_access.hpp>
 
 namespace kobito {
@@ -17,7 +16,8 @@ Tilt TiltOf(const glm::dquat& q) {
 
 glm::dquat FromTilt(const Tilt& t) {
   const glm::dvec3 x(1, 0, 0), y(0, 1, 0), z(0, 0, 1);
-  return glm::angleAxis(t.yaw_rad, y) * glm::angleAxis(t.roll_rad, z) * glm::angleAxis(t.pitch_rad, x);
+  return glm::angleAxis(t.yaw_rad, y) * glm::angleAxis(t.roll_rad, z) *
+         glm::angleAxis(t.pitch_rad, x);
 }
 
 }  // namespace kobito

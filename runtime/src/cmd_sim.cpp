@@ -1,15 +1,16 @@
 // `kobito sim`: a headless scenario run that writes the state log and prints a summary.
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <fmt/format.h>
 
 #include "commands.hpp"
+#include "kobito/animation/animator.hpp"
 #include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/world_def.hpp"
-#include "kobito/animation/animator.hpp"
 #include "kobito/runtime/kobito_poses.hpp"
 #include "kobito/runtime/sim_stats.hpp"
 #include "kobito/runtime/state_log.hpp"
@@ -47,7 +48,8 @@ Result<SimData> LoadSimData(const std::filesystem::path& dir) {
 }
 
 int RunSim(const SimArgs& args) {
-  auto data = LoadSimData(args.data_dir.empty() ? DefaultDataDir() : std::filesystem::path(args.data_dir));
+  auto data =
+      LoadSimData(args.data_dir.empty() ? DefaultDataDir() : std::filesystem::path(args.data_dir));
   if (!data) {
     fmt::print(stderr, "kobito sim: {}\n", data.error().message());
     return kExitBadInput;
@@ -84,7 +86,8 @@ int RunSim(const SimArgs& args) {
     stats.Observe(run->world());
     log << StateLogLine(run->world(), poses) << '\n';
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log.close();
   if (!log) {
     fmt::print(stderr, "kobito sim: {}: writing the state log failed\n", tmp.string());
@@ -97,15 +100,17 @@ int RunSim(const SimArgs& args) {
              args.scenario, (*scenario)->description, w.time_s(), w.tick(), world_def->substeps,
              w.kobito_count(), w.can_count());
   fmt::print("wall time {:.2f} s, {:.2f}x real time, {:.3f} ms per tick\n", wall_s,
-             w.time_s() / std::max(wall_s, 1e-9), 1e3 * wall_s / double(std::max<std::int64_t>(ticks, 1)));
+             w.time_s() / std::max(wall_s, 1e-9),
+             1e3 * wall_s / double(std::max<std::int64_t>(ticks, 1)));
   const int shown = std::min(w.kobito_count(), 10);
   for (int i = 0; i < shown; ++i) {
     const KobitoStats& s = stats.kobitos()[size_t(i)];
     const sim::KobitoView& k = w.kobito(i);
-    fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}, max pitch {:.0f} deg, "
-               "max roll {:.0f} deg, now {} / {}\n",
-               i, s.distance_m, s.falls, s.standups, s.pushes, s.max_abs_pitch_deg, s.max_abs_roll_deg,
-               sim::Name(k.ai.posture), sim::Name(k.ai.action));
+    fmt::print(
+        "  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}, max pitch {:.0f} deg, "
+        "max roll {:.0f} deg, now {} / {}\n",
+        i, s.distance_m, s.falls, s.standups, s.pushes, s.max_abs_pitch_deg, s.max_abs_roll_deg,
+        sim::Name(k.ai.posture), sim::Name(k.ai.action));
   }
   if (w.kobito_count() > shown) fmt::print("  ... and {} more\n", w.kobito_count() - shown);
   if (w.can_count() > 0) fmt::print("  can 0 travelled {:.3f} m\n", stats.can_travel_m());
@@ -120,13 +125,16 @@ int RunSim(const SimArgs& args) {
 
 void AddSimCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<SimArgs>();
-  CLI::App* cmd = app.add_subcommand("sim", "Run a simulation scenario headless; write its state log");
-  cmd->add_option("--scenario", args->scenario, "Scenario name from scenarios.toml (push, trio, crowd, ...)")
+  CLI::App* cmd =
+      app.add_subcommand("sim", "Run a simulation scenario headless; write its state log");
+  cmd->add_option("--scenario", args->scenario,
+                  "Scenario name from scenarios.toml (push, trio, crowd, ...)")
       ->required();
   cmd->add_option("--seconds", args->seconds, "Simulated seconds (default: the scenario's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", args->out, "State log to write (JSON Lines)")->required();
-  cmd->add_option("--count", args->count, "Number of Kobitos in a crowd scenario")->check(CLI::PositiveNumber);
+  cmd->add_option("--count", args->count, "Number of Kobitos in a crowd scenario")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)");
   cmd->add_option("--data", args->data_dir, "Data folder (default: config/default)");
   cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });

@@ -7,7 +7,9 @@
 
 namespace kobito::runtime {
 namespace {
-double PlaneDistance(const glm::dvec3& a, const glm::dvec3& b) { return std::hypot(a.x - b.x, a.z - b.z); }
+double PlaneDistance(const glm::dvec3& a, const glm::dvec3& b) {
+  return std::hypot(a.x - b.x, a.z - b.z);
+}
 }  // namespace
 
 void SimStats::Observe(const sim::World& world) {

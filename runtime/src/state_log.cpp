@@ -5,7 +5,9 @@
 namespace kobito::runtime {
 namespace {
 
-void Vec(std::string& out, const glm::dvec3& v) { fmt::format_to(std::back_inserter(out), "[{:.6f},{:.6f},{:.6f}]", v.x, v.y, v.z); }
+void Vec(std::string& out, const glm::dvec3& v) {
+  fmt::format_to(std::back_inserter(out), "[{:.6f},{:.6f},{:.6f}]", v.x, v.y, v.z);
+}
 
 void Quat(std::string& out, const glm::dquat& q) {
   fmt::format_to(std::back_inserter(out), "[{:.6f},{:.6f},{:.6f},{:.6f}]", q.w, q.x, q.y, q.z);
@@ -23,18 +25,21 @@ void Can(std::string& out, const sim::CanView& c) {
 
 }  // namespace
 
-std::string StateLogHeader(const std::string& scenario, const sim::World& world, std::uint64_t seed) {
+std::string StateLogHeader(const std::string& scenario, const sim::World& world,
+                           std::uint64_t seed) {
   const WorldDef& d = world.def();
   return fmt::format(
       "{{\"format\":\"kobito-state-log\",\"version\":{},\"scenario\":\"{}\",\"seed\":{},"
       "\"tick_hz\":{},\"substeps\":{},\"kobitos\":{},\"cans\":{}}}",
-      kStateLogVersion, scenario, seed, d.tick_hz, d.substeps, world.kobito_count(), world.can_count());
+      kStateLogVersion, scenario, seed, d.tick_hz, d.substeps, world.kobito_count(),
+      world.can_count());
 }
 
 std::string StateLogLine(const sim::World& world, const KobitoPoses& poses) {
   std::string out;
   out.reserve(256 + 256 * size_t(world.kobito_count()));
-  fmt::format_to(std::back_inserter(out), "{{\"t\":{:.6f},\"frame\":{}", world.time_s(), world.tick());
+  fmt::format_to(std::back_inserter(out), "{{\"t\":{:.6f},\"frame\":{}", world.time_s(),
+                 world.tick());
   if (world.can_count() > 0) {
     out += ",\"can\":";
     Can(out, world.can(0));
@@ -61,9 +66,10 @@ std::string StateLogLine(const sim::World& world, const KobitoPoses& poses) {
     Vec(out, k.w_rad_s);
     const animation::Animator& a = poses.animator(i);
     fmt::format_to(std::back_inserter(out),
-                   ",\"posture\":\"{}\",\"action\":\"{}\",\"set\":\"{}\",\"k\":[{:.6f},{:.6f},{:.6f},{:.6f}]}}",
-                   sim::Name(k.ai.posture), sim::Name(k.ai.action), a.set_name(), a.k()[0], a.k()[1], a.k()[2],
-                   a.k()[3]);
+                   ",\"posture\":\"{}\",\"action\":\"{}\",\"set\":\"{}\",\"k\":[{:.6f},{:.6f},{:."
+                   "6f},{:.6f}]}}",
+                   sim::Name(k.ai.posture), sim::Name(k.ai.action), a.set_name(), a.k()[0],
+                   a.k()[1], a.k()[2], a.k()[3]);
   }
   out += "]}";
   return out;

@@ -7,9 +7,7 @@
 
 namespace kobito::sim {
 
-inline btVector3 ToBt(const glm::dvec3& v) {
-  return {btScalar(v.x), btScalar(v.y), btScalar(v.z)};
-}
+inline btVector3 ToBt(const glm::dvec3& v) { return {btScalar(v.x), btScalar(v.y), btScalar(v.z)}; }
 inline glm::dvec3 ToGlm(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 inline btQuaternion ToBt(const glm::dquat& q) {
   return {btScalar(q.x), btScalar(q.y), btScalar(q.z), btScalar(q.w)};

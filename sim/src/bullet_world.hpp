@@ -3,9 +3,9 @@
 // ragdoll baseline, so the two are compared on the same world.
 #pragma once
 
-#include <memory>
-
 #include <btBulletDynamicsCommon.h>
+
+#include <memory>
 
 #include "kobito/config/world_def.hpp"
 

@@ -1,9 +1,8 @@
 #include "kobito/sim/character_ai.hpp"
 
 #include <cmath>
-#include <numbers>
-
 #include <glm/geometric.hpp>
+#include <numbers>
 
 #include "kobito/config/tilt.hpp"
 
@@ -24,11 +23,16 @@ glm::dvec3 Saturate(double gain, const glm::dvec3& error, double limit) {
 
 const ActionGains& GainsOf(const CharacterDef& def, Action a) {
   switch (a) {
-    case Action::kTurnLeft: return def.turn_left;
-    case Action::kTurnRight: return def.turn_right;
-    case Action::kRun: return def.run;
-    case Action::kPush: return def.push;
-    default: return def.walk;
+    case Action::kTurnLeft:
+      return def.turn_left;
+    case Action::kTurnRight:
+      return def.turn_right;
+    case Action::kRun:
+      return def.run;
+    case Action::kPush:
+      return def.push;
+    default:
+      return def.walk;
   }
 }
 
@@ -47,22 +51,27 @@ void UpdatePosture(const PostureTransitions& t, const BodyState& body, double dt
   ai.posture_time_s += dt_s;
   switch (ai.posture) {
     case Posture::kNormal:
-      if (fallen) Enter(ai, Posture::kSettle);
-      else if (pitch > t.balance_enter_pitch) Enter(ai, Posture::kBalance);
+      if (fallen)
+        Enter(ai, Posture::kSettle);
+      else if (pitch > t.balance_enter_pitch)
+        Enter(ai, Posture::kBalance);
       break;
     case Posture::kBalance:
-      if (fallen || ai.posture_time_s > t.balance_timeout_s) Enter(ai, Posture::kSettle);
+      if (fallen || ai.posture_time_s > t.balance_timeout_s)
+        Enter(ai, Posture::kSettle);
       else if (pitch < t.balance_exit_pitch && std::abs(w_body.x) < t.balance_exit_rate_rad_s)
         Enter(ai, Posture::kNormal);
       break;
     case Posture::kSettle:
-      ai.rest_time_s = (speed < t.rest_speed_m_s && rate < t.rest_rate_rad_s) ? ai.rest_time_s + dt_s : 0.0;
+      ai.rest_time_s =
+          (speed < t.rest_speed_m_s && rate < t.rest_rate_rad_s) ? ai.rest_time_s + dt_s : 0.0;
       if (ai.rest_time_s >= t.rest_time_s && roll < t.lying_roll_max && pitch > t.lying_pitch_min &&
           pitch < t.lying_pitch_max)
         Enter(ai, Posture::kStandup);
       break;
     case Posture::kStandup:
-      if (pitch < t.standup_done_pitch && roll < t.standup_done_roll && rate < t.standup_done_rate_rad_s)
+      if (pitch < t.standup_done_pitch && roll < t.standup_done_roll &&
+          rate < t.standup_done_rate_rad_s)
         Enter(ai, Posture::kNormal);
       else if (roll > t.fall_roll || ai.posture_time_s > t.standup_timeout_s)
         Enter(ai, Posture::kSettle);
@@ -83,12 +92,14 @@ Action ChooseAction(const CharacterDef& def, const BodyState& body, const Percep
   const glm::dvec3 feet(body.p_m.x, 0.0, body.p_m.z);
   // Heading for the can unless that leads off the table; then for the table's centre.
   const bool edge_ahead = !InsideSafeArea(b, seen, feet + forward * b.edge_lookahead_m);
-  const glm::dvec3 goal = edge_ahead ? glm::dvec3(0.0) : glm::dvec3(seen.target_m.x, 0.0, seen.target_m.z);
+  const glm::dvec3 goal =
+      edge_ahead ? glm::dvec3(0.0) : glm::dvec3(seen.target_m.x, 0.0, seen.target_m.z);
   const glm::dvec3 to_goal = goal - feet;
   const double distance = glm::length(to_goal);
   const double error = distance > 1e-9 ? WrapPi(std::atan2(to_goal.x, to_goal.z) - yaw) : 0.0;
 
-  if (!edge_ahead && seen.touching_can && std::abs(error) < b.push_max_heading) return Action::kPush;
+  if (!edge_ahead && seen.touching_can && std::abs(error) < b.push_max_heading)
+    return Action::kPush;
   const bool turning = previous == Action::kTurnLeft || previous == Action::kTurnRight;
   if (std::abs(error) > (turning ? b.turn_exit : b.turn_enter))
     return error > 0.0 ? Action::kTurnLeft : Action::kTurnRight;  // +yaw turns towards +x, the left
@@ -100,23 +111,34 @@ Action ChooseAction(const CharacterDef& def, const BodyState& body, const Percep
 
 std::string_view Name(Posture p) {
   switch (p) {
-    case Posture::kNormal: return "normal";
-    case Posture::kBalance: return "balance";
-    case Posture::kSettle: return "settle";
-    case Posture::kStandup: return "standup";
+    case Posture::kNormal:
+      return "normal";
+    case Posture::kBalance:
+      return "balance";
+    case Posture::kSettle:
+      return "settle";
+    case Posture::kStandup:
+      return "standup";
   }
   return "?";
 }
 
 std::string_view Name(Action a) {
   switch (a) {
-    case Action::kIdle: return "idle";
-    case Action::kTurnLeft: return "turn_left";
-    case Action::kTurnRight: return "turn_right";
-    case Action::kWalk: return "walk";
-    case Action::kRun: return "run";
-    case Action::kPush: return "push";
-    case Action::kStandup: return "standup";
+    case Action::kIdle:
+      return "idle";
+    case Action::kTurnLeft:
+      return "turn_left";
+    case Action::kTurnRight:
+      return "turn_right";
+    case Action::kWalk:
+      return "walk";
+    case Action::kRun:
+      return "run";
+    case Action::kPush:
+      return "push";
+    case Action::kStandup:
+      return "standup";
   }
   return "?";
 }
@@ -124,7 +146,8 @@ std::string_view Name(Action a) {
 void Decide(const CharacterDef& def, Behaviour behaviour, const BodyState& body,
             const Perception& seen, double dt_s, AiState& ai) {
   UpdatePosture(def.transitions, body, dt_s, ai);
-  if (ai.posture == Posture::kStandup) ai.action = Action::kStandup;
+  if (ai.posture == Posture::kStandup)
+    ai.action = Action::kStandup;
   else if (ai.posture != Posture::kNormal || behaviour == Behaviour::kStand || !seen.has_target)
     ai.action = Action::kIdle;
   else
@@ -149,8 +172,11 @@ Wrench Control(const CharacterDef& def, const BodyState& body, const AiState& ai
       out.torque_nm += -g.normal_pitch_stiffness_nm_per_rad * pitch * ex;
       break;
     case Posture::kBalance:  // eq. (4), at the lowest point: the feet
-      apply_at((g.balance_pitch_gain_n_per_rad * pitch - g.balance_velocity_gain_n_s_per_m * v_body.z +
-                g.balance_rate_gain_n_s_per_rad * w_body.x) * ez, feet);
+      apply_at(
+          (g.balance_pitch_gain_n_per_rad * pitch - g.balance_velocity_gain_n_s_per_m * v_body.z +
+           g.balance_rate_gain_n_s_per_rad * w_body.x) *
+              ez,
+          feet);
       break;
     case Posture::kSettle:  // eq. (5)
       out.force_n += -g.settle_damping_n_s_per_m * body.v_m_s;
@@ -164,7 +190,8 @@ Wrench Control(const CharacterDef& def, const BodyState& body, const AiState& ai
     const ActionGains& a = GainsOf(def, ai.action);
     glm::dvec3 lever = feet;
     if (ai.action == Action::kPush)
-      lever = R * (glm::dvec3(0.0, (1.0 - def.push_point_from_top) * def.height_m, 0.0) - def.com_m);
+      lever =
+          R * (glm::dvec3(0.0, (1.0 - def.push_point_from_top) * def.height_m, 0.0) - def.com_m);
     const glm::dvec3 dv = a.v0_m_s * ez - body.v_m_s, dw = a.w0_rad_s * ey - body.w_rad_s;
     if (glm::length(dv) > 0.0) apply_at(Saturate(def.kpf_n_s_per_m, dv, a.f0_n), lever);
     if (glm::length(dw) > 0.0) out.torque_nm += Saturate(def.kpn_nm_s_per_rad, dw, a.n0_nm);

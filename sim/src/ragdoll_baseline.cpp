@@ -17,11 +17,16 @@ struct Part {
 };
 // pelvis, torso, head, 2 upper arms, 2 forearms, 2 thighs, 2 shins: 40 g in all.
 const Part kParts[] = {
-    {0.009f, 0.004f, {0.0f, 0.034f, 0.0f}, 0.008f},      {0.009f, 0.010f, {0.0f, 0.052f, 0.0f}, 0.010f},
-    {0.010f, 0.0f, {0.0f, 0.075f, 0.0f}, 0.006f},        {0.004f, 0.008f, {0.015f, 0.056f, 0.0f}, 0.002f},
-    {0.004f, 0.008f, {-0.015f, 0.056f, 0.0f}, 0.002f},   {0.0035f, 0.008f, {0.015f, 0.040f, 0.0f}, 0.0015f},
-    {0.0035f, 0.008f, {-0.015f, 0.040f, 0.0f}, 0.0015f}, {0.005f, 0.006f, {0.006f, 0.019f, 0.0f}, 0.003f},
-    {0.005f, 0.006f, {-0.006f, 0.019f, 0.0f}, 0.003f},   {0.0045f, 0.003f, {0.006f, 0.0055f, 0.0f}, 0.0015f},
+    {0.009f, 0.004f, {0.0f, 0.034f, 0.0f}, 0.008f},
+    {0.009f, 0.010f, {0.0f, 0.052f, 0.0f}, 0.010f},
+    {0.010f, 0.0f, {0.0f, 0.075f, 0.0f}, 0.006f},
+    {0.004f, 0.008f, {0.015f, 0.056f, 0.0f}, 0.002f},
+    {0.004f, 0.008f, {-0.015f, 0.056f, 0.0f}, 0.002f},
+    {0.0035f, 0.008f, {0.015f, 0.040f, 0.0f}, 0.0015f},
+    {0.0035f, 0.008f, {-0.015f, 0.040f, 0.0f}, 0.0015f},
+    {0.005f, 0.006f, {0.006f, 0.019f, 0.0f}, 0.003f},
+    {0.005f, 0.006f, {-0.006f, 0.019f, 0.0f}, 0.003f},
+    {0.0045f, 0.003f, {0.006f, 0.0055f, 0.0f}, 0.0015f},
     {0.0045f, 0.003f, {-0.006f, 0.0055f, 0.0f}, 0.0015f},
 };
 // Joints: parent, child, pivot (table frame of the standing pose), hinge (else cone-twist).
@@ -31,11 +36,11 @@ struct Joint {
   bool hinge;
 };
 const Joint kJoints[] = {
-    {0, 1, {0.0f, 0.042f, 0.0f}, false},     {1, 2, {0.0f, 0.065f, 0.0f}, false},
-    {1, 3, {0.011f, 0.060f, 0.0f}, false},   {1, 4, {-0.011f, 0.060f, 0.0f}, false},
-    {3, 5, {0.015f, 0.048f, 0.0f}, true},    {4, 6, {-0.015f, 0.048f, 0.0f}, true},
-    {0, 7, {0.006f, 0.028f, 0.0f}, false},   {0, 8, {-0.006f, 0.028f, 0.0f}, false},
-    {7, 9, {0.006f, 0.011f, 0.0f}, true},    {8, 10, {-0.006f, 0.011f, 0.0f}, true},
+    {0, 1, {0.0f, 0.042f, 0.0f}, false},   {1, 2, {0.0f, 0.065f, 0.0f}, false},
+    {1, 3, {0.011f, 0.060f, 0.0f}, false}, {1, 4, {-0.011f, 0.060f, 0.0f}, false},
+    {3, 5, {0.015f, 0.048f, 0.0f}, true},  {4, 6, {-0.015f, 0.048f, 0.0f}, true},
+    {0, 7, {0.006f, 0.028f, 0.0f}, false}, {0, 8, {-0.006f, 0.028f, 0.0f}, false},
+    {7, 9, {0.006f, 0.011f, 0.0f}, true},  {8, 10, {-0.006f, 0.011f, 0.0f}, true},
 };
 constexpr float kMotorImpulse = 2e-5f;  // N m s per step, per joint
 // PuppetMaster's "pin": every body is pulled towards its place in the animated pose by a damped
@@ -68,8 +73,9 @@ RagdollBaseline::RagdollBaseline(WorldDef def, int count, double spacing_m)
     : impl_(std::make_unique<Impl>(Sized(def, count, spacing_m))) {
   Impl& w = *impl_;
   for (const Part& p : kParts) {
-    btCollisionShape* s = p.height_m > 0 ? static_cast<btCollisionShape*>(new btCapsuleShape(p.radius_m, p.height_m))
-                                         : new btSphereShape(p.radius_m);
+    btCollisionShape* s =
+        p.height_m > 0 ? static_cast<btCollisionShape*>(new btCapsuleShape(p.radius_m, p.height_m))
+                       : new btSphereShape(p.radius_m);
     s->setMargin(btScalar(w.def.table.collision_margin_m));
     w.shapes.emplace_back(s);
   }
@@ -82,7 +88,8 @@ RagdollBaseline::RagdollBaseline(WorldDef def, int count, double spacing_m)
     for (size_t i = 0; i < std::size(kParts); ++i) {
       btVector3 inertia;
       w.shapes[i]->calculateLocalInertia(kParts[i].mass_kg, inertia);
-      btRigidBody::btRigidBodyConstructionInfo info(kParts[i].mass_kg, nullptr, w.shapes[i].get(), inertia);
+      btRigidBody::btRigidBodyConstructionInfo info(kParts[i].mass_kg, nullptr, w.shapes[i].get(),
+                                                    inertia);
       info.m_startWorldTransform.setOrigin(origin + kParts[i].centre_m);
       info.m_friction = btScalar(1.0);
       auto body = std::make_unique<btRigidBody>(info);
@@ -126,7 +133,8 @@ void RagdollBaseline::Tick() {
     for (size_t i = 0; i < w.bodies.size(); ++i) {
       btRigidBody& b = *w.bodies[i];
       const btScalar m = btScalar(1.0) / b.getInvMass();
-      b.applyCentralForce(m * btScalar(kPinOmega * kPinOmega) * (w.targets[i] - b.getWorldTransform().getOrigin()) -
+      b.applyCentralForce(m * btScalar(kPinOmega * kPinOmega) *
+                              (w.targets[i] - b.getWorldTransform().getOrigin()) -
                           m * btScalar(2.0 * kPinOmega) * b.getLinearVelocity());
     }
     w.bullet.Step(w.def.substep_s());

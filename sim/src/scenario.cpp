@@ -27,12 +27,15 @@ void ExpandCrowd(const CrowdDef& crowd, int count, WorldDef& world, ScenarioDef&
   for (int i = 0; i < cells; ++i) {
     const glm::dvec3 p((i % side + 0.5) * crowd.spacing_m - extent / 2, 0.0,
                        (i / side + 0.5) * crowd.spacing_m - extent / 2);
-    const bool can_here = placed_cans < cans && i % (crowd.kobitos_per_can + 1) == crowd.kobitos_per_can;
+    const bool can_here =
+        placed_cans < cans && i % (crowd.kobitos_per_can + 1) == crowd.kobitos_per_can;
     if (can_here || placed_kobitos == count) {
-      s.cans.push_back({.mode = CanMode::kDynamic, .p_m = p + glm::dvec3(0.0, 0.04, 0.0), .waypoints = {}});
+      s.cans.push_back(
+          {.mode = CanMode::kDynamic, .p_m = p + glm::dvec3(0.0, 0.04, 0.0), .waypoints = {}});
       ++placed_cans;
     } else {
-      s.kobitos.push_back({.p_m = p, .yaw_deg = 180.0 * Symmetric(rng), .behaviour = Behaviour::kSeekCan});
+      s.kobitos.push_back(
+          {.p_m = p, .yaw_deg = 180.0 * Symmetric(rng), .behaviour = Behaviour::kSeekCan});
       ++placed_kobitos;
     }
   }
@@ -81,7 +84,8 @@ void ScenarioRun::Tick() {
   const double t_end = world_.time_s() + world_.def().tick_s();
   for (int i = 0; i < world_.can_count(); ++i) {
     const CanSpawnDef& c = scenario_.cans[i];
-    if (c.mode == CanMode::kKinematic) world_.SetCanTarget(i, {CanPositionAt(c, t_end), {1, 0, 0, 0}});
+    if (c.mode == CanMode::kKinematic)
+      world_.SetCanTarget(i, {CanPositionAt(c, t_end), {1, 0, 0, 0}});
   }
   world_.Tick();
 }

@@ -1,11 +1,11 @@
 #include "kobito/sim/world.hpp"
 
-#include <cmath>
-#include <fmt/format.h>
-
 #include <BulletCollision/CollisionDispatch/btCompoundCollisionAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btCompoundCompoundCollisionAlgorithm.h>
 #include <btBulletDynamicsCommon.h>
+#include <fmt/format.h>
+
+#include <cmath>
 
 #include "bullet_convert.hpp"
 #include "bullet_world.hpp"
@@ -24,18 +24,21 @@ bool PartnersMeet(const btCollisionShape* a, const btCollisionShape* b) {
   return (ma & cb) && (mb & ca);
 }
 
-constexpr unsigned kAll = unsigned(Partner::kTable) | unsigned(Partner::kCan) | unsigned(Partner::kKobito);
+constexpr unsigned kAll =
+    unsigned(Partner::kTable) | unsigned(Partner::kCan) | unsigned(Partner::kKobito);
 enum class Kind { kTable, kCan, kKobito };
 
 // A convex hull with polyhedral features: Bullet clips contact patches against the authored
 // faces (resting and sliding contacts get all their points at once, at the true surface); the
 // collision margin only pads the distance queries.
-Result<std::unique_ptr<btConvexHullShape>> Hull(const std::vector<glm::dvec3>& points, double margin) {
+Result<std::unique_ptr<btConvexHullShape>> Hull(const std::vector<glm::dvec3>& points,
+                                                double margin) {
   auto hull = std::make_unique<btConvexHullShape>();
   for (const auto& p : points) hull->addPoint(ToBt(p), false);
   hull->recalcLocalAabb();
   hull->setMargin(btScalar(margin));
-  if (!hull->initializePolyhedralFeatures()) return Fail("", "Bullet could not build the hull's faces");
+  if (!hull->initializePolyhedralFeatures())
+    return Fail("", "Bullet could not build the hull's faces");
   return hull;
 }
 
@@ -78,7 +81,10 @@ struct World::Impl {
   }
 
   explicit Impl(const WorldDef& d)
-      : def(d), bullet(std::make_unique<BulletWorld>(d)), world(bullet->world), dispatcher(bullet->dispatcher) {}
+      : def(d),
+        bullet(std::make_unique<BulletWorld>(d)),
+        world(bullet->world),
+        dispatcher(bullet->dispatcher) {}
 
   btTransform ComOf(const Pose& T_table_body) const {
     return ToBt(T_table_body) * btTransform(btQuaternion::getIdentity(), ToBt(character.com_m));
@@ -86,14 +92,17 @@ struct World::Impl {
 
   BodyState StateOf(const btRigidBody& b) const {
     Pose com = ToGlm(b.getWorldTransform());
-    return {.p_m = com * (-character.com_m), .q = com.q,
-            .v_m_s = ToGlm(b.getLinearVelocity()), .w_rad_s = ToGlm(b.getAngularVelocity())};
+    return {.p_m = com * (-character.com_m),
+            .q = com.q,
+            .v_m_s = ToGlm(b.getLinearVelocity()),
+            .w_rad_s = ToGlm(b.getAngularVelocity())};
   }
 
   bool Runaway(const btRigidBody& b) const {
     const btVector3 v = b.getLinearVelocity(), w = b.getAngularVelocity();
     const btVector3 p = b.getWorldTransform().getOrigin();
-    const bool finite = std::isfinite(p.x() + p.y() + p.z() + v.x() + v.y() + v.z() + w.x() + w.y() + w.z());
+    const bool finite =
+        std::isfinite(p.x() + p.y() + p.z() + v.x() + v.y() + v.z() + w.x() + w.y() + w.z());
     return !finite || v.length() > def.max_speed_m_s || w.length() > def.max_angular_speed_rad_s ||
            p.y() < def.fallen_below_m;
   }
@@ -126,7 +135,8 @@ struct World::Impl {
       const btCollisionObject* a = m->getBody0();
       const btCollisionObject* b = m->getBody1();
       if (a->getUserIndex2() == int(Kind::kCan)) std::swap(a, b);
-      if (a->getUserIndex2() != int(Kind::kKobito) || b->getUserIndex2() != int(Kind::kCan)) continue;
+      if (a->getUserIndex2() != int(Kind::kKobito) || b->getUserIndex2() != int(Kind::kCan))
+        continue;
       for (int p = 0; p < m->getNumContacts(); ++p) {
         if (m->getContactPoint(p).getDistance() < character.behaviour.touch_distance_m) {
           kobitos[a->getUserIndex()].view.touching_can = true;
@@ -180,7 +190,8 @@ Result<World> World::Create(const WorldDef& def, const CharacterDef& character) 
   w.bullet->table->setUserIndex2(int(Kind::kTable));
 
   const double half = def.can_size_m / 2;
-  w.can_shape = std::make_unique<btBoxShape>(btVector3(btScalar(half), btScalar(half), btScalar(half)));
+  w.can_shape =
+      std::make_unique<btBoxShape>(btVector3(btScalar(half), btScalar(half), btScalar(half)));
   w.can_shape->setMargin(btScalar(def.can.collision_margin_m));
   w.can_shape->setUserIndex(ShapeTag(Partner::kCan, kAll));
   w.can_shape->initializePolyhedralFeatures();
@@ -209,8 +220,10 @@ int World::AddKobito(const Pose& T_table_body, Behaviour behaviour) {
   info.m_startWorldTransform = w.ComOf(T_table_body);
   info.m_friction = btScalar(w.character.friction_standing);
   info.m_restitution = btScalar(w.character.restitution);
-  KobitoBody k{.body = std::make_unique<btRigidBody>(info), .spawn = T_table_body,
-               .behaviour = behaviour, .view = {}};
+  KobitoBody k{.body = std::make_unique<btRigidBody>(info),
+               .spawn = T_table_body,
+               .behaviour = behaviour,
+               .view = {}};
   const int id = int(w.kobitos.size());
   k.body->setActivationState(DISABLE_DEACTIVATION);  // the AI pushes it every step
   k.body->setUserIndex(id);
@@ -229,11 +242,13 @@ int World::AddCan(const Pose& T_table_can, CanMode mode) {
   if (dynamic) w.can_shape->calculateLocalInertia(btScalar(mass), inertia);
   CanBody c;
   c.motion = std::make_unique<btDefaultMotionState>(ToBt(T_table_can));
-  btRigidBody::btRigidBodyConstructionInfo info(btScalar(mass), c.motion.get(), w.can_shape.get(), inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(btScalar(mass), c.motion.get(), w.can_shape.get(),
+                                                inertia);
   info.m_friction = btScalar(w.def.can.friction);
   info.m_restitution = btScalar(w.def.can.restitution);
   c.body = std::make_unique<btRigidBody>(info);
-  if (!dynamic) c.body->setCollisionFlags(c.body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  if (!dynamic)
+    c.body->setCollisionFlags(c.body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
   c.body->setActivationState(DISABLE_DEACTIVATION);
   const int id = int(w.cans.size());
   c.body->setUserIndex(id);
@@ -251,9 +266,11 @@ void World::Tick() {
   Impl& w = *impl_;
   const double dt = w.def.substep_s();
   for (auto& k : w.kobitos) {
-    Decide(w.character, k.behaviour, w.StateOf(*k.body), w.PerceptionOf(k), w.def.tick_s(), k.view.ai);
+    Decide(w.character, k.behaviour, w.StateOf(*k.body), w.PerceptionOf(k), w.def.tick_s(),
+           k.view.ai);
     const bool moving = k.view.ai.posture == Posture::kNormal && k.view.ai.action != Action::kIdle;
-    k.body->setFriction(btScalar(moving ? w.character.friction_moving : w.character.friction_standing));
+    k.body->setFriction(
+        btScalar(moving ? w.character.friction_moving : w.character.friction_standing));
   }
   for (int step = 0; step < w.def.substeps; ++step) {
     const double f = double(step + 1) / w.def.substeps;

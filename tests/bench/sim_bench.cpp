@@ -36,8 +36,8 @@ constexpr int kWarmupTicks = 60;  // the crowd starts to walk and settles its co
 void BM_KobitoTick(benchmark::State& state) {
   const Data& d = Defaults();
   const int n = int(state.range(0));
-  auto run = kobito::sim::ScenarioRun::Create(d.world, d.character, d.scenarios, **d.scenarios.Find("crowd"),
-                                              {.count = n});
+  auto run = kobito::sim::ScenarioRun::Create(d.world, d.character, d.scenarios,
+                                              **d.scenarios.Find("crowd"), {.count = n});
   for (int i = 0; i < kWarmupTicks; ++i) run->Tick();
   for (auto _ : state) run->Tick();
   state.counters["kobitos"] = n;
@@ -46,14 +46,21 @@ void BM_KobitoTick(benchmark::State& state) {
 void BM_RagdollTick(benchmark::State& state) {
   const Data& d = Defaults();
   const int n = int(state.range(0));
-  kobito::sim::RagdollBaseline ragdolls(d.world, n, d.scenarios.Find("crowd").value()->crowd->spacing_m);
+  kobito::sim::RagdollBaseline ragdolls(d.world, n,
+                                        d.scenarios.Find("crowd").value()->crowd->spacing_m);
   for (int i = 0; i < kWarmupTicks; ++i) ragdolls.Tick();
   for (auto _ : state) ragdolls.Tick();
   state.counters["ragdolls"] = n;
   state.counters["bodies"] = ragdolls.body_count();
 }
 
-BENCHMARK(BM_KobitoTick)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+BENCHMARK(BM_KobitoTick)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.5);
 BENCHMARK(BM_RagdollTick)->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 
 // Collects each run's real time per iteration (one tick) for the ratio printed at the end.
@@ -81,10 +88,13 @@ int main(int argc, char** argv) {
   if (k.count(100) && r.count(100)) {
     const double budget_ms = 1000.0 / Defaults().world.tick_hz;
     const double per_kobito = k[100] / 100, per_ragdoll = r[100] / 100;
-    std::printf("\nper character per tick at 100: Kobito %.4f ms, ragdoll %.4f ms\n", per_kobito, per_ragdoll);
-    std::printf("fit a %.1f ms tick (linear from 100): %.0f Kobitos, %.0f ragdolls: ratio %.1fx\n", budget_ms,
-                budget_ms / per_kobito, budget_ms / per_ragdoll, per_ragdoll / per_kobito);
-    if (k.count(1000)) std::printf("1000 Kobitos measured: %.2f ms per tick (budget %.1f ms)\n", k[1000], budget_ms);
+    std::printf("\nper character per tick at 100: Kobito %.4f ms, ragdoll %.4f ms\n", per_kobito,
+                per_ragdoll);
+    std::printf("fit a %.1f ms tick (linear from 100): %.0f Kobitos, %.0f ragdolls: ratio %.1fx\n",
+                budget_ms, budget_ms / per_kobito, budget_ms / per_ragdoll,
+                per_ragdoll / per_kobito);
+    if (k.count(1000))
+      std::printf("1000 Kobitos measured: %.2f ms per tick (budget %.1f ms)\n", k[1000], budget_ms);
   }
   benchmark::Shutdown();
   return 0;

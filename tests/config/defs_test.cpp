@@ -1,6 +1,7 @@
 // The default data loads, and bad data is refused with the file and field named.
-#include <fstream>
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <regex>
 
 #include "kobito/config/character_def.hpp"
@@ -14,11 +15,12 @@ namespace {
 std::filesystem::path Data(const char* f) { return DefaultDataDir() / f; }
 
 // Copies a default file with one regex replacement applied, into a temporary file.
-std::filesystem::path Edited(const char* file, const std::string& pattern, const std::string& repl) {
+std::filesystem::path Edited(const char* file, const std::string& pattern,
+                             const std::string& repl) {
   std::ifstream in(Data(file));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::string edited = std::regex_replace(text, std::regex(pattern), repl,
-                                          std::regex_constants::format_first_only);
+  std::string edited =
+      std::regex_replace(text, std::regex(pattern), repl, std::regex_constants::format_first_only);
   EXPECT_NE(edited, text) << "pattern " << pattern << " not found in " << file;
   auto out = std::filesystem::temp_directory_path() / (std::string("edited_") + file);
   std::ofstream(out) << edited;
@@ -58,7 +60,8 @@ TEST(Defaults, MissingConstantNamesTheTable) {
 
 TEST(Defaults, EmptyShapeIsRefused) {
   // The floor-contact shape's point list is renamed away and replaced by an empty one.
-  auto path = Edited("kobito.toml", "(collides_with = \\[\"table\"\\]\\n)points_m", "$1points_m = []\nunused");
+  auto path = Edited("kobito.toml", "(collides_with = \\[\"table\"\\]\\n)points_m",
+                     "$1points_m = []\nunused");
   auto k = LoadCharacterDef(path);
   ASSERT_FALSE(k);
   EXPECT_NE(k.error().where.find("shape.floor_contact.points_m"), std::string::npos);
@@ -71,7 +74,8 @@ TEST(Defaults, NonConvexShapeIsRefused) {
   auto k = LoadCharacterDef(path);
   ASSERT_FALSE(k);
   EXPECT_NE(k.error().where.find("shape.can_contact.points_m"), std::string::npos);
-  EXPECT_EQ(k.error().what, "point 4 lies inside the hull of the others: the shape as written is not convex");
+  EXPECT_EQ(k.error().what,
+            "point 4 lies inside the hull of the others: the shape as written is not convex");
 }
 
 TEST(Defaults, UnknownScenarioListsTheKnownOnes) {
@@ -79,7 +83,8 @@ TEST(Defaults, UnknownScenarioListsTheKnownOnes) {
   ASSERT_TRUE(s);
   auto f = s->Find("dance");
   ASSERT_FALSE(f);
-  EXPECT_NE(f.error().what.find("unknown scenario 'dance' (known: stand, push,"), std::string::npos);
+  EXPECT_NE(f.error().what.find("unknown scenario 'dance' (known: stand, push,"),
+            std::string::npos);
 }
 
 TEST(ConvexHull, FlatPointsHaveNoVolume) {

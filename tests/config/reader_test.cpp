@@ -16,7 +16,8 @@ on = true
 p = [1.0, 2, 3.5]
 q = [1.0, 0.0, 0.0, 0.0]
 pts = [[0, 0, 0], [1, 0, 0]]
-)", "mem.toml");
+)",
+                       "mem.toml");
   ASSERT_TRUE(doc);
   TableReader root = doc->root();
   EXPECT_EQ(root.String("name"), "k");

@@ -2,6 +2,7 @@
 #include "kobito/config/tilt.hpp"
 
 #include <gtest/gtest.h>
+
 #include <numbers>
 #include <random>
 

@@ -1,9 +1,10 @@
 // `kobito sim` as a user runs it: a summary, a state log, and clear errors with exit code 2.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <gtest/gtest.h>
 #include <regex>
 
 #include "kobito/config/data_dir.hpp"
@@ -46,17 +47,20 @@ TEST(Cli, SimWritesTheStateLogAndASummary) {
 TEST(Cli, UnknownScenarioIsABadInput) {
   Output r = RunKobito("sim --scenario dance --out " + Temp("x.jsonl").string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.text.find("unknown scenario 'dance' (known: stand, push,"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("unknown scenario 'dance' (known: stand, push,"), std::string::npos)
+      << r.text;
 }
 
 TEST(Cli, BadDataNamesFileAndFieldAndLeavesTheOldLogAlone) {
   const auto data = Temp("data");
   std::filesystem::create_directories(data);
   for (const char* f : {"world.toml", "kobito.toml", "scenarios.toml"})
-    std::filesystem::copy_file(kobito::DefaultDataDir() / f, data / f, std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::copy_file(kobito::DefaultDataDir() / f, data / f,
+                               std::filesystem::copy_options::overwrite_existing);
   std::ifstream in(data / "kobito.toml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::ofstream(data / "kobito.toml") << std::regex_replace(text, std::regex("mass_kg = 0.04"), "mass_kg = -4.0");
+  std::ofstream(data / "kobito.toml")
+      << std::regex_replace(text, std::regex("mass_kg = 0.04"), "mass_kg = -4.0");
   const auto out = Temp("kept.jsonl");
   std::ofstream(out) << "precious\n";
   Output r = RunKobito("sim --scenario push --data " + data.string() + " --out " + out.string());

@@ -2,8 +2,9 @@
 // hash of the `trio` scenario.
 #include "kobito/runtime/state_log.hpp"
 
-#include <fstream>
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "../sim/sim_fixture.hpp"
 
@@ -16,7 +17,8 @@ std::string RunLog(const std::string& scenario, double seconds, std::uint64_t se
   EXPECT_TRUE(s);
   auto run = sim::ScenarioRun::Create(d.world, d.character, d.scenarios, **s, {.seed = seed});
   EXPECT_TRUE(run);
-  static const auto animation = animation::LoadCharacterAnimation(DefaultDataDir(), d.character.name);
+  static const auto animation =
+      animation::LoadCharacterAnimation(DefaultDataDir(), d.character.name);
   EXPECT_TRUE(animation) << animation.error().message();
   KobitoPoses poses(*animation);
   std::string log = StateLogHeader(scenario, run->world(), seed) + "\n";
@@ -37,19 +39,23 @@ std::uint64_t Fnv1a(const std::string& bytes) {
 TEST(StateLog, LineHasTheDesignFields) {
   std::string log = RunLog("push", 1.0 / 60);
   const std::string line = log.substr(log.find('\n') + 1);
-  for (const char* field : {"\"t\":0.016667", "\"frame\":1", "\"can\":{\"p\":[", "\"q\":[", "\"tracked\":false",
-                            "\"held\":false", "\"kobitos\":[{\"id\":0", "\"v\":[", "\"w\":[", "\"posture\":\"normal\"",
-                            "\"action\":\"turn_", "\"set\":\"walk\"", "\"k\":[0.0"})
+  for (const char* field :
+       {"\"t\":0.016667", "\"frame\":1", "\"can\":{\"p\":[", "\"q\":[", "\"tracked\":false",
+        "\"held\":false", "\"kobitos\":[{\"id\":0", "\"v\":[", "\"w\":[", "\"posture\":\"normal\"",
+        "\"action\":\"turn_", "\"set\":\"walk\"", "\"k\":[0.0"})
     EXPECT_NE(line.find(field), std::string::npos) << field << " in " << line;
 }
 
 TEST(StateLog, HeaderNamesFormatAndVersion) {
   std::string log = RunLog("trio", 0.0);
-  EXPECT_EQ(log.rfind("{\"format\":\"kobito-state-log\",\"version\":1,\"scenario\":\"trio\"", 0), 0u) << log;
+  EXPECT_EQ(log.rfind("{\"format\":\"kobito-state-log\",\"version\":1,\"scenario\":\"trio\"", 0),
+            0u)
+      << log;
 }
 
 TEST(StateLog, TwoRunsAreByteIdentical) {
-  for (const char* scenario : {"poke-left", "upside-down"}) EXPECT_EQ(RunLog(scenario, 5.0, 3), RunLog(scenario, 5.0, 3)) << scenario;
+  for (const char* scenario : {"poke-left", "upside-down"})
+    EXPECT_EQ(RunLog(scenario, 5.0, 3), RunLog(scenario, 5.0, 3)) << scenario;
 }
 
 // The golden hash pins the whole simulation: a change to physics, AI or data changes it. When a
@@ -65,7 +71,8 @@ TEST(StateLog, TrioMatchesTheGoldenHash) {
   ASSERT_TRUE(in) << "missing " << golden;
   std::uint64_t expected = 0;
   in >> std::hex >> expected;
-  EXPECT_EQ(hash, expected) << std::hex << "trio state log hash " << hash << ", golden " << expected;
+  EXPECT_EQ(hash, expected) << std::hex << "trio state log hash " << hash << ", golden "
+                            << expected;
 }
 
 }  // namespace

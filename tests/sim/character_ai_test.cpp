@@ -12,7 +12,9 @@ namespace {
 const CharacterDef& Def() { return DefaultData::Get().character; }
 
 BodyState Tilted(double pitch_deg, double roll_deg = 0.0, double yaw_deg = 0.0) {
-  return {.q = FromTilt({.pitch_rad = pitch_deg * kDeg, .roll_rad = roll_deg * kDeg, .yaw_rad = yaw_deg * kDeg})};
+  return {
+      .q = FromTilt(
+          {.pitch_rad = pitch_deg * kDeg, .roll_rad = roll_deg * kDeg, .yaw_rad = yaw_deg * kDeg})};
 }
 
 Perception CanAt(double x, double z) {
@@ -56,13 +58,15 @@ TEST(Posture, SettledOnItsFrontStandsUpAfterRestingLongEnough) {
 
 TEST(Posture, LyingOnASideDoesNotStandUp) {
   AiState ai{.posture = Posture::kSettle};
-  for (int i = 0; i < 120; ++i) Decide(Def(), Behaviour::kStand, Tilted(0.0, 60.0), {}, 1.0 / 60, ai);
+  for (int i = 0; i < 120; ++i)
+    Decide(Def(), Behaviour::kStand, Tilted(0.0, 60.0), {}, 1.0 / 60, ai);
   EXPECT_EQ(ai.posture, Posture::kSettle);
 }
 
 TEST(Posture, StandUpTimesOutIntoSettleToRetry) {
   AiState ai{.posture = Posture::kStandup};
-  for (int i = 0; i < 3 * 60 + 2; ++i) Decide(Def(), Behaviour::kStand, Tilted(50.0, 0.0), {}, 1.0 / 60, ai);
+  for (int i = 0; i < 3 * 60 + 2; ++i)
+    Decide(Def(), Behaviour::kStand, Tilted(50.0, 0.0), {}, 1.0 / 60, ai);
   EXPECT_EQ(ai.posture, Posture::kSettle);
 }
 
@@ -76,7 +80,8 @@ TEST(Behaviour, TurnsTowardsTheCan) {
   // Facing +z; +x is the Kobito's left.
   EXPECT_EQ(Choose(Tilted(0), CanAt(0.3, 0.0)), Action::kTurnLeft);
   EXPECT_EQ(Choose(Tilted(0), CanAt(-0.3, 0.0)), Action::kTurnRight);
-  EXPECT_EQ(Choose(Tilted(0), CanAt(0.0, -0.3)), Action::kTurnLeft);  // behind: either way, consistently
+  EXPECT_EQ(Choose(Tilted(0), CanAt(0.0, -0.3)),
+            Action::kTurnLeft);  // behind: either way, consistently
 }
 
 TEST(Behaviour, TurningHasHysteresis) {
@@ -121,7 +126,8 @@ TEST(Control, NormalPostureTorqueRightsAForwardTilt) {
 }
 
 TEST(Control, StandUpTorqueRightsAFaceDownBody) {
-  Wrench u = Control(Def(), Tilted(90.0), {.posture = Posture::kStandup, .action = Action::kStandup});
+  Wrench u =
+      Control(Def(), Tilted(90.0), {.posture = Posture::kStandup, .action = Action::kStandup});
   EXPECT_NEAR(glm::length(u.torque_nm), 0.1 * 90 * kDeg, 1e-9);  // 200 x 5e-4 N m/rad
   EXPECT_LT(u.torque_nm.x, 0.0);  // ex of a face-down body is still +x: rotate back up
 }
@@ -155,7 +161,8 @@ TEST(Control, PushForceAppliedHighCancelsTheBackwardTip) {
 }
 
 TEST(Control, TurnTorqueSaturatesAtN0) {
-  Wrench u = Control(Def(), Tilted(0.0), {.posture = Posture::kNormal, .action = Action::kTurnLeft});
+  Wrench u =
+      Control(Def(), Tilted(0.0), {.posture = Posture::kNormal, .action = Action::kTurnLeft});
   EXPECT_NEAR(u.torque_nm.y, 0.006, 1e-9);
 }
 

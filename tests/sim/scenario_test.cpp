@@ -8,7 +8,9 @@
 namespace kobito::sim {
 namespace {
 
-double PlaneDistance(const glm::dvec3& a, const glm::dvec3& b) { return std::hypot(a.x - b.x, a.z - b.z); }
+double PlaneDistance(const glm::dvec3& a, const glm::dvec3& b) {
+  return std::hypot(a.x - b.x, a.z - b.z);
+}
 
 // Heading error between the Kobito's forward axis and the direction to the can, degrees.
 double HeadingErrorDeg(const Sample& s) {
@@ -20,12 +22,14 @@ double HeadingErrorDeg(const Sample& s) {
 TEST(Scenario, PushReachesTheCanFacingItAndMovesIt10cmWithoutFalling) {
   auto run = RunScenario("push", 20.0);
   const glm::dvec3 can_start = run.front().can.T_table_can.p;
-  auto first_push = std::ranges::find_if(run, [](const Sample& s) { return s.kobito.ai.action == Action::kPush; });
+  auto first_push = std::ranges::find_if(
+      run, [](const Sample& s) { return s.kobito.ai.action == Action::kPush; });
   ASSERT_NE(first_push, run.end()) << "the Kobito never pushed";
   EXPECT_LT(HeadingErrorDeg(*first_push), 15.0) << "pushing at t = " << first_push->t_s;
   const double moved = PlaneDistance(run.back().can.T_table_can.p, can_start);
   EXPECT_GT(moved, 0.10) << "the can moved " << moved << " m";
-  for (const Sample& s : run) ASSERT_EQ(s.kobito.ai.posture, Posture::kNormal) << "fell at t = " << s.t_s;
+  for (const Sample& s : run)
+    ASSERT_EQ(s.kobito.ai.posture, Posture::kNormal) << "fell at t = " << s.t_s;
   testing::Test::RecordProperty("can_moved_mm", int(moved * 1000));
   testing::Test::RecordProperty("first_push_s", std::to_string(first_push->t_s));
 }
@@ -36,13 +40,17 @@ void ExpectPokeFallAndRecovery(const std::string& name, auto tipped) {
   auto run = RunScenario(name, 15.0);
   auto fall = std::ranges::find_if(run, tipped);
   ASSERT_NE(fall, run.end()) << name << ": never tipped over the expected way";
-  auto settle = std::find_if(fall, run.end(), [](const Sample& s) { return s.kobito.ai.posture == Posture::kSettle; });
+  auto settle = std::find_if(
+      fall, run.end(), [](const Sample& s) { return s.kobito.ai.posture == Posture::kSettle; });
   if (settle == run.end())  // the fall may have started settle before the tilt peaked
-    settle = std::find_if(run.begin(), fall, [](const Sample& s) { return s.kobito.ai.posture == Posture::kSettle; });
+    settle = std::find_if(run.begin(), fall,
+                          [](const Sample& s) { return s.kobito.ai.posture == Posture::kSettle; });
   ASSERT_NE(settle, run.end()) << name << ": never settled";
-  auto standup = std::find_if(settle, run.end(), [](const Sample& s) { return s.kobito.ai.posture == Posture::kStandup; });
+  auto standup = std::find_if(
+      settle, run.end(), [](const Sample& s) { return s.kobito.ai.posture == Posture::kStandup; });
   ASSERT_NE(standup, run.end()) << name << ": never stood up";
-  auto normal = std::find_if(standup, run.end(), [](const Sample& s) { return s.kobito.ai.posture == Posture::kNormal; });
+  auto normal = std::find_if(
+      standup, run.end(), [](const Sample& s) { return s.kobito.ai.posture == Posture::kNormal; });
   ASSERT_NE(normal, run.end()) << name << ": stand-up never finished";
   const Sample& end = run.back();
   EXPECT_EQ(end.kobito.ai.posture, Posture::kNormal);
@@ -75,12 +83,14 @@ TEST(Scenario, UpsideDownSettlesOnFrontOrBackThenStandsUp) {
     bool stood_up = false;
     for (size_t i = 1; i < run.size(); ++i) {
       const Sample &before = run[i - 1], &now = run[i];
-      if (before.kobito.ai.posture == Posture::kSettle && now.kobito.ai.posture == Posture::kStandup) {
+      if (before.kobito.ai.posture == Posture::kSettle &&
+          now.kobito.ai.posture == Posture::kStandup) {
         EXPECT_LT(std::abs(before.roll_deg), 20.0) << "seed " << seed << ": rested on a side";
         EXPECT_GT(std::abs(before.pitch_deg), 60.0) << "seed " << seed;
         EXPECT_LT(std::abs(before.pitch_deg), 120.0) << "seed " << seed << ": rested upside down";
       }
-      stood_up |= before.kobito.ai.posture == Posture::kStandup && now.kobito.ai.posture == Posture::kNormal;
+      stood_up |= before.kobito.ai.posture == Posture::kStandup &&
+                  now.kobito.ai.posture == Posture::kNormal;
     }
     EXPECT_TRUE(stood_up) << "seed " << seed;
     EXPECT_EQ(run.back().kobito.ai.posture, Posture::kNormal) << "seed " << seed;
@@ -105,8 +115,10 @@ TEST(Scenario, TrioKobitosStayOnTheTable) {
   const DefaultData& d = DefaultData::Get();
   for (int id = 0; id < 3; ++id) {
     for (const Sample& s : RunScenario("trio", 30.0, 0, id)) {
-      ASSERT_LT(std::abs(s.kobito.T_table_body.p.x), d.world.table_size_m.x / 2) << id << " at " << s.t_s;
-      ASSERT_LT(std::abs(s.kobito.T_table_body.p.z), d.world.table_size_m.z / 2) << id << " at " << s.t_s;
+      ASSERT_LT(std::abs(s.kobito.T_table_body.p.x), d.world.table_size_m.x / 2)
+          << id << " at " << s.t_s;
+      ASSERT_LT(std::abs(s.kobito.T_table_body.p.z), d.world.table_size_m.z / 2)
+          << id << " at " << s.t_s;
       ASSERT_GT(s.kobito.T_table_body.p.y, -0.01) << id << " at " << s.t_s;
     }
   }

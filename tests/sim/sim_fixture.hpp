@@ -2,6 +2,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+
 #include <numbers>
 #include <vector>
 
@@ -46,8 +47,8 @@ struct Sample {
 };
 
 // Runs a scenario for `seconds` and records Kobito `id` (and can 0) after every tick.
-inline std::vector<Sample> RunScenario(const std::string& name, double seconds, std::uint64_t seed = 0,
-                                       int id = 0) {
+inline std::vector<Sample> RunScenario(const std::string& name, double seconds,
+                                       std::uint64_t seed = 0, int id = 0) {
   const DefaultData& d = DefaultData::Get();
   auto scenario = d.scenarios.Find(name);
   EXPECT_TRUE(scenario) << name;

@@ -1,8 +1,9 @@
 // The Bullet world: partner-filtered shapes, kinematic cans, the table edge, resets.
+#include "kobito/sim/world.hpp"
+
 #include <cmath>
 
 #include "kobito/sim/ragdoll_baseline.hpp"
-#include "kobito/sim/world.hpp"
 #include "sim_fixture.hpp"
 
 namespace kobito::sim {
@@ -68,14 +69,16 @@ TEST(World, KobitoDoesNotWalkOffTheTableEdge) {
     w.Tick();
     max_x = std::max(max_x, w.kobito(0).T_table_body.p.x);
   }
-  EXPECT_LT(max_x, edge_x - 0.02) << "closest approach to the edge: " << (edge_x - max_x) * 1000 << " mm";
+  EXPECT_LT(max_x, edge_x - 0.02) << "closest approach to the edge: " << (edge_x - max_x) * 1000
+                                  << " mm";
   EXPECT_EQ(w.resets().kobitos, 0);
 }
 
 TEST(World, CanThatFallsOffTheTableIsPutBackAndCounted) {
   const DefaultData& d = DefaultData::Get();
   World w = MakeWorld();
-  w.AddCan({{d.world.table_size_m.x, 0.04, 0.0}, {1, 0, 0, 0}}, CanMode::kDynamic);  // off the table
+  w.AddCan({{d.world.table_size_m.x, 0.04, 0.0}, {1, 0, 0, 0}},
+           CanMode::kDynamic);  // off the table
   for (int i = 0; i < 60; ++i) {
     w.Tick();
     ASSERT_GT(w.can(0).T_table_can.p.y, d.world.fallen_below_m);
@@ -95,7 +98,8 @@ TEST(RagdollBaseline, StandsOnItsMotorsAndPins) {
   EXPECT_EQ(ragdolls.body_count(), 44);
   EXPECT_EQ(ragdolls.joint_count(), 40);
   for (int i = 0; i < 120; ++i) ragdolls.Tick();
-  for (int i = 0; i < 4; ++i) EXPECT_GT(ragdolls.head_height_m(i), 0.06) << "ragdoll " << i << " collapsed";
+  for (int i = 0; i < 4; ++i)
+    EXPECT_GT(ragdolls.head_height_m(i), 0.06) << "ragdoll " << i << " collapsed";
 }
 
 }  // namespace

@@ -3,11 +3,10 @@
 #pragma once
 
 #include <filesystem>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "kobito/config/error.hpp"
 
@@ -34,8 +33,8 @@ struct PostureGains {
   double balance_pitch_gain_n_per_rad = 0.0;       // eq. (4)
   double balance_velocity_gain_n_s_per_m = 0.0;
   double balance_rate_gain_n_s_per_rad = 0.0;
-  double settle_damping_n_s_per_m = 0.0;           // eq. (5)
-  double standup_stiffness_nm_per_rad = 0.0;       // eq. (6)
+  double settle_damping_n_s_per_m = 0.0;      // eq. (5)
+  double standup_stiffness_nm_per_rad = 0.0;  // eq. (6)
   double standup_damping_nm_s_per_rad = 0.0;
 };
 

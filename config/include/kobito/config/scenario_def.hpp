@@ -2,11 +2,10 @@
 #pragma once
 
 #include <filesystem>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 #include "kobito/config/error.hpp"
 
@@ -28,7 +27,7 @@ struct WaypointDef {
 
 struct CanSpawnDef {
   CanMode mode = CanMode::kDynamic;
-  glm::dvec3 p_m{0.0};  // centre of the cube
+  glm::dvec3 p_m{0.0};                 // centre of the cube
   std::vector<WaypointDef> waypoints;  // kinematic only; times strictly increasing
 };
 

@@ -9,8 +9,8 @@ namespace kobito {
 
 // Rigid transform T_a_b: maps points from frame b to frame a, p_a = q * p_b + p.
 struct Pose {
-  glm::dvec3 p{0.0};                      // metres
-  glm::dquat q{1.0, 0.0, 0.0, 0.0};       // unit quaternion (w, x, y, z)
+  glm::dvec3 p{0.0};                 // metres
+  glm::dquat q{1.0, 0.0, 0.0, 0.0};  // unit quaternion (w, x, y, z)
 
   glm::dvec3 operator*(const glm::dvec3& point) const { return q * point + p; }
   Pose operator*(const Pose& o) const { return {q * o.p + p, q * o.q}; }

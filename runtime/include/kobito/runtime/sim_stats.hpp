@@ -9,10 +9,10 @@
 namespace kobito::runtime {
 
 struct KobitoStats {
-  double distance_m = 0.0;     // walked on the table plane by the feet
-  int falls = 0;               // entries into settle
-  int standups = 0;            // stand-ups that reached normal
-  int pushes = 0;              // entries into push
+  double distance_m = 0.0;  // walked on the table plane by the feet
+  int falls = 0;            // entries into settle
+  int standups = 0;         // stand-ups that reached normal
+  int pushes = 0;           // entries into push
   double max_abs_pitch_deg = 0.0;
   double max_abs_roll_deg = 0.0;
 };

@@ -14,7 +14,8 @@ namespace kobito::runtime {
 inline constexpr int kStateLogVersion = 1;
 
 // {"format": "kobito-state-log", "version": 1, "scenario": ..., "tick_hz": ..., ...}
-std::string StateLogHeader(const std::string& scenario, const sim::World& world, std::uint64_t seed);
+std::string StateLogHeader(const std::string& scenario, const sim::World& world,
+                           std::uint64_t seed);
 
 // One tick's line, without the trailing newline. "can" is can 0 (absent without cans); with
 // more than one can, "cans" lists them all. Each Kobito's "set" and "k" (x, z, theta_x, theta_z;

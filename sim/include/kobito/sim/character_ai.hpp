@@ -5,11 +5,10 @@
 // docs/character-ai.md; its thresholds live in config/default/kobito.toml.
 #pragma once
 
-#include <string_view>
-
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <string_view>
 
 #include "kobito/config/character_def.hpp"
 #include "kobito/config/scenario_def.hpp"
@@ -25,17 +24,17 @@ std::string_view Name(Action a);
 
 // A character's rigid-body state in the table frame.
 struct BodyState {
-  glm::dvec3 p_m{0.0};        // body-frame origin (on the ground between the feet)
-  glm::dquat q{1, 0, 0, 0};   // T_table_body rotation
-  glm::dvec3 v_m_s{0.0};      // velocity of the centre of mass
-  glm::dvec3 w_rad_s{0.0};    // angular velocity
+  glm::dvec3 p_m{0.0};       // body-frame origin (on the ground between the feet)
+  glm::dquat q{1, 0, 0, 0};  // T_table_body rotation
+  glm::dvec3 v_m_s{0.0};     // velocity of the centre of mass
+  glm::dvec3 w_rad_s{0.0};   // angular velocity
 };
 
 // What the character knows of its surroundings, once per tick.
 struct Perception {
-  bool has_target = false;          // a can exists
-  glm::dvec3 target_m{0.0};         // the nearest can's centre
-  bool touching_can = false;        // its can-contact shape touches a can
+  bool has_target = false;            // a can exists
+  glm::dvec3 target_m{0.0};           // the nearest can's centre
+  bool touching_can = false;          // its can-contact shape touches a can
   glm::dvec2 table_half_size_m{0.0};  // the table top spans [-x, x] by [-z, z]
 };
 

@@ -28,7 +28,8 @@ class ScenarioRun {
   const ScenarioDef& scenario() const { return scenario_; }
 
  private:
-  ScenarioRun(World world, ScenarioDef scenario) : world_(std::move(world)), scenario_(std::move(scenario)) {}
+  ScenarioRun(World world, ScenarioDef scenario)
+      : world_(std::move(world)), scenario_(std::move(scenario)) {}
   World world_;
   ScenarioDef scenario_;  // with the crowd expanded into kobitos and cans
 };

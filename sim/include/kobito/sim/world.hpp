@@ -18,9 +18,9 @@
 namespace kobito::sim {
 
 struct KobitoView {
-  Pose T_table_body;              // body frame: origin at the feet, y up, z forward
-  glm::dvec3 v_m_s{0.0};          // centre-of-mass velocity, table frame
-  glm::dvec3 w_rad_s{0.0};        // angular velocity, table frame
+  Pose T_table_body;        // body frame: origin at the feet, y up, z forward
+  glm::dvec3 v_m_s{0.0};    // centre-of-mass velocity, table frame
+  glm::dvec3 w_rad_s{0.0};  // angular velocity, table frame
   AiState ai;
   bool touching_can = false;
 };
