@@ -76,8 +76,8 @@ TEST(KeyframeSet, ExactAtEveryKeyframeWhateverTheAxesItHoldsAlong) {
       }
 }
 
-// 10 000 random short paths through K, a tenth of them aimed across a wrap seam (x, z, theta_x)
-// or into the clamp of theta_z: every joint turns by at most L times the step, L the set's
+// 10 000 random short paths through K, four in ten of them aimed across a wrap seam (x, z,
+// theta_x) or into the clamp of theta_z: every joint turns by at most L times the step, L the set's
 // stated Lipschitz constant; and L of the shipped sets is at most 10 rad per unit of K.
 TEST(KeyframeSet, ContinuousAlongRandomPathsAndAcrossWrapSeams) {
   constexpr double kStatedMaxLipschitz = 10.0;
