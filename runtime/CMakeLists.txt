@@ -4,10 +4,11 @@ find_package(CLI11 REQUIRED)
 kobito_module(runtime SOURCES
   src/cmd_sim.cpp
   src/cmd_keyframes.cpp
+  src/cmd_track.cpp
   src/state_log.cpp
   src/sim_stats.cpp
   src/kobito_poses.cpp)
-target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation CLI11::CLI11)
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)
 target_include_directories(kobito PRIVATE src)

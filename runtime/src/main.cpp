@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   int exit_code = kobito::runtime::kExitOk;
   kobito::runtime::AddSimCommand(app, exit_code);
   kobito::runtime::AddKeyframesCommand(app, exit_code);
+  kobito::runtime::AddTrackCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -5,9 +5,11 @@
 namespace kobito::tracking {
 namespace {
 
+// q and -q are the same rotation; the log shows the one with w >= 0.
 std::string PQ(const Pose& T) {
-  return fmt::format(R"("p": [{}, {}, {}], "q": [{}, {}, {}, {}])", T.p.x, T.p.y, T.p.z, T.q.w,
-                     T.q.x, T.q.y, T.q.z);
+  const glm::dquat q = T.q.w < 0 ? -T.q : T.q;
+  return fmt::format(R"("p": [{}, {}, {}], "q": [{}, {}, {}, {}])", T.p.x, T.p.y, T.p.z, q.w, q.x,
+                     q.y, q.z);
 }
 
 }  // namespace
