@@ -1,6 +1,10 @@
 // TOML reading on top of toml++ (no exceptions), keeping toml++ out of the public header.
 #define TOML_EXCEPTIONS 0
 #define TOML_HEADER_ONLY 1
+// toml++ 3.3 asserts on some malformed input (e.g. "[[}a]]") where its code goes on to report a
+// parse error: in debug builds that assertion would abort on a user's typo. Use the library's
+// release behaviour (no assertions) in every build; its error paths are what we rely on.
+#define TOML_ASSERT(expr) static_assert(true)
 #include "kobito/config/reader.hpp"
 
 #include <fmt/format.h>
@@ -163,6 +167,10 @@ double TableReader::Number(std::string_view key, Range range) {
     Error(key, fmt::format("expected a number, found {}", TypeName(n)));
     return 0.0;
   }
+  if (!std::isfinite(*v)) {
+    Error(key, fmt::format("expected a finite number, found {}", *v));
+    return 0.0;
+  }
   if (!InRange(*v, range)) {
     Error(key, fmt::format("must be {} (got {})", FormatRange(range), *v));
     return 0.0;
@@ -225,6 +233,8 @@ std::vector<double> TableReader::NumberList(std::string_view key, Range range) {
         auto v = AsNumber(e);
         if (!v)
           Error(key, fmt::format("element {} is not a number", i));
+        else if (!std::isfinite(*v))
+          Error(key, fmt::format("element {} is not a finite number", i));
         else if (!InRange(*v, range))
           Error(key, fmt::format("element {} must be {} (got {})", i, FormatRange(range), *v));
         else

@@ -26,6 +26,6 @@ keyframes_cli(KeyframesCli.CheckNamesFileLineAndKeyframe 2 "keyframes|check|${BA
 keyframes_cli(KeyframesCli.EvalPrintsThePose 0 "keyframes|eval|${KEYFRAMES}/walk.toml|--at|0,0.25,0,0"
   "set 'walk' at x = 0, z = 0.25, theta_x = 0 deg.*shin_r[ .0-9-]+ 40.00")
 keyframes_cli(KeyframesCli.EvalOfABadFileIsABadInput 2 "keyframes|eval|${BAD}/nan.toml|--at|0,0,0,0"
-  "nan.toml:8: keyframe.0..joints.head: element 0 must be >= -1 and <= 1 .got nan.")
+  "nan.toml:8: keyframe.0..joints.head: element 0 is not a finite number")
 keyframes_cli(KeyframesCli.EvalNeedsFourCoordinates 2 "keyframes|eval|${KEYFRAMES}/walk.toml|--at|0,0"
   "--at")

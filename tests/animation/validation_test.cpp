@@ -50,7 +50,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"non_unit.toml", 6,
              "set 'bad', keyframe 0: joint 'head': quaternion must have unit norm (got "
              "1.019803903)"},
-        Case{"nan.toml", 8, "element 0 must be >= -1 and <= 1 (got nan)"},
+        Case{"nan.toml", 8, "element 0 is not a finite number"},
         Case{"holds_beside.toml", 13,
              "set 'bad', keyframe 2: gives no z coordinate, but keyframe 0 at the same point "
              "along the outer axes does; only a keyframe alone at its point can hold along z"},

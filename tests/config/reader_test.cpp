@@ -97,3 +97,29 @@ TEST(Reader, KeysComeInFileOrder) {
 
 }  // namespace
 }  // namespace kobito
+
+namespace kobito {
+namespace {
+
+// toml++ asserts on some malformed input in debug builds; the reader must still return an error.
+TEST(Reader, MalformedTableHeaderIsAnErrorNotACrash) {
+  for (const char* text : {"[[}keyframe]]\n", "[}a]\n", "a = [1, }\n", "[[a]]\n[a]\n"}) {
+    auto doc = ParseToml(text, "bad.toml");
+    EXPECT_FALSE(doc) << text;
+  }
+}
+
+TEST(Reader, NanIsNotANumberForTheReader) {
+  auto doc = ParseToml("q = [nan, 0.0, 0.0, 1.0]\nm = nan\n", "n.toml");
+  ASSERT_TRUE(doc);
+  doc->root().NumberList("q");
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->message(), "n.toml:1: q: element 0 is not a finite number");
+  auto doc2 = ParseToml("m = nan\n", "n.toml");
+  doc2->root().Number("m");
+  EXPECT_EQ(doc2->Finish()->message(), "n.toml:1: m: expected a finite number, found nan");
+}
+
+}  // namespace
+}  // namespace kobito
