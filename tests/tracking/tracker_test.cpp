@@ -102,3 +102,30 @@ TEST(Tracker, AllTagsHiddenLosesTheCanAfterTheTimeoutAndReacquires) {
 
 }  // namespace
 }  // namespace kobito::tracking
+
+namespace kobito::tracking {
+namespace {
+
+TEST(Tracker, MovingWindowFollowsTheCameraEveryFrame) {
+  DefaultData d = LoadDefaultData();
+  d.tracking.pose.camera_mode = CameraMode::kMoving;
+  d.scene.motion.sway_m = 0.08;
+  Tracker tracker(d.tracking);
+  std::mt19937 rng(9);
+  double worst_mm = 0, worst_can_mm = 0;
+  for (int i = 0; i < 150; ++i) {
+    const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, i);
+    const TrackOutput& out =
+        tracker.Update(StampNs(i) * kFrameNs, i, Detections(d, truth, rng, 0.15), true);
+    ASSERT_TRUE(out.camera_known && out.T_table_can_measured) << "frame " << i;
+    worst_mm =
+        std::max(worst_mm, 1000 * glm::length(out.T_table_camera.p - truth.T_table_camera.p));
+    worst_can_mm = std::max(worst_can_mm,
+                            1000 * glm::length(out.T_table_can_measured->p - truth.T_table_can.p));
+  }
+  EXPECT_LT(worst_mm, 5.0);
+  EXPECT_LT(worst_can_mm, 3.0);
+}
+
+}  // namespace
+}  // namespace kobito::tracking

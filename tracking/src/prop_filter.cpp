@@ -32,27 +32,31 @@ const PropState& PropFilter::Update(StampNs stamp_ns, const std::optional<Pose>&
     state_.unseen_s += dt;
     state_.tracked = state_.ever_seen && state_.unseen_s <= settings_.hold_s;
     state_.v_m_s = state_.w_rad_s = glm::dvec3(0);
-    dp_ = dr_ = glm::dvec3(0);
     return state_;
   }
-  const bool restart = !state_.ever_seen || !state_.tracked || dt <= 0;
+  // Since the previous measurement (frames without one may lie between).
+  const double dt_m = double(stamp_ns - last_raw_ns_) * 1e-9;
+  const bool restart = !state_.ever_seen || !state_.tracked || dt_m <= 0;
   if (restart) {
     state_.T_table_can = *measured;
     dp_ = dr_ = glm::dvec3(0);
   } else {
-    // Position.
-    const glm::dvec3 dp = (measured->p - state_.T_table_can.p) / dt;
-    dp_ += Alpha(settings_.derivative_cutoff_hz, dt) * (dp - dp_);
-    const double a_p = Alpha(settings_.min_cutoff_hz + settings_.beta * glm::length(dp_), dt);
-    state_.T_table_can.p += a_p * (measured->p - state_.T_table_can.p);
-    // Rotation: the same on the rotation from the filtered orientation to the measured one.
+    // Derivatives from consecutive raw measurements (as the One Euro paper's own code does; the
+    // filtered value lags and would inflate them), smoothed at the derivative cut-off.
+    const double a_d = Alpha(settings_.derivative_cutoff_hz, dt_m);
+    dp_ += a_d * ((measured->p - last_raw_.p) / dt_m - dp_);
     glm::dquat q_meas = measured->q;
+    if (glm::dot(q_meas, last_raw_.q) < 0) q_meas = -q_meas;
+    dr_ += a_d * (RotationVector(q_meas * glm::conjugate(last_raw_.q)) / dt_m - dr_);
+    // The value, at a cut-off that grows with speed.
+    const double a_p = Alpha(settings_.min_cutoff_hz + settings_.beta * glm::length(dp_), dt_m);
+    state_.T_table_can.p += a_p * (measured->p - state_.T_table_can.p);
     if (glm::dot(q_meas, state_.T_table_can.q) < 0) q_meas = -q_meas;
-    const glm::dvec3 delta = RotationVector(q_meas * glm::conjugate(state_.T_table_can.q));
-    dr_ += Alpha(settings_.derivative_cutoff_hz, dt) * (delta / dt - dr_);
-    const double a_r = Alpha(settings_.min_cutoff_hz + settings_.beta * glm::length(dr_), dt);
+    const double a_r = Alpha(settings_.min_cutoff_hz + settings_.beta * glm::length(dr_), dt_m);
     state_.T_table_can.q = glm::normalize(glm::slerp(state_.T_table_can.q, q_meas, a_r));
   }
+  last_raw_ = *measured;
+  last_raw_ns_ = stamp_ns;
   state_.v_m_s = dp_;
   state_.w_rad_s = dr_;
   state_.ever_seen = true;

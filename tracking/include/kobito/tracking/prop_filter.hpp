@@ -33,6 +33,8 @@ class PropFilter {
   PropSettings settings_;
   double resting_height_m_;
   PropState state_;
+  Pose last_raw_;  // the previous measurement and its stamp
+  StampNs last_raw_ns_ = 0;
   glm::dvec3 dp_{0};  // filtered derivatives
   glm::dvec3 dr_{0};
 };
