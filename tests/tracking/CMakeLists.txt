@@ -14,3 +14,5 @@ kobito_bench(tracking_bench SOURCES tracking_bench.cpp LIBS kobito::tracking)
 kobito_test(tracking_cli_tests LABEL integration SOURCES track_cli_test.cpp LIBS kobito::config)
 target_compile_definitions(tracking_cli_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(tracking_cli_tests kobito)
+
+kobito_test(tracking_hardware_tests LABEL hardware SOURCES v4l2_hardware_test.cpp LIBS kobito::tracking)

@@ -56,3 +56,34 @@ TEST(Detector, FindsTagCornersWithoutBiasAndMedianErrorUnderAThirdOfAPixel) {
 
 }  // namespace
 }  // namespace kobito::tracking
+
+namespace kobito::tracking {
+namespace {
+
+TEST(Detector, RejectsByDecisionMarginAndFindsTheSameInRegions) {
+  DefaultData d = LoadDefaultData();
+  auto renderer = SceneRenderer::Create(d.tracking, d.scene.look, TableTop(d.world));
+  ASSERT_TRUE(renderer);
+  GrayImage image = renderer->Render(ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0), 1);
+  DetectorSettings strict = d.tracking.detector;
+  strict.min_decision_margin = 1000;  // above any real margin
+  EXPECT_TRUE(TagDetector::Create(strict)->Detect(image).empty());
+  auto detector = TagDetector::Create(d.tracking.detector);
+  const auto all = detector->Detect(image);
+  ASSERT_FALSE(all.empty());
+  // A region around the first tag finds it again, in full-frame pixel coordinates.
+  const TagDetection& first = all.front();
+  const PixelRect box{int(first.corners_px[3].x) - 30, int(first.corners_px[3].y) - 30, 120, 120};
+  std::vector<PixelRect> regions{box, box};  // overlapping regions report a tag once
+  const auto again = detector->DetectInRegions(image, regions);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].id, first.id);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_LT(glm::length(again[0].corners_px[k] - first.corners_px[k]), 0.5);
+  auto unknown = TagDetector::Create({.family = "tag99h1"});
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().message(), "detector.family: unknown tag family 'tag99h1'");
+}
+
+}  // namespace
+}  // namespace kobito::tracking

@@ -200,3 +200,26 @@ TEST(TagTrack, MutatedTracksNeverCrashTheReader) {
 
 }  // namespace
 }  // namespace kobito::tracking
+
+namespace kobito::tracking {
+namespace {
+
+// A version-1 track kept in the repository (also the fuzz seed): the reader must keep reading it.
+// Made by TagTrackWriter from the default data; a new format version adds a new sample beside it.
+TEST(TagTrack, ReadsTheVersionOneSample) {
+  auto track = ReadTagTrack(std::filesystem::path(KOBITO_TEST_DATA_DIR) /
+                            "tracking/tag_track_corpus/two_frames.ktt");
+  ASSERT_TRUE(track) << track.error().message();
+  EXPECT_FALSE(track->warning);
+  ASSERT_EQ(track->frames.size(), 2u);
+  EXPECT_EQ(track->header.family, "tag36h11");
+  ASSERT_EQ(track->header.layouts.size(), 2u);
+  EXPECT_EQ(track->header.layouts[0].name, "table");
+  EXPECT_EQ(track->header.layouts[1].name, "can");
+  EXPECT_TRUE(track->frames[0].full_frame);
+  EXPECT_EQ(track->frames[1].stamp_ns, 33'333'333);
+  EXPECT_FALSE(track->frames[1].detections.empty());
+}
+
+}  // namespace
+}  // namespace kobito::tracking
