@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <map>
 #include <set>
@@ -355,7 +356,41 @@ std::optional<Error> TomlFile::Finish() {
   return std::nullopt;
 }
 
+// toml++ 3.3's is_non_ascii_horizontal_whitespace() reaches __builtin_unreachable() (undefined
+// behaviour) for most code points in its blocks 0, 11 and 63 of U+00A0..U+FEFF (found by
+// tests/config/reader_fuzz). This mirrors its test so such text is refused before parsing; in a
+// string, write the character as an escape (\u00B0).
+static bool TomlppMishandles(char32_t c) {
+  if (c <= 0xA0 || c >= 0xFEFF || c == 0x3000) return false;
+  const auto block = (std::uint64_t(c) - 0xA0) / 0x3FA;
+  return !((1ull << block) & 0x7FFFFFFFFFFFF75Eull) && block != 5 && block != 7;
+}
+
+static std::optional<std::string> UnsupportedCharacter(std::string_view text) {
+  int line = 1, column = 1;
+  for (size_t i = 0; i < text.size(); ++column) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    const size_t len = b < 0x80 ? 1 : b < 0xE0 ? 2 : b < 0xF0 ? 3 : 4;
+    if (b == '\n') ++line, column = 0;
+    if ((len == 2 || len == 3) && i + len <= text.size()) {
+      char32_t c = b & (len == 2 ? 0x1F : 0x0F);
+      for (size_t k = 1; k < len; ++k)
+        c = c << 6 | (static_cast<unsigned char>(text[i + k]) & 0x3F);
+      if (TomlppMishandles(c))
+        return fmt::format(
+            "{}:{}: character U+{:04X} is not supported (write it as an escape in a string)", line,
+            column, unsigned(c));
+    }
+    i += len;
+  }
+  return std::nullopt;
+}
+
 Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name) {
+  if (auto bad = UnsupportedCharacter(text)) {
+    const size_t colon = bad->find(": ");
+    return Fail(name.string() + ":" + bad->substr(0, colon), bad->substr(colon + 2));
+  }
   auto parsed = toml::parse(text, name.string());
   if (!parsed) {
     const auto& e = parsed.error();

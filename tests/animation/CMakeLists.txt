@@ -3,11 +3,8 @@ kobito_test(animation_tests LABEL unit
     animator_test.cpp containment_test.cpp
   LIBS kobito::animation)
 
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(keyframe_set_fuzz keyframe_set_fuzz.cpp)
-  target_compile_options(keyframe_set_fuzz PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(keyframe_set_fuzz PRIVATE kobito::animation -fsanitize=fuzzer)
-endif()
+kobito_fuzz(keyframe_set_fuzz SOURCES keyframe_set_fuzz.cpp LIBS kobito::animation
+            CORPUS ${PROJECT_SOURCE_DIR}/config/default/keyframes)
 
 kobito_bench(animation_bench SOURCES ../bench/animation_bench.cpp LIBS kobito::animation)
 

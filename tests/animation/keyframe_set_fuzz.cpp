@@ -1,5 +1,5 @@
-// libFuzzer target for the keyframe-set reader and builder (built with clang only):
-//   tests/animation/keyframe_set_fuzz -max_len=65536 CORPUS_DIR   (seed: config/default/keyframes)
+// libFuzzer target for the keyframe-set reader and builder (the `fuzz` preset builds it):
+//   scripts/fuzz, or build/fuzz/tests/animation/keyframe_set_fuzz CORPUS_DIR config/default/keyframes
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>

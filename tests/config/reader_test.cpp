@@ -123,3 +123,25 @@ TEST(Reader, NanIsNotANumberForTheReader) {
 
 }  // namespace
 }  // namespace kobito
+
+namespace kobito {
+namespace {
+
+// Found by reader_fuzz: toml++ 3.3 has undefined behaviour on many code points of U+00A1..U+FEFE;
+// the reader refuses them with the place named.
+TEST(Reader, CharactersTomlppMishandlesAreRefusedWithTheirPlace) {
+  auto doc = ParseToml("a = 1\n# pitch in \xC2\xB0\n", "u.toml");  // U+00B0 DEGREE SIGN
+  ASSERT_FALSE(doc);
+  EXPECT_EQ(doc.error().message(),
+            "u.toml:2:12: character U+00B0 is not supported (write it as an escape in a string)");
+  EXPECT_FALSE(ParseToml("x = 1 \xC8\xA3\n", "u.toml"));  // U+0223, the fuzzer's find
+  EXPECT_FALSE(ParseToml("# \xEF\xB0\x80\n", "u.toml"));  // U+FC00
+  auto escaped = ParseToml("unit = \"\\u00B0\"\n", "ok.toml");
+  ASSERT_TRUE(escaped);
+  EXPECT_EQ(escaped->root().String("unit"), "\xC2\xB0");
+  EXPECT_TRUE(ParseToml("name = \"Kobito \xE5\xB0\x8F\xE4\xBA\xBA\"\n",
+                        "ok.toml"));  // most Unicode is fine
+}
+
+}  // namespace
+}  // namespace kobito
