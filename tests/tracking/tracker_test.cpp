@@ -129,3 +129,34 @@ TEST(Tracker, MovingWindowFollowsTheCameraEveryFrame) {
 
 }  // namespace
 }  // namespace kobito::tracking
+
+namespace kobito::tracking {
+namespace {
+
+TEST(Tracker, StaticWindowHoldsItsPoseAndNoticesWhenMoved) {
+  DefaultData d = LoadDefaultData();
+  Tracker tracker(d.tracking);
+  std::mt19937 rng(4);
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  int i = 0;
+  auto step = [&] {
+    const DetectionPlan plan = tracker.Plan();
+    auto found = Detections(d, truth, rng, 0.15);
+    if (!plan.full_frame) std::erase_if(found, [](const TagDetection& t) { return t.id >= 10; });
+    tracker.Update(StampNs(i) * kFrameNs, i, found, plan.full_frame);
+    ++i;
+  };
+  for (int k = 0; k < 90; ++k) step();
+  const Pose held = tracker.output().T_table_camera;
+  EXPECT_LT(1000 * glm::length(held.p - truth.T_table_camera.p), 1.0);
+  // Someone moves the window 4 cm: the next full-frame pass notices, the pose is measured again.
+  truth.T_table_camera =
+      LookAt(d.scene.motion.eye_m + glm::dvec3(0.04, 0, 0), d.scene.motion.target_m);
+  for (int k = 0; k < d.tracking.roi.full_frame_interval + d.tracking.pose.static_refine_frames;
+       ++k)
+    step();
+  EXPECT_LT(1000 * glm::length(tracker.output().T_table_camera.p - truth.T_table_camera.p), 1.0);
+}
+
+}  // namespace
+}  // namespace kobito::tracking

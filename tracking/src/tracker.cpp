@@ -13,13 +13,25 @@ Tracker::Tracker(const TrackingDef& def) : def_(def), filter_(def.prop, def.can_
     can_corners_.emplace_back(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
 }
 
-void Tracker::UpdateCamera(std::span<const TagDetection> detections) {
+void Tracker::UpdateCamera(std::span<const TagDetection> detections, bool full_frame) {
   const bool holding = def_.pose.camera_mode == CameraMode::kStatic &&
                        static_count_ >= def_.pose.static_refine_frames;
+  // A held camera pose is checked on full-frame passes: a window that was moved starts over.
   PosePriors priors{.previous = T_camera_table_, .T_camera_table = std::nullopt};
-  out_.table = holding ? std::nullopt
-                       : SolveObjectPose(def_.camera, def_.table, detections, def_.pose, priors);
+  out_.table = holding && !full_frame
+                   ? std::nullopt
+                   : SolveObjectPose(def_.camera, def_.table, detections, def_.pose, priors);
   if (!out_.table) return;
+  if (holding) {
+    const Pose& m = out_.table->T_camera_object;
+    const Pose moved = Inverse(*T_camera_table_) * m;  // table-frame difference of the two poses
+    if (glm::length(moved.p) <= def_.pose.static_moved_m &&
+        AngleBetween(m.q, T_camera_table_->q) <= def_.pose.static_moved_rad)
+      return;
+    static_count_ = 0;
+    static_p_sum_ = glm::dvec3(0);
+    static_q_sum_ = glm::dvec4(0);
+  }
   if (def_.pose.camera_mode == CameraMode::kMoving) {
     T_camera_table_ = out_.table->T_camera_object;
     return;
@@ -45,7 +57,7 @@ const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
     out_.detections += def_.table.Find(d.id) || def_.can.Find(d.id) ? 1 : 0;
   frames_since_full_ = full_frame ? 0 : frames_since_full_ + 1;
 
-  UpdateCamera(detections);
+  UpdateCamera(detections, full_frame);
   out_.camera_known = T_camera_table_.has_value();
   if (out_.camera_known) out_.T_table_camera = Inverse(*T_camera_table_);
 

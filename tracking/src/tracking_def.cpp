@@ -109,6 +109,8 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
                              ? CameraMode::kMoving
                              : CameraMode::kStatic;
   def.pose.static_refine_frames = pose.Integer("static_refine_frames", Between(1, 100000));
+  def.pose.static_moved_m = pose.Number("static_moved_m", Positive());
+  def.pose.static_moved_rad = glm::radians(pose.Number("static_moved_deg", Positive()));
 
   TableReader prop = root.Table("prop");
   def.prop.hold_s = prop.Number("hold_s", NonNegative());

@@ -47,7 +47,7 @@ class Tracker {
   const TrackOutput& output() const { return out_; }
 
  private:
-  void UpdateCamera(std::span<const TagDetection> detections);
+  void UpdateCamera(std::span<const TagDetection> detections, bool full_frame);
   void AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
                  std::span<const glm::dvec3> points) const;
 

@@ -71,6 +71,8 @@ struct PoseSettings {
   double resting_err_slack_px = 0.15;
   CameraMode camera_mode = CameraMode::kStatic;
   int static_refine_frames = 60;
+  double static_moved_m = 0.005;  // a held camera pose this far off is re-measured
+  double static_moved_rad = 0.0087;
 };
 
 struct PropSettings {
