@@ -154,7 +154,8 @@ void Decide(const CharacterDef& def, Behaviour behaviour, const BodyState& body,
     ai.action = ChooseAction(def, body, seen, ai.action);
 }
 
-Wrench Control(const CharacterDef& def, const BodyState& body, const AiState& ai) {
+Wrench Control(const CharacterDef& def, const BodyState& body, const Perception& seen,
+               const AiState& ai) {
   const glm::dmat3 R = glm::mat3_cast(body.q);
   const glm::dvec3 ex = R[0], ey = R[1], ez = R[2];
   const double pitch = TiltOf(body.q).pitch_rad;
@@ -178,8 +179,8 @@ Wrench Control(const CharacterDef& def, const BodyState& body, const AiState& ai
               ez,
           feet);
       break;
-    case Posture::kSettle:  // eq. (5)
-      out.force_n += -g.settle_damping_n_s_per_m * body.v_m_s;
+    case Posture::kSettle:  // eq. (5), lying on the table
+      if (seen.on_table) out.force_n += -g.settle_damping_n_s_per_m * body.v_m_s;
       break;
     case Posture::kStandup:  // eq. (6)
       out.torque_nm += -g.standup_stiffness_nm_per_rad * pitch * ex -

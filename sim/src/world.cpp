@@ -47,6 +47,8 @@ struct KobitoBody {
   Pose spawn;
   Behaviour behaviour;
   KobitoView view;
+  bool on_table = false;  // from the last tick's contacts
+  Perception seen;        // this tick's, for the control laws
 };
 
 struct CanBody {
@@ -125,24 +127,29 @@ struct World::Impl {
       if (dist < best) best = dist, seen.has_target = true, seen.target_m = c.view.T_table_can.p;
     }
     seen.touching_can = k.view.touching_can;
+    seen.on_table = k.on_table;
     return seen;
   }
 
-  void UpdateTouching() {
-    for (auto& k : kobitos) k.view.touching_can = false;
+  // Which Kobitos touch a can (through their can-contact shape) or the table (floor contact).
+  void UpdateContacts() {
+    for (auto& k : kobitos) k.view.touching_can = k.on_table = false;
     for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
       const btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
       const btCollisionObject* a = m->getBody0();
       const btCollisionObject* b = m->getBody1();
-      if (a->getUserIndex2() == int(Kind::kCan)) std::swap(a, b);
-      if (a->getUserIndex2() != int(Kind::kKobito) || b->getUserIndex2() != int(Kind::kCan))
+      if (a->getUserIndex2() != int(Kind::kKobito)) std::swap(a, b);
+      if (a->getUserIndex2() != int(Kind::kKobito) || b->getUserIndex2() == int(Kind::kKobito))
         continue;
-      for (int p = 0; p < m->getNumContacts(); ++p) {
-        if (m->getContactPoint(p).getDistance() < character.behaviour.touch_distance_m) {
-          kobitos[a->getUserIndex()].view.touching_can = true;
-          break;
-        }
-      }
+      bool touching = false;
+      for (int p = 0; p < m->getNumContacts(); ++p)
+        touching |= m->getContactPoint(p).getDistance() < character.behaviour.touch_distance_m;
+      if (!touching) continue;
+      KobitoBody& k = kobitos[size_t(a->getUserIndex())];
+      if (b->getUserIndex2() == int(Kind::kCan))
+        k.view.touching_can = true;
+      else
+        k.on_table = true;
     }
   }
 
@@ -280,7 +287,7 @@ void World::Tick() {
       c.motion->setWorldTransform(ToBt(p));
     }
     for (auto& k : w.kobitos) {
-      Wrench u = Control(w.character, w.StateOf(*k.body), k.view.ai);
+      Wrench u = Control(w.character, w.StateOf(*k.body), k.seen, k.view.ai);
       k.body->applyCentralForce(ToBt(u.force_n));
       k.body->applyTorque(ToBt(u.torque_nm));
     }
@@ -289,7 +296,7 @@ void World::Tick() {
   for (auto& c : w.cans) c.from = c.to;
   w.ResetRunaways();
   w.UpdateViews();
-  w.UpdateTouching();
+  w.UpdateContacts();
   ++w.ticks;
 }
 

@@ -119,7 +119,7 @@ TEST(Behaviour, NoMovementOutsideTheNormalPosture) {
 
 TEST(Control, NormalPostureTorqueRightsAForwardTilt) {
   const BodyState b = Tilted(10.0);
-  Wrench u = Control(Def(), b, {.posture = Posture::kNormal, .action = Action::kIdle});
+  Wrench u = Control(Def(), b, {}, {.posture = Posture::kNormal, .action = Action::kIdle});
   // -k theta ex: 0.0375 N m/rad * 10 deg about the body's left axis, backwards.
   EXPECT_NEAR(u.torque_nm.x, -0.0375 * 10 * kDeg, 1e-9);
   EXPECT_EQ(glm::length(u.force_n), 0.0);
@@ -127,33 +127,39 @@ TEST(Control, NormalPostureTorqueRightsAForwardTilt) {
 
 TEST(Control, StandUpTorqueRightsAFaceDownBody) {
   Wrench u =
-      Control(Def(), Tilted(90.0), {.posture = Posture::kStandup, .action = Action::kStandup});
+      Control(Def(), Tilted(90.0), {}, {.posture = Posture::kStandup, .action = Action::kStandup});
   EXPECT_NEAR(glm::length(u.torque_nm), 0.1 * 90 * kDeg, 1e-9);  // 200 x 5e-4 N m/rad
   EXPECT_LT(u.torque_nm.x, 0.0);  // ex of a face-down body is still +x: rotate back up
 }
 
-TEST(Control, SettleDampsVelocity) {
+TEST(Control, SettleDampsVelocityOnTheTableOnly) {
   BodyState b = Tilted(90.0);
-  b.v_m_s = {0.1, 0.0, 0.0};
-  Wrench u = Control(Def(), b, {.posture = Posture::kSettle});
-  EXPECT_NEAR(u.force_n.x, -3.130 * 0.1, 1e-9);
+  b.v_m_s = {0.1, -0.2, 0.0};
+  Wrench lying = Control(Def(), b, {.on_table = true}, {.posture = Posture::kSettle});
+  EXPECT_NEAR(lying.force_n.x, -3.130 * 0.1, 1e-9);
+  EXPECT_NEAR(lying.force_n.y, 3.130 * 0.2, 1e-9);
+  Wrench flying = Control(Def(), b, {.on_table = false}, {.posture = Posture::kSettle});
+  EXPECT_EQ(glm::length(flying.force_n), 0.0);
 }
 
 TEST(Control, BalancePushesTheFeetTowardsTheTilt) {
-  Wrench u = Control(Def(), Tilted(10.0), {.posture = Posture::kBalance});
+  Wrench u = Control(Def(), Tilted(10.0), {}, {.posture = Posture::kBalance});
   EXPECT_NEAR(u.force_n.z, 4.569 * 10 * kDeg * std::cos(10 * kDeg), 1e-6);  // along the tilted ez
   EXPECT_GT(u.force_n.z, 0.0);
 }
 
 TEST(Control, WalkForceSaturatesAtF0) {
-  Wrench u = Control(Def(), Tilted(0.0), {.posture = Posture::kNormal, .action = Action::kWalk});
+  Wrench u =
+      Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kWalk});
   EXPECT_NEAR(glm::length(u.force_n), 0.12, 1e-9);  // Kpf * 0.15 m/s = 0.24 N > F0
   EXPECT_GT(u.force_n.z, 0.0);
 }
 
 TEST(Control, PushForceAppliedHighCancelsTheBackwardTip) {
-  Wrench walk = Control(Def(), Tilted(0.0), {.posture = Posture::kNormal, .action = Action::kWalk});
-  Wrench push = Control(Def(), Tilted(0.0), {.posture = Posture::kNormal, .action = Action::kPush});
+  Wrench walk =
+      Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kWalk});
+  Wrench push =
+      Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kPush});
   EXPECT_NEAR(glm::length(push.force_n), 0.24, 1e-9);
   // At the feet the forward force tips the body back (-x torque); a quarter below the top, forward.
   EXPECT_LT(walk.torque_nm.x, 0.0);
@@ -162,7 +168,7 @@ TEST(Control, PushForceAppliedHighCancelsTheBackwardTip) {
 
 TEST(Control, TurnTorqueSaturatesAtN0) {
   Wrench u =
-      Control(Def(), Tilted(0.0), {.posture = Posture::kNormal, .action = Action::kTurnLeft});
+      Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kTurnLeft});
   EXPECT_NEAR(u.torque_nm.y, 0.006, 1e-9);
 }
 

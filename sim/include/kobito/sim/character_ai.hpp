@@ -35,6 +35,7 @@ struct Perception {
   bool has_target = false;            // a can exists
   glm::dvec3 target_m{0.0};           // the nearest can's centre
   bool touching_can = false;          // its can-contact shape touches a can
+  bool on_table = false;              // its floor-contact shape touches the table
   glm::dvec2 table_half_size_m{0.0};  // the table top spans [-x, x] by [-z, z]
 };
 
@@ -58,7 +59,9 @@ void Decide(const CharacterDef& def, Behaviour behaviour, const BodyState& body,
 
 // Every physics step: posture force and torque of the current posture, plus, in the normal
 // posture, the movement force and torque of the current action, each applied at its point
-// (the feet, or a quarter of the height below the top while pushing).
-Wrench Control(const CharacterDef& def, const BodyState& body, const AiState& ai);
+// (the feet, or a quarter of the height below the top while pushing). The settle damping acts
+// only on the table: a Kobito in the air falls freely.
+Wrench Control(const CharacterDef& def, const BodyState& body, const Perception& seen,
+               const AiState& ai);
 
 }  // namespace kobito::sim
