@@ -6,7 +6,6 @@ kobito_test(animation_tests LABEL unit
 kobito_fuzz(keyframe_set_fuzz SOURCES keyframe_set_fuzz.cpp LIBS kobito::animation
             CORPUS ${PROJECT_SOURCE_DIR}/config/default/keyframes)
 
-kobito_bench(animation_bench SOURCES ../bench/animation_bench.cpp LIBS kobito::animation)
 
 # `kobito keyframes` through the built binary: the exit codes and messages a designer sees.
 set(KEYFRAMES ${PROJECT_SOURCE_DIR}/config/default/keyframes)

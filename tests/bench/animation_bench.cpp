@@ -2,7 +2,7 @@
 // through the Animator with F and cross-fades) against freeform gradient-band interpolation, the
 // scattered-point blend of engine blend spaces, over the same keyframes, in the same run.
 // Prints the speed ratio at the end; the goal is under 1 ms per frame for 1000 characters.
-//   build/release/tests/animation/animation_bench
+//   build/release/tests/bench/animation_bench
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
