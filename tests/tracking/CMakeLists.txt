@@ -3,11 +3,8 @@ kobito_test(tracking_tests LABEL unit
           frame_source_test.cpp v4l2_source_test.cpp prop_filter_test.cpp
   LIBS kobito::tracking kobito_opencv)
 
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(tag_track_fuzz tag_track_fuzz.cpp)
-  target_compile_options(tag_track_fuzz PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(tag_track_fuzz PRIVATE kobito::tracking -fsanitize=fuzzer)
-endif()
+kobito_fuzz(tag_track_fuzz SOURCES tag_track_fuzz.cpp LIBS kobito::tracking
+  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/../data/tracking/tag_track_corpus)
 
 kobito_bench(tracking_bench SOURCES tracking_bench.cpp LIBS kobito::tracking)
 

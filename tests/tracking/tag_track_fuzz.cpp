@@ -1,4 +1,4 @@
-// libFuzzer target for the tag-track reader (built with clang only):
+// libFuzzer target for the tag-track reader (clang builds: the fuzz preset, scripts/fuzz):
 //   tests/tracking/tag_track_fuzz -max_len=65536 CORPUS_DIR
 #include <cstddef>
 #include <cstdint>
