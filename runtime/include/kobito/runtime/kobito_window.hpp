@@ -1,0 +1,126 @@
+// The Kobito Window (shared/DESIGN.md, issue 5): the camera frame as background with the Kobitos
+// drawn into it from their poses, hidden behind the can, casting soft shadows on the table.
+// docs/kobito-window.md describes the passes and the lens-distortion scheme.
+//
+// Registration: the CG is rendered through the ideal pinhole of the camera model and then warped
+// by the model's plumb-bob distortion, so it lands on the raw (distorted) camera frame, which is
+// copied pixel for pixel. The drawn image has the camera's size; the window shows it scaled to
+// fit (letterboxed) and --screenshot saves it at the camera's size.
+//
+// Threading: a KobitoWindow owns a GL context; create it, draw and destroy it on one thread.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "kobito/animation/model.hpp"
+#include "kobito/animation/skeleton.hpp"
+#include "kobito/config/error.hpp"
+#include "kobito/config/types.hpp"
+#include "kobito/tracking/image.hpp"
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::runtime {
+
+// config/default/window.toml.
+struct WindowSettings {
+  // [window]
+  std::string title = "Kobito Window";
+  bool fullscreen = false;
+  int monitor = 0;                // fullscreen: index into the connected monitors (0: primary)
+  glm::ivec2 size_px{1280, 720};  // windowed: the window's initial size; resizable
+  bool vsync = true;
+  // [look]
+  std::vector<glm::dvec3> kobito_colours{{0.15, 0.75, 0.20}};  // sRGB 0..1, by KobitoDraw::colour
+  double ambient = 0.45;                                       // unlit share of a colour
+  glm::dvec3 light_dir{0.28, 0.94, 0.19};  // unit, towards the light, table frame
+  // [shadow]
+  int map_px = 2048;          // shadow map edge, texels
+  double softness_m = 0.004;  // penumbra radius on the table
+  double darkness = 0.5;      // share of the light a full shadow takes from the table
+  bool can_casts = true;      // the can proxy casts a shadow too
+  // [clip]
+  double near_m = 0.02, far_m = 10.0;  // camera clip planes
+};
+
+// Reads window.toml; errors name file:line and field (unknown fields are errors).
+Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file);
+
+// An 8-bit camera frame: row-major without padding, 1 channel (grey) or 3 (B, G, R as OpenCV).
+struct FrameView {
+  int width_px = 0;
+  int height_px = 0;
+  int channels = 1;
+  std::span<const std::uint8_t> pixels;  // width_px * height_px * channels bytes
+};
+FrameView View(const tracking::GrayImage& image);
+
+// One Kobito to draw. `pose` (owned by the caller, valid during Draw) holds the model's joints.
+struct KobitoDraw {
+  Pose T_table_body;
+  const animation::Pose* pose = nullptr;
+  int colour = 0;  // index into WindowSettings::kobito_colours, taken modulo their count
+};
+
+// Everything one frame shows, all derived from the frame drawn as background.
+struct SceneView {
+  FrameView frame;  // the camera model's size
+  Pose T_camera_table;
+  Pose T_table_can;
+  double can_edge_m = 0.08;
+  bool can_present = true;  // false: no can proxy (can not tracked)
+  std::span<const KobitoDraw> kobitos;
+};
+
+struct DrawStats {
+  int kobitos_drawn = 0;
+  int kobitos_skipped = 0;  // non-finite body pose or joint rotation: not drawn
+  double cpu_ms = 0;        // time spent in Draw (GL commands issued; the GPU may still run)
+};
+
+// A drawn image: camera size, rows top first, B, G, R bytes.
+struct ColorImage {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<std::uint8_t> bgr;
+};
+
+enum class Presentation { kVisible, kHidden };  // kHidden: no window shown (headless, tests)
+
+class KobitoWindow {
+ public:
+  // Opens the window (fullscreen or windowed per `settings`; hidden for kHidden) with an OpenGL
+  // 3.3 core context and builds the GPU resources. `table_size_m`: the table top's width (x) and
+  // depth (z), where shadows fall. Fails with GLFW's or GL's message (no display, no GL 3.3,
+  // monitor index out of range).
+  static Result<KobitoWindow> Create(const WindowSettings& settings,
+                                     const tracking::CameraModel& camera,
+                                     const animation::Model& model, glm::dvec2 table_size_m,
+                                     Presentation presentation);
+  ~KobitoWindow();
+  KobitoWindow(KobitoWindow&&) noexcept;
+  KobitoWindow& operator=(KobitoWindow&&) noexcept;
+
+  // Draws one frame and, when visible, shows it. Asserts that the frame has the camera's size and
+  // 1 or 3 channels and that each pose has the model's joints. Does not allocate.
+  DrawStats Draw(const SceneView& scene);
+  // The last drawn image (blocks until the GPU is done). `out` is resized on first use only.
+  void ReadBack(ColorImage& out) const;
+  // Writes the last drawn image as PNG (beside the target, then renamed over it).
+  Result<void> SaveScreenshot(const std::filesystem::path& png_file) const;
+  // Processes window events; true once the user closed the window or pressed Escape.
+  bool PollEvents();
+
+ private:
+  struct Impl;
+  explicit KobitoWindow(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kobito::runtime

@@ -1,0 +1,598 @@
+#include "kobito/runtime/kobito_window.hpp"
+
+// epoxy before GLFW, which must not include GL headers itself.
+#include "gl_objects.hpp"
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/mat3x3.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <system_error>
+
+#include "lens_warp.hpp"
+#include "shaders.hpp"
+
+namespace kobito::runtime {
+namespace {
+
+// GLFW reports errors through a callback; the last one is kept for the Error returned.
+std::string g_glfw_error;
+int g_glfw_users = 0;
+
+void OnGlfwError(int code, const char* text) {
+  g_glfw_error = fmt::format("{} (GLFW 0x{:x})", text, code);
+}
+
+void OnKey(GLFWwindow* window, int key, int /*scancode*/, int action, int /*mods*/) {
+  if (key == GLFW_KEY_ESCAPE && action == GLFW_PRESS) glfwSetWindowShouldClose(window, GLFW_TRUE);
+}
+
+glm::dmat4 Matrix(const Pose& T) {
+  glm::dmat4 m = glm::mat4_cast(T.q);
+  m[3] = glm::dvec4(T.p, 1.0);
+  return m;
+}
+
+bool Finite(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+bool Finite(const glm::dquat& q) { return std::isfinite(q.w) && Finite(glm::dvec3(q.x, q.y, q.z)); }
+bool Finite(const Pose& T) { return Finite(T.p) && Finite(T.q); }
+bool Finite(const animation::Pose& pose) {
+  return Finite(pose.root_m) &&
+         std::all_of(pose.local_rotations.begin(), pose.local_rotations.end(),
+                     [](const glm::dquat& q) { return Finite(q); });
+}
+
+// OpenGL clip space from the camera frame (x right, y down, z forward) for the ideal pinhole,
+// into a buffer covering pixels origin .. origin + size. Image rows map to GL rows unflipped
+// (row 0 at GL y = 0), so textures and read-backs keep the image's row order.
+glm::dmat4 PinholeProjection(const tracking::CameraModel& c, glm::ivec2 origin, glm::ivec2 size,
+                             double near_m, double far_m) {
+  glm::dmat4 p(0.0);
+  p[0][0] = 2.0 * c.fx_px / size.x;
+  p[1][1] = 2.0 * c.fy_px / size.y;
+  p[2][0] = 2.0 * (c.cx_px - origin.x + 0.5) / size.x - 1.0;
+  p[2][1] = 2.0 * (c.cy_px - origin.y + 0.5) / size.y - 1.0;
+  p[2][2] = (far_m + near_m) / (far_m - near_m);
+  p[2][3] = 1.0;
+  p[3][2] = -2.0 * far_m * near_m / (far_m - near_m);
+  return p;
+}
+
+struct IndexRange {
+  GLsizei count = 0;
+  size_t first_byte = 0;
+};
+
+}  // namespace
+
+FrameView View(const tracking::GrayImage& image) {
+  return {image.width, image.height, 1, image.pixels};
+}
+
+struct KobitoWindow::Impl {
+  GLFWwindow* window = nullptr;
+  Presentation presentation = Presentation::kHidden;
+  WindowSettings settings;
+  tracking::CameraModel camera;
+  animation::Skeleton skeleton;
+  LensWarp warp;
+  glm::dmat4 light_clip_from_table{1.0};  // the light's view-projection
+  glm::dmat4 shadow_from_table{1.0};      // the same to shadow-map coordinates, [0, 1]^3
+  glm::dmat4 projection{1.0};
+  double kernel_uv = 0;
+
+  gl::Program depth, kobito, catcher, composite;
+  struct {
+    GLint depth_clip, kobito_clip, kobito_normal, kobito_colour, kobito_light, kobito_ambient;
+    GLint catcher_clip, catcher_shadow, catcher_map, catcher_kernel, catcher_darkness, catcher_bias;
+    GLint composite_output, composite_buffer, composite_cg, composite_background;
+  } u{};
+
+  gl::VertexArray mesh_vao, catcher_vao, warp_vao;
+  gl::Buffer mesh_vbo, mesh_ibo, catcher_vbo, warp_vbo, warp_ibo;
+  std::vector<IndexRange> joint_ranges;  // per joint; count 0: no geometry
+  IndexRange cube;                       // unit cube for the can
+  GLsizei warp_index_count = 0;
+
+  gl::Texture shadow_map, cg_colour, cg_depth, output_colour, background;
+  gl::Framebuffer shadow_fbo, cg_fbo, output_fbo;
+  int background_channels = 0;
+
+  std::vector<glm::dmat4> T_body_joint;  // scratch, joint count
+
+  ~Impl() {
+    // GL objects go before their context.
+    if (window) glfwMakeContextCurrent(window);
+    depth = {}, kobito = {}, catcher = {}, composite = {};
+    mesh_vao = {}, catcher_vao = {}, warp_vao = {};
+    mesh_vbo = {}, mesh_ibo = {}, catcher_vbo = {}, warp_vbo = {}, warp_ibo = {};
+    shadow_map = {}, cg_colour = {}, cg_depth = {}, output_colour = {}, background = {};
+    shadow_fbo = {}, cg_fbo = {}, output_fbo = {};
+    if (window) glfwDestroyWindow(window);
+    if (--g_glfw_users == 0) glfwTerminate();
+  }
+
+  Result<void> BuildPrograms();
+  void UploadMeshes(const animation::Model& model);
+  void UploadCatcher(glm::dvec2 table_size_m);
+  void UploadWarp();
+  Result<void> MakeTargets();
+  void FitShadow(glm::dvec2 table_size_m);
+  void UploadBackground(const FrameView& frame);
+  template <class DrawJoint>
+  void ForEachJoint(const SceneView& scene, DrawJoint&& draw_joint);
+  void Present();
+};
+
+Result<void> KobitoWindow::Impl::BuildPrograms() {
+  auto d = gl::BuildProgram("depth", shaders::kDepthVertex, shaders::kDepthFragment);
+  if (!d) return std::unexpected(d.error());
+  auto k = gl::BuildProgram("kobito", shaders::kKobitoVertex, shaders::kKobitoFragment);
+  if (!k) return std::unexpected(k.error());
+  auto c = gl::BuildProgram("catcher", shaders::kCatcherVertex, shaders::kCatcherFragment);
+  if (!c) return std::unexpected(c.error());
+  auto m = gl::BuildProgram("composite", shaders::kCompositeVertex, shaders::kCompositeFragment);
+  if (!m) return std::unexpected(m.error());
+  depth = std::move(*d), kobito = std::move(*k), catcher = std::move(*c), composite = std::move(*m);
+  u.depth_clip = glGetUniformLocation(depth.get(), "u_clip_from_object");
+  u.kobito_clip = glGetUniformLocation(kobito.get(), "u_clip_from_object");
+  u.kobito_normal = glGetUniformLocation(kobito.get(), "u_camera_from_object");
+  u.kobito_colour = glGetUniformLocation(kobito.get(), "u_colour");
+  u.kobito_light = glGetUniformLocation(kobito.get(), "u_light_camera");
+  u.kobito_ambient = glGetUniformLocation(kobito.get(), "u_ambient");
+  u.catcher_clip = glGetUniformLocation(catcher.get(), "u_clip_from_table");
+  u.catcher_shadow = glGetUniformLocation(catcher.get(), "u_shadow_from_table");
+  u.catcher_map = glGetUniformLocation(catcher.get(), "u_shadow_map");
+  u.catcher_kernel = glGetUniformLocation(catcher.get(), "u_kernel_uv");
+  u.catcher_darkness = glGetUniformLocation(catcher.get(), "u_darkness");
+  u.catcher_bias = glGetUniformLocation(catcher.get(), "u_bias");
+  u.composite_output = glGetUniformLocation(composite.get(), "u_output_size");
+  u.composite_buffer = glGetUniformLocation(composite.get(), "u_buffer_size");
+  u.composite_cg = glGetUniformLocation(composite.get(), "u_cg");
+  u.composite_background = glGetUniformLocation(composite.get(), "u_background");
+  return {};
+}
+
+// All joint meshes and the can's unit cube in one vertex and one index buffer.
+void KobitoWindow::Impl::UploadMeshes(const animation::Model& model) {
+  std::vector<float> vertices;  // x, y, z, nx, ny, nz
+  std::vector<uint32_t> indices;
+  auto add = [&](const std::vector<glm::dvec3>& p, const std::vector<glm::dvec3>& n,
+                 const std::vector<uint32_t>& idx) {
+    const auto base = static_cast<uint32_t>(vertices.size() / 6);
+    for (size_t i = 0; i < p.size(); ++i) {
+      for (double v : {p[i].x, p[i].y, p[i].z, n[i].x, n[i].y, n[i].z})
+        vertices.push_back(static_cast<float>(v));
+    }
+    IndexRange range{static_cast<GLsizei>(idx.size()), indices.size() * sizeof(uint32_t)};
+    for (uint32_t i : idx) indices.push_back(base + i);
+    return range;
+  };
+  for (const animation::JointMesh& mesh : model.meshes)
+    joint_ranges.push_back(add(mesh.positions_m, mesh.normals, mesh.indices));
+
+  std::vector<glm::dvec3> corners;
+  for (int i = 0; i < 8; ++i)
+    corners.emplace_back(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+  const std::vector<uint32_t> cube_idx = {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
+                                          2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+  cube = add(corners, std::vector<glm::dvec3>(8, glm::dvec3(0, 1, 0)), cube_idx);
+
+  mesh_vao = gl::MakeVertexArray();
+  mesh_vbo = gl::MakeBuffer();
+  mesh_ibo = gl::MakeBuffer();
+  glBindVertexArray(mesh_vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, mesh_vbo.get());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+               vertices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_ibo.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+               indices.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                        reinterpret_cast<void*>(3 * sizeof(float)));
+}
+
+void KobitoWindow::Impl::UploadCatcher(glm::dvec2 table) {
+  const float x = static_cast<float>(table.x / 2), z = static_cast<float>(table.y / 2);
+  const std::array<float, 12> quad = {-x, 0, -z, x, 0, -z, -x, 0, z, x, 0, z};
+  catcher_vao = gl::MakeVertexArray();
+  catcher_vbo = gl::MakeBuffer();
+  glBindVertexArray(catcher_vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, catcher_vbo.get());
+  glBufferData(GL_ARRAY_BUFFER, sizeof(quad), quad.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+}
+
+void KobitoWindow::Impl::UploadWarp() {
+  std::vector<float> vertices;
+  for (size_t k = 0; k < warp.output_px.size(); ++k) {
+    for (float v :
+         {warp.output_px[k].x, warp.output_px[k].y, warp.buffer_px[k].x, warp.buffer_px[k].y})
+      vertices.push_back(v);
+  }
+  std::vector<uint32_t> indices;
+  for (int j = 0; j + 1 < warp.rows; ++j) {
+    for (int i = 0; i + 1 < warp.columns; ++i) {
+      const auto a = static_cast<uint32_t>(j * warp.columns + i), b = a + 1;
+      const auto c = a + static_cast<uint32_t>(warp.columns), d = c + 1;
+      for (uint32_t v : {a, b, d, a, d, c}) indices.push_back(v);
+    }
+  }
+  warp_index_count = static_cast<GLsizei>(indices.size());
+  warp_vao = gl::MakeVertexArray();
+  warp_vbo = gl::MakeBuffer();
+  warp_ibo = gl::MakeBuffer();
+  glBindVertexArray(warp_vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, warp_vbo.get());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+               vertices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, warp_ibo.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+               indices.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+                        reinterpret_cast<void*>(2 * sizeof(float)));
+}
+
+namespace {
+
+gl::Texture MakeTarget(GLenum internal, GLenum format, GLenum type, glm::ivec2 size, GLint filter) {
+  gl::Texture t = gl::MakeTexture();
+  glBindTexture(GL_TEXTURE_2D, t.get());
+  glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), size.x, size.y, 0, format, type,
+               nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return t;
+}
+
+}  // namespace
+
+Result<void> KobitoWindow::Impl::MakeTargets() {
+  const glm::ivec2 map(settings.map_px);
+  shadow_map =
+      MakeTarget(GL_DEPTH_COMPONENT24, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, map, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  // Outside the map: lit.
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+  const std::array<float, 4> far_border = {1, 1, 1, 1};
+  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, far_border.data());
+  shadow_fbo = gl::MakeFramebuffer();
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo.get());
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_map.get(), 0);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  if (auto ok = gl::CheckFramebuffer("shadow map"); !ok) return ok;
+
+  cg_colour = MakeTarget(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, warp.size_px, GL_LINEAR);
+  cg_depth = MakeTarget(GL_DEPTH_COMPONENT24, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, warp.size_px,
+                        GL_NEAREST);
+  cg_fbo = gl::MakeFramebuffer();
+  glBindFramebuffer(GL_FRAMEBUFFER, cg_fbo.get());
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, cg_colour.get(), 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, cg_depth.get(), 0);
+  if (auto ok = gl::CheckFramebuffer("CG buffer"); !ok) return ok;
+
+  const glm::ivec2 out(camera.width_px, camera.height_px);
+  output_colour = MakeTarget(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, out, GL_LINEAR);
+  output_fbo = gl::MakeFramebuffer();
+  glBindFramebuffer(GL_FRAMEBUFFER, output_fbo.get());
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, output_colour.get(),
+                         0);
+  if (auto ok = gl::CheckFramebuffer("output image"); !ok) return ok;
+  background = gl::MakeTexture();
+  return {};
+}
+
+// An orthographic light view holding the table top and everything up to 0.5 m above it.
+void KobitoWindow::Impl::FitShadow(glm::dvec2 table) {
+  const glm::dvec3 d = settings.light_dir;
+  const glm::dvec3 up = std::abs(d.z) < 0.99 ? glm::dvec3(0, 0, -1) : glm::dvec3(1, 0, 0);
+  const glm::dmat4 view = glm::lookAt(d, glm::dvec3(0.0), up);
+  glm::dvec3 lo(1e30), hi(-1e30);
+  for (int i = 0; i < 8; ++i) {
+    const glm::dvec3 corner((i & 1 ? 0.5 : -0.5) * table.x, i & 2 ? 0.5 : -0.01,
+                            (i & 4 ? 0.5 : -0.5) * table.y);
+    const glm::dvec3 v(view * glm::dvec4(corner, 1.0));
+    lo = glm::min(lo, v), hi = glm::max(hi, v);
+  }
+  const glm::dmat4 ortho = glm::ortho(lo.x, hi.x, lo.y, hi.y, -hi.z - 0.01, -lo.z + 0.01);
+  const glm::dmat4 to_unit = glm::translate(glm::dmat4(1.0), glm::dvec3(0.5)) *
+                             glm::scale(glm::dmat4(1.0), glm::dvec3(0.5));
+  light_clip_from_table = ortho * view;
+  shadow_from_table = to_unit * light_clip_from_table;
+  kernel_uv = settings.softness_m / std::max(hi.x - lo.x, hi.y - lo.y);
+}
+
+void KobitoWindow::Impl::UploadBackground(const FrameView& frame) {
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, background.get());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  const GLenum format = frame.channels == 1 ? GL_RED : GL_BGR;
+  if (background_channels != frame.channels) {
+    background_channels = frame.channels;
+    glTexImage2D(GL_TEXTURE_2D, 0, frame.channels == 1 ? GL_R8 : GL_RGB8, frame.width_px,
+                 frame.height_px, 0, format, GL_UNSIGNED_BYTE, frame.pixels.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    const std::array<GLint, 4> grey = {GL_RED, GL_RED, GL_RED, GL_ONE};
+    const std::array<GLint, 4> colour = {GL_RED, GL_GREEN, GL_BLUE, GL_ONE};
+    glTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_SWIZZLE_RGBA,
+                     frame.channels == 1 ? grey.data() : colour.data());
+  } else {
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, frame.width_px, frame.height_px, format,
+                    GL_UNSIGNED_BYTE, frame.pixels.data());
+  }
+}
+
+// Calls draw_joint(T_table_joint, index range, colour index) for every joint with geometry of
+// every Kobito with a finite pose.
+template <class DrawJoint>
+void KobitoWindow::Impl::ForEachJoint(const SceneView& scene, DrawJoint&& draw_joint) {
+  for (const KobitoDraw& k : scene.kobitos) {
+    if (!Finite(k.T_table_body) || !Finite(*k.pose)) continue;
+    animation::BodyTransforms(skeleton, *k.pose, T_body_joint);
+    const glm::dmat4 T_table_body = Matrix(k.T_table_body);
+    for (size_t j = 0; j < joint_ranges.size(); ++j) {
+      if (joint_ranges[j].count > 0)
+        draw_joint(T_table_body * T_body_joint[j], joint_ranges[j], k.colour);
+    }
+  }
+}
+
+void KobitoWindow::Impl::Present() {
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window, &fb_w, &fb_h);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+  glViewport(0, 0, fb_w, fb_h);
+  glClearColor(0, 0, 0, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  // Fit, keeping the aspect ratio; the image's row 0 goes to the top of the window.
+  const double scale = std::min(fb_w / double(camera.width_px), fb_h / double(camera.height_px));
+  const int w = static_cast<int>(camera.width_px * scale),
+            h = static_cast<int>(camera.height_px * scale);
+  const int x0 = (fb_w - w) / 2, y0 = (fb_h - h) / 2;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, output_fbo.get());
+  glBlitFramebuffer(0, 0, camera.width_px, camera.height_px, x0, y0 + h, x0 + w, y0,
+                    GL_COLOR_BUFFER_BIT, GL_LINEAR);
+  glfwSwapBuffers(window);
+}
+
+KobitoWindow::KobitoWindow(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+KobitoWindow::~KobitoWindow() = default;
+KobitoWindow::KobitoWindow(KobitoWindow&&) noexcept = default;
+KobitoWindow& KobitoWindow::operator=(KobitoWindow&&) noexcept = default;
+
+Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
+                                          const tracking::CameraModel& camera,
+                                          const animation::Model& model, glm::dvec2 table_size_m,
+                                          Presentation presentation) {
+  glfwSetErrorCallback(OnGlfwError);
+  if (g_glfw_users == 0 && !glfwInit())
+    return Fail("Kobito Window", "cannot start GLFW: " + g_glfw_error);
+  ++g_glfw_users;
+  auto impl = std::make_unique<Impl>();  // from here on, ~Impl releases GLFW
+  impl->presentation = presentation;
+  impl->settings = settings;
+  impl->camera = camera;
+  impl->skeleton = model.skeleton;
+  impl->T_body_joint.resize(model.skeleton.size());
+
+  GLFWmonitor* monitor = nullptr;
+  glm::ivec2 size = settings.size_px;
+  if (settings.fullscreen && presentation == Presentation::kVisible) {
+    int count = 0;
+    GLFWmonitor** monitors = glfwGetMonitors(&count);
+    if (settings.monitor >= count)
+      return Fail("Kobito Window", fmt::format("monitor {} is not connected ({} monitor(s) found)",
+                                               settings.monitor, count));
+    monitor = monitors[settings.monitor];
+    const GLFWvidmode* mode = glfwGetVideoMode(monitor);
+    size = {mode->width, mode->height};
+  }
+  glfwDefaultWindowHints();
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_VISIBLE, presentation == Presentation::kVisible ? GLFW_TRUE : GLFW_FALSE);
+  impl->window = glfwCreateWindow(size.x, size.y, settings.title.c_str(), monitor, nullptr);
+  if (!impl->window)
+    return Fail("Kobito Window", "cannot open an OpenGL 3.3 core window: " + g_glfw_error);
+  glfwMakeContextCurrent(impl->window);
+  glfwSetKeyCallback(impl->window, OnKey);
+  glfwSwapInterval(settings.vsync ? 1 : 0);
+
+  impl->warp = MakeLensWarp(camera, 16);
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (impl->warp.size_px.x > max_size || impl->warp.size_px.y > max_size ||
+      settings.map_px > max_size)
+    return Fail(
+        "Kobito Window",
+        fmt::format("the CG buffer ({}x{}) or shadow map ({}) exceeds GL's texture limit {}",
+                    impl->warp.size_px.x, impl->warp.size_px.y, settings.map_px, max_size));
+  impl->projection = PinholeProjection(camera, impl->warp.origin_px, impl->warp.size_px,
+                                       settings.near_m, settings.far_m);
+  if (auto ok = impl->BuildPrograms(); !ok) return std::unexpected(ok.error());
+  impl->UploadMeshes(model);
+  impl->UploadCatcher(table_size_m);
+  impl->UploadWarp();
+  if (auto ok = impl->MakeTargets(); !ok) return std::unexpected(ok.error());
+  impl->FitShadow(table_size_m);
+  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+    return Fail("Kobito Window", fmt::format("OpenGL error 0x{:x} while setting up", err));
+  return KobitoWindow(std::move(impl));
+}
+
+DrawStats KobitoWindow::Draw(const SceneView& scene) {
+  Impl& m = *impl_;
+  const auto start = std::chrono::steady_clock::now();
+  assert(scene.frame.width_px == m.camera.width_px && scene.frame.height_px == m.camera.height_px);
+  assert(scene.frame.channels == 1 || scene.frame.channels == 3);
+  assert(scene.frame.pixels.size() ==
+         size_t(scene.frame.width_px) * scene.frame.height_px * scene.frame.channels);
+  DrawStats stats;
+  for (const KobitoDraw& k : scene.kobitos) {
+    assert(k.pose && k.pose->local_rotations.size() == m.skeleton.size());
+    (Finite(k.T_table_body) && Finite(*k.pose) ? stats.kobitos_drawn : stats.kobitos_skipped) += 1;
+  }
+  glfwMakeContextCurrent(m.window);
+  m.UploadBackground(scene.frame);
+
+  const glm::dmat4 T_camera_table = Matrix(scene.T_camera_table);
+  const glm::dmat4 T_table_can =
+      Matrix(scene.T_table_can) * glm::scale(glm::dmat4(1.0), glm::dvec3(scene.can_edge_m));
+  const bool can = scene.can_present && Finite(scene.T_table_can);
+  auto set_matrix = [](GLint location, const glm::dmat4& mat) {
+    glUniformMatrix4fv(location, 1, GL_FALSE, glm::value_ptr(glm::mat4(mat)));
+  };
+  auto draw_range = [](const IndexRange& r) {
+    glDrawElements(GL_TRIANGLES, r.count, GL_UNSIGNED_INT, reinterpret_cast<void*>(r.first_byte));
+  };
+
+  // 1. Shadow map: Kobitos (and the can) seen from the light.
+  glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo.get());
+  glViewport(0, 0, m.settings.map_px, m.settings.map_px);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.5f, 4.0f);
+  glUseProgram(m.depth.get());
+  glBindVertexArray(m.mesh_vao.get());
+  m.ForEachJoint(scene, [&](const glm::dmat4& T_table_joint, const IndexRange& r, int) {
+    set_matrix(m.u.depth_clip, m.light_clip_from_table * T_table_joint);
+    draw_range(r);
+  });
+  if (can && m.settings.can_casts) {
+    set_matrix(m.u.depth_clip, m.light_clip_from_table * T_table_can);
+    draw_range(m.cube);
+  }
+  glDisable(GL_POLYGON_OFFSET_FILL);
+
+  // 2. CG through the ideal pinhole: can depth, lit Kobitos, then the shadow catcher.
+  const glm::dmat4 clip_from_table = m.projection * T_camera_table;
+  glBindFramebuffer(GL_FRAMEBUFFER, m.cg_fbo.get());
+  glViewport(0, 0, m.warp.size_px.x, m.warp.size_px.y);
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (can) {
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    set_matrix(m.u.depth_clip, clip_from_table * T_table_can);
+    draw_range(m.cube);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  }
+  glUseProgram(m.kobito.get());
+  const glm::vec3 light_camera(glm::dmat3(T_camera_table) * m.settings.light_dir);
+  glUniform3fv(m.u.kobito_light, 1, glm::value_ptr(light_camera));
+  glUniform1f(m.u.kobito_ambient, static_cast<float>(m.settings.ambient));
+  const auto& colours = m.settings.kobito_colours;
+  m.ForEachJoint(scene, [&](const glm::dmat4& T_table_joint, const IndexRange& r, int colour) {
+    const glm::dmat4 T_camera_joint = T_camera_table * T_table_joint;
+    set_matrix(m.u.kobito_clip, m.projection * T_camera_joint);
+    glUniformMatrix3fv(m.u.kobito_normal, 1, GL_FALSE,
+                       glm::value_ptr(glm::mat3(glm::dmat3(T_camera_joint))));
+    const auto n = static_cast<int>(colours.size());
+    glUniform3fv(m.u.kobito_colour, 1,
+                 glm::value_ptr(glm::vec3(colours[static_cast<size_t>(((colour % n) + n) % n)])));
+    draw_range(r);
+  });
+  glUseProgram(m.catcher.get());
+  set_matrix(m.u.catcher_clip, clip_from_table);
+  set_matrix(m.u.catcher_shadow, m.shadow_from_table);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, m.shadow_map.get());
+  glUniform1i(m.u.catcher_map, 0);
+  glUniform2f(m.u.catcher_kernel, static_cast<float>(m.kernel_uv), static_cast<float>(m.kernel_uv));
+  glUniform1f(m.u.catcher_darkness, static_cast<float>(m.settings.darkness));
+  glUniform1f(m.u.catcher_bias, 1e-4f);
+  glDepthMask(GL_FALSE);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glBindVertexArray(m.catcher_vao.get());
+  glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  glDisable(GL_BLEND);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_DEPTH_TEST);
+
+  // 3. Composite through the lens warp into the output image.
+  glBindFramebuffer(GL_FRAMEBUFFER, m.output_fbo.get());
+  glViewport(0, 0, m.camera.width_px, m.camera.height_px);
+  glUseProgram(m.composite.get());
+  glUniform2f(m.u.composite_output, static_cast<float>(m.camera.width_px),
+              static_cast<float>(m.camera.height_px));
+  glUniform2f(m.u.composite_buffer, static_cast<float>(m.warp.size_px.x),
+              static_cast<float>(m.warp.size_px.y));
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, m.cg_colour.get());
+  glUniform1i(m.u.composite_cg, 0);
+  glUniform1i(m.u.composite_background, 1);
+  glBindVertexArray(m.warp_vao.get());
+  glDrawElements(GL_TRIANGLES, m.warp_index_count, GL_UNSIGNED_INT, nullptr);
+
+  if (m.presentation == Presentation::kVisible) m.Present();
+  stats.cpu_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
+void KobitoWindow::ReadBack(ColorImage& out) const {
+  const Impl& m = *impl_;
+  glfwMakeContextCurrent(m.window);
+  out.width_px = m.camera.width_px;
+  out.height_px = m.camera.height_px;
+  out.bgr.resize(size_t(out.width_px) * out.height_px * 3);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.output_fbo.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, out.width_px, out.height_px, GL_BGR, GL_UNSIGNED_BYTE, out.bgr.data());
+}
+
+Result<void> KobitoWindow::SaveScreenshot(const std::filesystem::path& png_file) const {
+  ColorImage image;
+  ReadBack(image);
+  const cv::Mat mat(image.height_px, image.width_px, CV_8UC3, image.bgr.data());
+  std::filesystem::path partial = png_file;
+  partial += ".partial.png";
+  bool written = false;
+  try {
+    written = cv::imwrite(partial.string(), mat);
+  } catch (const cv::Exception& e) {
+    return Fail(png_file.string(), std::string("cannot write the screenshot: ") + e.what());
+  }
+  if (!written)
+    return Fail(png_file.string(), "cannot write the screenshot (folder missing or not writable?)");
+  std::error_code ec;
+  std::filesystem::rename(partial, png_file, ec);
+  if (ec) return Fail(png_file.string(), "cannot write the screenshot: " + ec.message());
+  return {};
+}
+
+bool KobitoWindow::PollEvents() {
+  glfwPollEvents();
+  return glfwWindowShouldClose(impl_->window);
+}
+
+}  // namespace kobito::runtime

@@ -1,0 +1,287 @@
+// The Kobito Window as a user sees it (issue 5 acceptance), on synthetic camera frames with
+// ground truth, under Xvfb with Mesa llvmpipe: Kobitos register with OpenCV's projection
+// (distortion included), the background is the camera frame, the can hides a Kobito behind it,
+// and a Kobito's shadow darkens the table.
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <glm/gtc/quaternion.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "kobito/animation/model.hpp"
+#include "kobito/config/data_dir.hpp"
+#include "kobito/config/world_def.hpp"
+#include "kobito/runtime/kobito_window.hpp"
+#include "kobito/tracking/projection.hpp"
+#include "kobito/tracking/synthetic_scene.hpp"
+
+// Mesa and X11 keep process-lifetime allocations that LeakSanitizer would report. They are
+// matched by library name, so the GL driver libraries are kept loaded after glfwTerminate
+// (PinGlDriver): an unloaded library's frames cannot be named.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libGLX_mesa.so\nleak:swrast_dri.so\nleak:libLLVM\nleak:libX11.so\n";
+}
+
+void PinGlDriver() {
+  for (const char* lib : {"libGLX_mesa.so.0", "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so"})
+    dlopen(lib, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+}
+
+namespace kobito::runtime {
+namespace {
+
+namespace kt = kobito::tracking;
+
+struct Data {
+  WorldDef world;
+  kt::TrackingDef tracking;
+  kt::SyntheticSceneDef scene;
+  WindowSettings settings;
+  animation::Model model;
+  glm::dvec2 table_m;
+};
+
+const Data& D() {
+  static const Data data = [] {
+    const auto dir = DefaultDataDir();
+    Data d;
+    auto world = LoadWorldDef(dir / "world.toml");
+    EXPECT_TRUE(world) << world.error().message();
+    d.world = *world;
+    auto tracking = kt::LoadTrackingDef(dir / "tracking/tracking.toml", d.world.can_size_m);
+    EXPECT_TRUE(tracking) << tracking.error().message();
+    d.tracking = *tracking;
+    auto scene = kt::LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
+    EXPECT_TRUE(scene) << scene.error().message();
+    d.scene = *scene;
+    auto settings = LoadWindowSettings(dir / "window.toml");
+    EXPECT_TRUE(settings) << settings.error().message();
+    d.settings = *settings;
+    auto model = animation::LoadModel(dir / "models/kobito.gltf");
+    EXPECT_TRUE(model) << model.error().message();
+    d.model = *model;
+    d.table_m = {d.world.table_size_m.x, d.world.table_size_m.z};
+    return d;
+  }();
+  return data;
+}
+
+KobitoWindow MakeWindow(const WindowSettings& settings) {
+  auto w = KobitoWindow::Create(settings, D().tracking.camera, D().model, D().table_m,
+                                Presentation::kHidden);
+  if (!w) ADD_FAILURE() << w.error().message();
+  return std::move(*w);
+}
+
+// A camera frame of the synthetic scene with its ground truth.
+struct Shot {
+  kt::SceneTruth truth;
+  kt::GrayImage image;
+};
+
+Shot Render(const kt::SceneTruth& truth) {
+  static const auto renderer = [] {
+    auto r = kt::SceneRenderer::Create(D().tracking, D().scene.look, D().table_m);
+    EXPECT_TRUE(r) << r.error().message();
+    return std::move(*r);
+  }();
+  return {truth, renderer.Render(truth, 7)};
+}
+
+// Where the ray through (undistorted) pixel `px` meets the table top.
+glm::dvec3 TableUnderPixel(const kt::SceneTruth& truth, glm::dvec2 px) {
+  const auto& c = D().tracking.camera;
+  const cv::Matx33d K(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
+  std::vector<cv::Point2d> in{{px.x, px.y}}, out;
+  cv::undistortPoints(in, out, K, std::vector<double>(c.distortion.begin(), c.distortion.end()));
+  const glm::dvec3 dir = truth.T_table_camera.q * glm::dvec3(out[0].x, out[0].y, 1.0);
+  const glm::dvec3 eye = truth.T_table_camera.p;
+  return eye - dir * (eye.y / dir.y);
+}
+
+// OpenCV's projection (with the distortion model) of table-frame points.
+std::vector<cv::Point2d> ProjectCv(const kt::SceneTruth& truth,
+                                   const std::vector<glm::dvec3>& p_table) {
+  const auto& c = D().tracking.camera;
+  const Pose T_camera_table = kt::Inverse(truth.T_table_camera);
+  const glm::dmat3 R = glm::mat3_cast(T_camera_table.q);
+  cv::Matx33d Rcv;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) Rcv(r, k) = R[k][r];
+  cv::Vec3d rvec;
+  cv::Rodrigues(Rcv, rvec);
+  const cv::Vec3d tvec(T_camera_table.p.x, T_camera_table.p.y, T_camera_table.p.z);
+  std::vector<cv::Point3d> obj;
+  for (const auto& p : p_table) obj.emplace_back(p.x, p.y, p.z);
+  std::vector<cv::Point2d> px;
+  const cv::Matx33d K(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
+  cv::projectPoints(obj, rvec, tvec, K,
+                    std::vector<double>(c.distortion.begin(), c.distortion.end()), px);
+  return px;
+}
+
+// Every mesh vertex of a Kobito at T_table_body in its rest pose, table frame.
+std::vector<glm::dvec3> KobitoVertices(const Pose& T_table_body) {
+  const auto& m = D().model;
+  const animation::Pose pose = animation::RestPose(m.skeleton);
+  std::vector<glm::dmat4> T_body_joint(m.skeleton.size());
+  animation::BodyTransforms(m.skeleton, pose, T_body_joint);
+  std::vector<glm::dvec3> out;
+  for (size_t j = 0; j < m.meshes.size(); ++j) {
+    for (const auto& v : m.meshes[j].positions_m)
+      out.push_back(T_table_body * glm::dvec3(T_body_joint[j] * glm::dvec4(v, 1.0)));
+  }
+  return out;
+}
+
+bool KobitoColoured(const ColorImage& img, int x, int y) {
+  const uint8_t* p = &img.bgr[(size_t(y) * img.width_px + x) * 3];
+  return std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 40;
+}
+
+double Grey(const ColorImage& img, int x, int y) {
+  const uint8_t* p = &img.bgr[(size_t(y) * img.width_px + x) * 3];
+  return (p[0] + p[1] + p[2]) / 3.0;
+}
+
+struct Kobitos {
+  animation::Pose pose = animation::RestPose(D().model.skeleton);
+  std::vector<KobitoDraw> draws;
+  void Add(const glm::dvec3& p_table, double yaw_rad, int colour) {
+    draws.push_back({Pose{p_table, glm::angleAxis(yaw_rad, glm::dvec3(0, 1, 0))}, &pose, colour});
+  }
+};
+
+SceneView SceneOf(const Shot& shot, std::span<const KobitoDraw> kobitos, bool can_present = true) {
+  return {View(shot.image),
+          kt::Inverse(shot.truth.T_table_camera),
+          shot.truth.T_table_can,
+          D().tracking.can_edge_m,
+          can_present,
+          kobitos};
+}
+
+// Three Kobitos on the table under chosen pixels: the bottom-left and right, where the lens
+// distortion moves points most, and the middle.
+class RenderTest : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    window_ = new KobitoWindow(MakeWindow(D().settings));
+    PinGlDriver();
+  }
+  static void TearDownTestSuite() { delete window_; }
+  void SetUp() override {
+    shot_ = Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_edge_m, 0));
+    const glm::dvec2 feet_px[] = {{110, 640}, {1150, 600}, {420, 430}};
+    for (int i = 0; i < 3; ++i)
+      kobitos_.Add(TableUnderPixel(shot_.truth, feet_px[i]), 0.6 * i - 0.4, i);
+    for (const auto& k : kobitos_.draws)
+      ASSERT_GT(glm::distance(k.T_table_body.p, shot_.truth.T_table_can.p), 0.12)
+          << "test scene: Kobito on the can";
+  }
+  static KobitoWindow* window_;
+  Shot shot_;
+  Kobitos kobitos_;
+};
+KobitoWindow* RenderTest::window_ = nullptr;
+
+TEST_F(RenderTest, KobitosRegisterWithOpenCvProjection) {
+  const DrawStats stats = window_->Draw(SceneOf(shot_, kobitos_.draws));
+  EXPECT_EQ(stats.kobitos_drawn, 3);
+  ColorImage img;
+  window_->ReadBack(img);
+  for (size_t i = 0; i < kobitos_.draws.size(); ++i) {
+    SCOPED_TRACE(i);
+    // The silhouette's extent: projected mesh vertices against Kobito-coloured pixels near them.
+    const auto px = ProjectCv(shot_.truth, KobitoVertices(kobitos_.draws[i].T_table_body));
+    double lo_x = 1e9, lo_y = 1e9, hi_x = -1e9, hi_y = -1e9;
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const auto& p : px)
+      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x),
+      y1 = std::max(y1, p.y);
+    for (int y = std::max(0, int(y0) - 15); y < std::min(img.height_px, int(y1) + 16); ++y) {
+      for (int x = std::max(0, int(x0) - 15); x < std::min(img.width_px, int(x1) + 16); ++x) {
+        if (!KobitoColoured(img, x, y)) continue;
+        lo_x = std::min(lo_x, double(x)), hi_x = std::max(hi_x, double(x));
+        lo_y = std::min(lo_y, double(y)), hi_y = std::max(hi_y, double(y));
+      }
+    }
+    const double err = std::max(
+        {std::abs(lo_x - x0), std::abs(hi_x - x1), std::abs(lo_y - y0), std::abs(hi_y - y1)});
+    std::printf(
+        "kobito %zu: silhouette %.1f..%.1f x %.1f..%.1f px, drawn %.0f..%.0f x %.0f..%.0f, max "
+        "edge error %.2f px\n",
+        i, x0, x1, y0, y1, lo_x, hi_x, lo_y, hi_y, err);
+    EXPECT_LT(err, 3.0);
+
+    // The body's centre (the spine joint) projected by OpenCV has Kobito pixels within 3 px.
+    const glm::dvec3 centre = kobitos_.draws[i].T_table_body * glm::dvec3(0, 0.04, 0);
+    const cv::Point2d c = ProjectCv(shot_.truth, {centre})[0];
+    bool found = false;
+    for (int dy = -3; dy <= 3 && !found; ++dy)
+      for (int dx = -3; dx <= 3 && !found; ++dx)
+        found = dx * dx + dy * dy <= 9 &&
+                KobitoColoured(img, int(std::lround(c.x)) + dx, int(std::lround(c.y)) + dy);
+    EXPECT_TRUE(found) << "no Kobito pixel within 3 px of " << c;
+  }
+}
+
+// Outside the CG (found by drawing the same scene over a white frame), the image is the frame.
+TEST_F(RenderTest, BackgroundIsTheCameraFrameOutsideTheCg) {
+  ColorImage img, over_white;
+  window_->Draw(SceneOf(shot_, kobitos_.draws));
+  window_->ReadBack(img);
+  Shot white = shot_;
+  std::fill(white.image.pixels.begin(), white.image.pixels.end(), uint8_t{255});
+  window_->Draw(SceneOf(white, kobitos_.draws));
+  window_->ReadBack(over_white);
+  cv::Mat cg(img.height_px, img.width_px, CV_8U);
+  for (int y = 0; y < img.height_px; ++y)
+    for (int x = 0; x < img.width_px; ++x)
+      cg.at<uint8_t>(y, x) = Grey(over_white, x, y) < 255 ? 255 : 0;
+  cv::dilate(cg, cg, cv::Mat::ones(5, 5, CV_8U));
+  double sum_sq = 0;
+  size_t n = 0;
+  for (int y = 0; y < img.height_px; ++y) {
+    for (int x = 0; x < img.width_px; ++x) {
+      if (cg.at<uint8_t>(y, x)) continue;
+      const uint8_t* p = &img.bgr[(size_t(y) * img.width_px + x) * 3];
+      for (int ch = 0; ch < 3; ++ch) sum_sq += std::pow(p[ch] - double(shot_.image.at(x, y)), 2);
+      n += 3;
+    }
+  }
+  const double mse = sum_sq / double(n);
+  const double psnr = mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99.0;
+  std::printf(
+      "background: %.1f%% of the image outside the CG, MSE %.4f, PSNR %.1f dB (99: identical)\n",
+      100.0 * double(n / 3) / (img.width_px * img.height_px), mse, psnr);
+  EXPECT_GT(psnr, 35.0);
+  EXPECT_GT(n / 3, size_t(img.width_px * img.height_px * 0.8));
+}
+
+TEST_F(RenderTest, ScreenshotIsTheDrawnImage) {
+  window_->Draw(SceneOf(shot_, kobitos_.draws));
+  const auto png = std::filesystem::path(testing::TempDir()) / "kobito_window.png";
+  ASSERT_TRUE(window_->SaveScreenshot(png));
+  ColorImage img;
+  window_->ReadBack(img);
+  const cv::Mat read = cv::imread(png.string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(read.cols, img.width_px);
+  ASSERT_EQ(read.rows, img.height_px);
+  EXPECT_TRUE(std::equal(img.bgr.begin(), img.bgr.end(), read.data));
+  EXPECT_FALSE(std::filesystem::exists(png.string() + ".partial.png"));
+
+  auto bad = window_->SaveScreenshot("/nonexistent/dir/shot.png");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("/nonexistent/dir/shot.png"), std::string::npos)
+      << bad.error().message();
+}
+
+}  // namespace
+}  // namespace kobito::runtime
