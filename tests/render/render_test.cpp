@@ -283,5 +283,90 @@ TEST_F(RenderTest, ScreenshotIsTheDrawnImage) {
       << bad.error().message();
 }
 
+// Seen from low over the table, a Kobito just behind the can is hidden by it; without the can's
+// proxy the same Kobito shows.
+TEST_F(RenderTest, CanHidesKobitoBehindIt) {
+  kt::SceneTruth truth;
+  truth.T_table_camera = kt::LookAt({0.0, 0.04, 0.55}, {0.0, 0.04, 0.0});
+  truth.T_table_can = {{0.0, D().tracking.can_edge_m / 2, 0.0}, {1, 0, 0, 0}};
+  const Shot shot = Render(truth);
+  Kobitos behind;
+  behind.Add({0.0, 0.0, -0.1}, 0.0, 0);  // 6 cm behind the can's back face, facing the camera
+  auto count = [&](bool can_present) {
+    window_->Draw(SceneOf(shot, behind.draws, can_present));
+    ColorImage img;
+    window_->ReadBack(img);
+    int n = 0;
+    for (int y = 0; y < img.height_px; ++y)
+      for (int x = 0; x < img.width_px; ++x) n += KobitoColoured(img, x, y);
+    return n;
+  };
+  const int with_can = count(true), without_can = count(false);
+  std::printf("Kobito behind the can: %d Kobito pixels with the can, %d without\n", with_can,
+              without_can);
+  EXPECT_EQ(with_can, 0);
+  EXPECT_GT(without_can, 1000);
+}
+
+// With the light low from +x, a Kobito's shadow falls to its -x side: the table there gets darker
+// than in the same frame without the Kobito; the +x side keeps its brightness.
+TEST(RenderShadow, KobitoDarkensTheTableOnTheFarSideFromTheLight) {
+  WindowSettings settings = D().settings;
+  settings.light_dir = glm::normalize(glm::dvec3(1, 1, 0));
+  KobitoWindow window = MakeWindow(settings);
+  const Shot shot = Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_edge_m, 0));
+  Kobitos one;
+  one.Add({0.15, 0.0, 0.2}, 0.0, 1);
+  ColorImage lit, shadowed;
+  window.Draw(SceneOf(shot, {}));
+  window.ReadBack(lit);
+  window.Draw(SceneOf(shot, one.draws));
+  window.ReadBack(shadowed);
+  // Patches 5x5 px around the table points 4 cm to either side of the feet.
+  auto patch_ratio = [&](const glm::dvec3& p_table) {
+    const cv::Point2d c = ProjectCv(shot.truth, {p_table})[0];
+    double a = 0, b = 0;
+    for (int dy = -2; dy <= 2; ++dy) {
+      for (int dx = -2; dx <= 2; ++dx) {
+        const int x = int(std::lround(c.x)) + dx, y = int(std::lround(c.y)) + dy;
+        EXPECT_FALSE(KobitoColoured(shadowed, x, y));
+        a += Grey(shadowed, x, y), b += Grey(lit, x, y);
+      }
+    }
+    return a / b;
+  };
+  const double far_side = patch_ratio({0.11, 0.0, 0.2}), near_side = patch_ratio({0.19, 0.0, 0.2});
+  std::printf(
+      "shadow: table 4 cm from the feet away from the light at %.2f of its brightness, towards it "
+      "%.2f\n",
+      far_side, near_side);
+  EXPECT_LT(far_side, 0.75);
+  EXPECT_GT(near_side, 0.98);
+  PinGlDriver();
+}
+
+// Draw time at the camera's 1280x720 with three Kobitos (reported, not asserted: shared machine,
+// software GL). Draw + ReadBack is what --screenshot pays; Draw alone is pipelined by the driver.
+TEST_F(RenderTest, DrawTime) {
+  using Clock = std::chrono::steady_clock;
+  ColorImage img;
+  std::vector<double> with_readback_ms, cpu_ms;
+  for (int i = 0; i < 15; ++i) {
+    const auto start = Clock::now();
+    cpu_ms.push_back(window_->Draw(SceneOf(shot_, kobitos_.draws)).cpu_ms);
+    window_->ReadBack(img);
+    with_readback_ms.push_back(
+        std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  std::sort(with_readback_ms.begin(), with_readback_ms.end());
+  std::sort(cpu_ms.begin(), cpu_ms.end());
+  std::printf(
+      "draw %dx%d, 3 Kobitos: Draw+ReadBack median %.1f ms (min %.1f, max %.1f); Draw's own CPU "
+      "time median %.2f ms\n",
+      img.width_px, img.height_px, with_readback_ms[7], with_readback_ms.front(),
+      with_readback_ms.back(), cpu_ms[7]);
+  RecordProperty("draw_readback_median_ms", std::to_string(with_readback_ms[7]));
+}
+
 }  // namespace
 }  // namespace kobito::runtime
