@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 
@@ -33,6 +34,10 @@ struct TrackArgs {
   std::string out;
   int frames = 0;  // 0: until the source ends
 };
+
+// Ctrl-C ends a live run like the end of the source: the pose log is completed and renamed.
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void OnInterrupt(int) { g_interrupted = 1; }
 
 StampNs SteadyNowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -157,13 +162,15 @@ int RunTrack(const TrackArgs& args) {
     }
   };
 
+  g_interrupted = 0;
+  std::signal(SIGINT, OnInterrupt);
   if (replay) {
     for (const tr::TagTrackFrame& f : replay->frames) {
       if (frames > 0 && done >= frames) break;
       emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), std::nullopt);
     }
   } else {
-    while (frames == 0 || done < frames) {
+    while ((frames == 0 || done < frames) && !g_interrupted) {
       auto status = source->Next(frame);
       if (!status) return fail(kExitFailure, status.error().message());
       if (*status == tr::SourceStatus::kEnd) break;
@@ -180,7 +187,9 @@ int RunTrack(const TrackArgs& args) {
 
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (second.frames > 0) fmt::print("{}\n", second.Line(std::max(wall_s - 0.0, 1e-9), wall_s));
+  const double last_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - second_start).count();
+  if (second.frames > 0) fmt::print("{}\n", second.Line(std::max(last_s, 1e-9), wall_s));
   fmt::print("{} frames in {:.1f} s ({:.1f} frames/s)\n", done, wall_s,
              done / std::max(wall_s, 1e-9));
   if (!truth_err_mm.empty()) {
