@@ -61,3 +61,45 @@ TEST(Accuracy, CanInTableFrameWithinTheIssueBounds) {
 
 }  // namespace
 }  // namespace kobito::tracking
+
+namespace kobito::tracking {
+namespace {
+
+// The near end of the range: a visitor holds the can 0.3 m in front of the camera, turning and
+// tilting it (the scripted path keeps the can 0.45-0.93 m away).
+TEST(Accuracy, CanHeldThirtyCentimetresFromTheCamera) {
+  DefaultData d = LoadDefaultData();
+  auto renderer = SceneRenderer::Create(d.tracking, d.scene.look, TableTop(d.world));
+  auto detector = TagDetector::Create(d.tracking.detector);
+  Tracker tracker(d.tracking);
+  Errors err;
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  const glm::dvec3 forward = truth.T_table_camera.q * glm::dvec3(0, 0, 1);
+  std::vector<TagDetection> found;
+  for (int i = 0; i < 40; ++i) {
+    const double a = i / 40.0;
+    truth.T_table_can = {
+        truth.T_table_camera.p + 0.3 * forward + glm::dvec3(0.03 * std::sin(6 * a), 0.02 * a, 0),
+        glm::angleAxis(glm::radians(25.0 * std::sin(5 * a)), glm::dvec3(1, 0, 0)) *
+            glm::angleAxis(glm::radians(40.0 + 30 * a), glm::dvec3(0, 1, 0))};
+    Frame frame{renderer->Render(truth, std::uint64_t(i)), StampNs(i) * 33'333'333, i};
+    const TrackOutput& out = TrackFrame(*detector, tracker, frame, found);
+    if (!out.T_table_can_measured) continue;
+    err.mm.push_back(1000 * glm::length(out.T_table_can_measured->p - truth.T_table_can.p));
+    err.deg.push_back(glm::degrees(AngleBetween(out.T_table_can_measured->q, truth.T_table_can.q)));
+  }
+  ASSERT_GE(err.mm.size(), 38u);
+  std::printf(
+      "can at 0.3 m over %zu frames: position median %.3f mm, p95 %.3f mm; rotation median %.3f "
+      "deg, "
+      "p95 %.3f deg\n",
+      err.mm.size(), err.Quantile(err.mm, 0.5), err.Quantile(err.mm, 0.95),
+      err.Quantile(err.deg, 0.5), err.Quantile(err.deg, 0.95));
+  EXPECT_LT(err.Quantile(err.mm, 0.5), 1.0);
+  EXPECT_LT(err.Quantile(err.mm, 0.95), 3.0);
+  EXPECT_LT(err.Quantile(err.deg, 0.5), 0.25);
+  EXPECT_LT(err.Quantile(err.deg, 0.95), 0.5);
+}
+
+}  // namespace
+}  // namespace kobito::tracking
