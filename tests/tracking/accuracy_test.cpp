@@ -1,5 +1,5 @@
 // Pose accuracy against the synthetic scene's ground truth at 1280x720, with noise, blur, lens
-// distortion and lighting variation; the can moving 0.35-0.95 m from the camera, lifted and tilted.
+// distortion and lighting variation; the can moving 0.45-0.93 m from the camera, lifted and tilted.
 #include <gtest/gtest.h>
 
 #include <algorithm>
