@@ -68,6 +68,15 @@ glm::dmat4 PinholeProjection(const tracking::CameraModel& c, glm::ivec2 origin, 
   return p;
 }
 
+constexpr std::array<glm::dvec3, 8> kUnitCube = {glm::dvec3(-0.5, -0.5, -0.5),
+                                                 {0.5, -0.5, -0.5},
+                                                 {-0.5, 0.5, -0.5},
+                                                 {0.5, 0.5, -0.5},
+                                                 {-0.5, -0.5, 0.5},
+                                                 {0.5, -0.5, 0.5},
+                                                 {-0.5, 0.5, 0.5},
+                                                 {0.5, 0.5, 0.5}};
+
 struct IndexRange {
   GLsizei count = 0;
   size_t first_byte = 0;
@@ -109,6 +118,9 @@ struct KobitoWindow::Impl {
   int background_channels = 0;
 
   std::vector<glm::dmat4> T_body_joint;  // scratch, joint count
+  glm::dvec2 table_half_m{0.0};
+  std::array<glm::dvec3, 8> kobito_box{};   // corners of a box around any pose, body frame
+  std::vector<glm::vec3> catcher_vertices;  // scratch: shadow footprints, 6 vertices each
 
   ~Impl() {
     // GL objects go before their context.
@@ -124,7 +136,8 @@ struct KobitoWindow::Impl {
 
   Result<void> BuildPrograms();
   void UploadMeshes(const animation::Model& model);
-  void UploadCatcher(glm::dvec2 table_size_m);
+  void UploadCatcher(const animation::Model& model, glm::dvec2 table_size_m);
+  void AddFootprint(const glm::dmat4& T_table_object, std::span<const glm::dvec3, 8> box);
   void UploadWarp();
   Result<void> MakeTargets();
   void FitShadow(glm::dvec2 table_size_m);
@@ -181,9 +194,7 @@ void KobitoWindow::Impl::UploadMeshes(const animation::Model& model) {
   for (const animation::JointMesh& mesh : model.meshes)
     joint_ranges.push_back(add(mesh.positions_m, mesh.normals, mesh.indices));
 
-  std::vector<glm::dvec3> corners;
-  for (int i = 0; i < 8; ++i)
-    corners.emplace_back(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+  const std::vector<glm::dvec3> corners(kUnitCube.begin(), kUnitCube.end());
   const std::vector<uint32_t> cube_idx = {0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
                                           2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
   cube = add(corners, std::vector<glm::dvec3>(8, glm::dvec3(0, 1, 0)), cube_idx);
@@ -205,16 +216,49 @@ void KobitoWindow::Impl::UploadMeshes(const animation::Model& model) {
                         reinterpret_cast<void*>(3 * sizeof(float)));
 }
 
-void KobitoWindow::Impl::UploadCatcher(glm::dvec2 table) {
-  const float x = static_cast<float>(table.x / 2), z = static_cast<float>(table.y / 2);
-  const std::array<float, 12> quad = {-x, 0, -z, x, 0, -z, -x, 0, z, x, 0, z};
+// The catcher is drawn only where a shadow can fall: per caster, the table rectangle holding the
+// shadow of a box around it (the penumbra included), so the costly PCF runs on a few per cent of
+// the table. A Kobito's box is its rest pose grown by 2 cm: poses stay inside the rigid body.
+void KobitoWindow::Impl::UploadCatcher(const animation::Model& model, glm::dvec2 table) {
+  table_half_m = table / 2.0;
+  const animation::Pose rest = animation::RestPose(model.skeleton);
+  animation::BodyTransforms(model.skeleton, rest, T_body_joint);
+  glm::dvec3 lo(1e30), hi(-1e30);
+  for (size_t j = 0; j < model.meshes.size(); ++j) {
+    for (const glm::dvec3& v : model.meshes[j].positions_m) {
+      const glm::dvec3 p(T_body_joint[j] * glm::dvec4(v, 1.0));
+      lo = glm::min(lo, p), hi = glm::max(hi, p);
+    }
+  }
+  lo -= 0.02, hi += 0.02;
+  for (int i = 0; i < 8; ++i)
+    kobito_box[i] = {i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z};
   catcher_vao = gl::MakeVertexArray();
   catcher_vbo = gl::MakeBuffer();
   glBindVertexArray(catcher_vao.get());
   glBindBuffer(GL_ARRAY_BUFFER, catcher_vbo.get());
-  glBufferData(GL_ARRAY_BUFFER, sizeof(quad), quad.data(), GL_STATIC_DRAW);
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+}
+
+void KobitoWindow::Impl::AddFootprint(const glm::dmat4& T_table_object,
+                                      std::span<const glm::dvec3, 8> box) {
+  const glm::dvec3 d = settings.light_dir;
+  glm::dvec2 lo(1e30), hi(-1e30);
+  for (const glm::dvec3& corner : box) {
+    const glm::dvec3 p(T_table_object * glm::dvec4(corner, 1.0));
+    const glm::dvec3 on_table = p - d * (p.y / d.y);  // along the light onto y = 0
+    lo = glm::min(lo, glm::dvec2(on_table.x, on_table.z)),
+    hi = glm::max(hi, glm::dvec2(on_table.x, on_table.z));
+  }
+  lo = glm::max(lo - settings.softness_m, -table_half_m),
+  hi = glm::min(hi + settings.softness_m, table_half_m);
+  if (!(lo.x < hi.x && lo.y < hi.y)) return;  // off the table
+  const auto x0 = static_cast<float>(lo.x), x1 = static_cast<float>(hi.x);
+  const auto z0 = static_cast<float>(lo.y), z1 = static_cast<float>(hi.y);
+  for (const glm::vec3& v : {glm::vec3(x0, 0, z0), glm::vec3(x1, 0, z0), glm::vec3(x1, 0, z1),
+                             glm::vec3(x0, 0, z0), glm::vec3(x1, 0, z1), glm::vec3(x0, 0, z1)})
+    catcher_vertices.push_back(v);
 }
 
 void KobitoWindow::Impl::UploadWarp() {
@@ -285,12 +329,13 @@ Result<void> KobitoWindow::Impl::MakeTargets() {
   if (auto ok = gl::CheckFramebuffer("shadow map"); !ok) return ok;
 
   cg_colour = MakeTarget(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, warp.size_px, GL_LINEAR);
-  cg_depth = MakeTarget(GL_DEPTH_COMPONENT24, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, warp.size_px,
+  cg_depth = MakeTarget(GL_DEPTH24_STENCIL8, GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8, warp.size_px,
                         GL_NEAREST);
   cg_fbo = gl::MakeFramebuffer();
   glBindFramebuffer(GL_FRAMEBUFFER, cg_fbo.get());
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, cg_colour.get(), 0);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, cg_depth.get(), 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_TEXTURE_2D, cg_depth.get(),
+                         0);
   if (auto ok = gl::CheckFramebuffer("CG buffer"); !ok) return ok;
 
   const glm::ivec2 out(camera.width_px, camera.height_px);
@@ -436,7 +481,8 @@ Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
                                        settings.near_m, settings.far_m);
   if (auto ok = impl->BuildPrograms(); !ok) return std::unexpected(ok.error());
   impl->UploadMeshes(model);
-  impl->UploadCatcher(table_size_m);
+  impl->UploadCatcher(model, table_size_m);
+  impl->catcher_vertices.reserve(6 * 16);
   impl->UploadWarp();
   if (auto ok = impl->MakeTargets(); !ok) return std::unexpected(ok.error());
   impl->FitShadow(table_size_m);
@@ -498,7 +544,7 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   glBindFramebuffer(GL_FRAMEBUFFER, m.cg_fbo.get());
   glViewport(0, 0, m.warp.size_px.x, m.warp.size_px.y);
   glClearColor(0, 0, 0, 0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
   if (can) {
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     set_matrix(m.u.depth_clip, clip_from_table * T_table_can);
@@ -532,8 +578,23 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   glDepthMask(GL_FALSE);
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  // Footprints may overlap: the stencil lets each table pixel be darkened once.
+  m.catcher_vertices.clear();
+  for (const KobitoDraw& k : scene.kobitos) {
+    if (Finite(k.T_table_body) && Finite(*k.pose))
+      m.AddFootprint(Matrix(k.T_table_body), m.kobito_box);
+  }
+  if (can && m.settings.can_casts) m.AddFootprint(T_table_can, kUnitCube);
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_EQUAL, 0, 0xff);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
   glBindVertexArray(m.catcher_vao.get());
-  glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  glBindBuffer(GL_ARRAY_BUFFER, m.catcher_vbo.get());
+  glBufferData(GL_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(m.catcher_vertices.size() * sizeof(glm::vec3)),
+               m.catcher_vertices.data(), GL_STREAM_DRAW);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(m.catcher_vertices.size()));
+  glDisable(GL_STENCIL_TEST);
   glDisable(GL_BLEND);
   glDepthMask(GL_TRUE);
   glDisable(GL_DEPTH_TEST);
@@ -554,6 +615,7 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   glDrawElements(GL_TRIANGLES, m.warp_index_count, GL_UNSIGNED_INT, nullptr);
 
   if (m.presentation == Presentation::kVisible) m.Present();
+  assert(glGetError() == GL_NO_ERROR);
   stats.cpu_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return stats;

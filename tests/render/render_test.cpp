@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <glm/gtc/quaternion.hpp>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -343,6 +344,34 @@ TEST(RenderShadow, KobitoDarkensTheTableOnTheFarSideFromTheLight) {
   EXPECT_LT(far_side, 0.75);
   EXPECT_GT(near_side, 0.98);
   PinGlDriver();
+}
+
+// A visible window (here on the virtual display) shows the image scaled into itself and still
+// draws the camera-size image; PollEvents reports no close request.
+TEST(RenderWindow, VisibleWindowDrawsTheSameImage) {
+  WindowSettings settings = D().settings;
+  settings.size_px = {640, 480};  // another aspect ratio than the camera's: letterboxed
+  auto window = KobitoWindow::Create(settings, D().tracking.camera, D().model, D().table_m,
+                                     Presentation::kVisible);
+  ASSERT_TRUE(window) << window.error().message();
+  const Shot shot = Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_edge_m, 0));
+  Kobitos one;
+  one.Add({0.1, 0.0, 0.15}, 0.0, 2);
+  EXPECT_EQ(window->Draw(SceneOf(shot, one.draws)).kobitos_drawn, 1);
+  EXPECT_FALSE(window->PollEvents());
+  ColorImage img;
+  window->ReadBack(img);
+  EXPECT_EQ(img.width_px, D().tracking.camera.width_px);
+  EXPECT_EQ(img.height_px, D().tracking.camera.height_px);
+  PinGlDriver();
+}
+
+// A Kobito with a NaN pose is skipped and counted, the others drawn.
+TEST_F(RenderTest, NonFinitePoseIsSkipped) {
+  kobitos_.draws[1].T_table_body.p.x = std::numeric_limits<double>::quiet_NaN();
+  const DrawStats stats = window_->Draw(SceneOf(shot_, kobitos_.draws));
+  EXPECT_EQ(stats.kobitos_drawn, 2);
+  EXPECT_EQ(stats.kobitos_skipped, 1);
 }
 
 // Draw time at the camera's 1280x720 with three Kobitos (reported, not asserted: shared machine,
