@@ -433,6 +433,7 @@ Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
                                           const animation::Model& model, glm::dvec2 table_size_m,
                                           Presentation presentation) {
   glfwSetErrorCallback(OnGlfwError);
+  g_glfw_error = "no message from GLFW";
   if (g_glfw_users == 0 && !glfwInit())
     return Fail("Kobito Window", "cannot start GLFW: " + g_glfw_error);
   ++g_glfw_users;
