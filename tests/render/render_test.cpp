@@ -366,6 +366,18 @@ TEST(RenderWindow, VisibleWindowDrawsTheSameImage) {
   PinGlDriver();
 }
 
+// Fullscreen on a monitor that is not connected: a clear error naming it, no window.
+TEST(RenderWindow, MissingMonitorIsAnError) {
+  WindowSettings settings = D().settings;
+  settings.fullscreen = true;
+  settings.monitor = 7;
+  auto window = KobitoWindow::Create(settings, D().tracking.camera, D().model, D().table_m,
+                                     Presentation::kVisible);
+  ASSERT_FALSE(window);
+  EXPECT_NE(window.error().message().find("monitor 7 is not connected"), std::string::npos)
+      << window.error().message();
+}
+
 // A Kobito with a NaN pose is skipped and counted, the others drawn.
 TEST_F(RenderTest, NonFinitePoseIsSkipped) {
   kobitos_.draws[1].T_table_body.p.x = std::numeric_limits<double>::quiet_NaN();
