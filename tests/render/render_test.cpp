@@ -266,6 +266,26 @@ TEST_F(RenderTest, BackgroundIsTheCameraFrameOutsideTheCg) {
   EXPECT_GT(n / 3, size_t(img.width_px * img.height_px * 0.8));
 }
 
+// A colour (BGR) frame is copied byte for byte where there is no CG, and a grey one after it too.
+TEST_F(RenderTest, ColourAndGreyFramesAreCopiedExactly) {
+  const kt::GrayImage& grey = shot_.image;
+  std::vector<uint8_t> bgr;
+  for (uint8_t g : grey.pixels)
+    for (int v : {int(g), g / 2, 255 - g}) bgr.push_back(uint8_t(v));
+  SceneView view = SceneOf(shot_, {}, /*can_present=*/false);
+  view.frame = {grey.width, grey.height, 3, bgr};
+  ColorImage img;
+  window_->Draw(view);
+  window_->ReadBack(img);
+  EXPECT_TRUE(img.bgr == bgr);
+  window_->Draw(SceneOf(shot_, {}, false));
+  window_->ReadBack(img);
+  for (size_t i = 0; i < grey.pixels.size(); ++i) {
+    ASSERT_EQ(img.bgr[3 * i], grey.pixels[i]) << i;
+    ASSERT_EQ(img.bgr[3 * i + 2], grey.pixels[i]) << i;
+  }
+}
+
 TEST_F(RenderTest, ScreenshotIsTheDrawnImage) {
   window_->Draw(SceneOf(shot_, kobitos_.draws));
   const auto png = std::filesystem::path(testing::TempDir()) / "kobito_window.png";
