@@ -104,7 +104,7 @@ struct KobitoWindow::Impl {
   struct {
     GLint depth_clip, kobito_clip, kobito_normal, kobito_colour, kobito_light, kobito_ambient;
     GLint catcher_clip, catcher_shadow, catcher_map, catcher_kernel, catcher_darkness, catcher_bias;
-    GLint composite_output, composite_buffer, composite_cg, composite_background;
+    GLint composite_output, composite_buffer, composite_cg;
   } u{};
 
   gl::VertexArray mesh_vao, catcher_vao, warp_vao;
@@ -113,9 +113,9 @@ struct KobitoWindow::Impl {
   IndexRange cube;                       // unit cube for the can
   GLsizei warp_index_count = 0;
 
-  gl::Texture shadow_map, cg_colour, cg_depth, output_colour, background;
+  gl::Texture shadow_map, cg_colour, cg_depth, output_colour;
   gl::Framebuffer shadow_fbo, cg_fbo, output_fbo;
-  int background_channels = 0;
+  std::vector<std::uint8_t> background_bgra;  // scratch: the frame as B, G, R, A
 
   std::vector<glm::dmat4> T_body_joint;  // scratch, joint count
   glm::dvec2 table_half_m{0.0};
@@ -128,7 +128,7 @@ struct KobitoWindow::Impl {
     depth = {}, kobito = {}, catcher = {}, composite = {};
     mesh_vao = {}, catcher_vao = {}, warp_vao = {};
     mesh_vbo = {}, mesh_ibo = {}, catcher_vbo = {}, warp_vbo = {}, warp_ibo = {};
-    shadow_map = {}, cg_colour = {}, cg_depth = {}, output_colour = {}, background = {};
+    shadow_map = {}, cg_colour = {}, cg_depth = {}, output_colour = {};
     shadow_fbo = {}, cg_fbo = {}, output_fbo = {};
     if (window) glfwDestroyWindow(window);
     if (--g_glfw_users == 0) glfwTerminate();
@@ -172,7 +172,6 @@ Result<void> KobitoWindow::Impl::BuildPrograms() {
   u.composite_output = glGetUniformLocation(composite.get(), "u_output_size");
   u.composite_buffer = glGetUniformLocation(composite.get(), "u_buffer_size");
   u.composite_cg = glGetUniformLocation(composite.get(), "u_cg");
-  u.composite_background = glGetUniformLocation(composite.get(), "u_background");
   return {};
 }
 
@@ -345,7 +344,7 @@ Result<void> KobitoWindow::Impl::MakeTargets() {
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, output_colour.get(),
                          0);
   if (auto ok = gl::CheckFramebuffer("output image"); !ok) return ok;
-  background = gl::MakeTexture();
+  background_bgra.resize(size_t(out.x) * out.y * 4);
   return {};
 }
 
@@ -369,25 +368,21 @@ void KobitoWindow::Impl::FitShadow(glm::dvec2 table) {
   kernel_uv = settings.softness_m / std::max(hi.x - lo.x, hi.y - lo.y);
 }
 
+// The frame goes straight into the output image, which the composite then blends the CG over.
 void KobitoWindow::Impl::UploadBackground(const FrameView& frame) {
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_2D, background.get());
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  const GLenum format = frame.channels == 1 ? GL_RED : GL_BGR;
-  if (background_channels != frame.channels) {
-    background_channels = frame.channels;
-    glTexImage2D(GL_TEXTURE_2D, 0, frame.channels == 1 ? GL_R8 : GL_RGB8, frame.width_px,
-                 frame.height_px, 0, format, GL_UNSIGNED_BYTE, frame.pixels.data());
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    const std::array<GLint, 4> grey = {GL_RED, GL_RED, GL_RED, GL_ONE};
-    const std::array<GLint, 4> colour = {GL_RED, GL_GREEN, GL_BLUE, GL_ONE};
-    glTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_SWIZZLE_RGBA,
-                     frame.channels == 1 ? grey.data() : colour.data());
+  const size_t n = size_t(frame.width_px) * frame.height_px;
+  const std::uint8_t* in = frame.pixels.data();
+  std::uint8_t* out = background_bgra.data();
+  if (frame.channels == 1) {
+    for (size_t i = 0; i < n; ++i, out += 4) out[0] = out[1] = out[2] = in[i], out[3] = 255;
   } else {
-    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, frame.width_px, frame.height_px, format,
-                    GL_UNSIGNED_BYTE, frame.pixels.data());
+    for (size_t i = 0; i < n; ++i, out += 4, in += 3)
+      out[0] = in[0], out[1] = in[1], out[2] = in[2], out[3] = 255;
   }
+  glBindTexture(GL_TEXTURE_2D, output_colour.get());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, frame.width_px, frame.height_px, GL_BGRA,
+                  GL_UNSIGNED_BYTE, background_bgra.data());
 }
 
 // Calls draw_joint(T_table_joint, index range, colour index) for every joint with geometry of
@@ -611,9 +606,11 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m.cg_colour.get());
   glUniform1i(m.u.composite_cg, 0);
-  glUniform1i(m.u.composite_background, 1);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   glBindVertexArray(m.warp_vao.get());
   glDrawElements(GL_TRIANGLES, m.warp_index_count, GL_UNSIGNED_INT, nullptr);
+  glDisable(GL_BLEND);
 
   if (m.presentation == Presentation::kVisible) m.Present();
   assert(glGetError() == GL_NO_ERROR);

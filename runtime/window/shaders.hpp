@@ -71,8 +71,8 @@ void main() {
 }
 )";
 
-// The composite through the lens warp grid: CG (premultiplied) over the camera frame, which is
-// copied texel for texel.
+// The composite through the lens warp grid: the CG (premultiplied), blended (ONE,
+// ONE_MINUS_SRC_ALPHA) over the camera frame already in the output image.
 inline constexpr std::string_view kCompositeVertex = R"(#version 330 core
 layout(location = 0) in vec2 a_output_px;
 layout(location = 1) in vec2 a_buffer_px;
@@ -87,13 +87,8 @@ void main() {
 inline constexpr std::string_view kCompositeFragment = R"(#version 330 core
 in vec2 v_buffer_uv;
 uniform sampler2D u_cg;
-uniform sampler2D u_background;
 out vec4 o_colour;
-void main() {
-  vec4 cg = texture(u_cg, v_buffer_uv);
-  vec3 background = texelFetch(u_background, ivec2(gl_FragCoord.xy), 0).rgb;
-  o_colour = vec4(cg.rgb + background * (1.0 - cg.a), 1.0);
-}
+void main() { o_colour = texture(u_cg, v_buffer_uv); }
 )";
 
 }  // namespace kobito::runtime::shaders
