@@ -11,6 +11,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/mat3x3.hpp>
@@ -25,7 +26,10 @@ namespace {
 
 // GLFW reports errors through a callback; the last one is kept for the Error returned.
 std::string g_glfw_error;
-int g_glfw_users = 0;
+// GLFW (and so the X display connection) is started once per process and ended at exit: closing
+// a display connection can make the X server reset (Xvfb does by default when its last client
+// leaves), and a window opened right after would find no display.
+bool g_glfw_started = false;
 
 void OnGlfwError(int code, const char* text) {
   g_glfw_error = fmt::format("{} (GLFW 0x{:x})", text, code);
@@ -111,7 +115,7 @@ struct KobitoWindow::Impl {
   gl::Buffer mesh_vbo, mesh_ibo, catcher_vbo, warp_vbo, warp_ibo;
   std::vector<IndexRange> joint_ranges;  // per joint; count 0: no geometry
   IndexRange cube;                       // unit cube for the can
-  GLsizei warp_index_count = 0;
+  std::vector<glm::dvec2> band_rows_px;  // per row of grid cells: its CG-buffer y range
 
   gl::Texture shadow_map, cg_colour, cg_depth, output_colour;
   gl::Framebuffer shadow_fbo, cg_fbo, output_fbo;
@@ -131,7 +135,6 @@ struct KobitoWindow::Impl {
     shadow_map = {}, cg_colour = {}, cg_depth = {}, output_colour = {};
     shadow_fbo = {}, cg_fbo = {}, output_fbo = {};
     if (window) glfwDestroyWindow(window);
-    if (--g_glfw_users == 0) glfwTerminate();
   }
 
   Result<void> BuildPrograms();
@@ -139,6 +142,7 @@ struct KobitoWindow::Impl {
   void UploadCatcher(const animation::Model& model, glm::dvec2 table_size_m);
   void AddFootprint(const glm::dmat4& T_table_object, std::span<const glm::dvec3, 8> box);
   void UploadWarp();
+  void DrawCgRows(const SceneView& scene, const glm::dmat4& T_camera_table);
   Result<void> MakeTargets();
   void FitShadow(glm::dvec2 table_size_m);
   void UploadBackground(const FrameView& frame);
@@ -275,7 +279,14 @@ void KobitoWindow::Impl::UploadWarp() {
       for (uint32_t v : {a, b, d, a, d, c}) indices.push_back(v);
     }
   }
-  warp_index_count = static_cast<GLsizei>(indices.size());
+  for (int j = 0; j + 1 < warp.rows; ++j) {
+    glm::dvec2 range(1e30, -1e30);
+    for (int i = 0; i < 2 * warp.columns; ++i) {
+      const double y = warp.buffer_px[size_t(j * warp.columns + i)].y;
+      range = {std::min(range.x, y), std::max(range.y, y)};
+    }
+    band_rows_px.push_back(range);
+  }
   warp_vao = gl::MakeVertexArray();
   warp_vbo = gl::MakeBuffer();
   warp_ibo = gl::MakeBuffer();
@@ -400,6 +411,39 @@ void KobitoWindow::Impl::ForEachJoint(const SceneView& scene, DrawJoint&& draw_j
   }
 }
 
+// Draws the rows of warp-grid cells that can hold CG: those meeting the CG buffer's y range of the
+// Kobitos' boxes and the shadow footprints (catcher_vertices), or all rows when a point is behind
+// the near plane. Elsewhere the output image keeps the frame.
+void KobitoWindow::Impl::DrawCgRows(const SceneView& scene, const glm::dmat4& T_camera_table) {
+  glm::dvec2 cg(1e30, -1e30);
+  bool all_rows = false;
+  auto extend = [&](const glm::dvec3& p_table) {
+    const glm::dvec3 p(T_camera_table * glm::dvec4(p_table, 1.0));
+    if (p.z < settings.near_m) {
+      all_rows = true;
+      return;
+    }
+    const double y = camera.fy_px * p.y / p.z + camera.cy_px - warp.origin_px.y;
+    cg = {std::min(cg.x, y), std::max(cg.y, y)};
+  };
+  for (const KobitoDraw& k : scene.kobitos) {
+    if (!Finite(k.T_table_body) || !Finite(*k.pose)) continue;
+    for (const glm::dvec3& corner : kobito_box) extend(k.T_table_body * corner);
+  }
+  for (const glm::vec3& v : catcher_vertices) extend(glm::dvec3(v));
+  int first = 0, last = static_cast<int>(band_rows_px.size()) - 1;
+  if (!all_rows) {
+    while (first <= last && band_rows_px[size_t(first)].y < cg.x - 2) ++first;
+    while (last >= first && band_rows_px[size_t(last)].x > cg.y + 2) --last;
+  }
+  if (first > last) return;
+  const auto per_row = static_cast<size_t>(6 * (warp.columns - 1));
+  glBindVertexArray(warp_vao.get());
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(per_row * size_t(last - first + 1)),
+                 GL_UNSIGNED_INT,
+                 reinterpret_cast<void*>(per_row * size_t(first) * sizeof(uint32_t)));
+}
+
 void KobitoWindow::Impl::Present() {
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window, &fb_w, &fb_h);
@@ -429,10 +473,12 @@ Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
                                           Presentation presentation) {
   glfwSetErrorCallback(OnGlfwError);
   g_glfw_error = "no message from GLFW";
-  if (g_glfw_users == 0 && !glfwInit())
-    return Fail("Kobito Window", "cannot start GLFW: " + g_glfw_error);
-  ++g_glfw_users;
-  auto impl = std::make_unique<Impl>();  // from here on, ~Impl releases GLFW
+  if (!g_glfw_started) {
+    if (!glfwInit()) return Fail("Kobito Window", "cannot start GLFW: " + g_glfw_error);
+    g_glfw_started = true;
+    std::atexit(glfwTerminate);
+  }
+  auto impl = std::make_unique<Impl>();
   impl->presentation = presentation;
   impl->settings = settings;
   impl->camera = camera;
@@ -608,8 +654,7 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   glUniform1i(m.u.composite_cg, 0);
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-  glBindVertexArray(m.warp_vao.get());
-  glDrawElements(GL_TRIANGLES, m.warp_index_count, GL_UNSIGNED_INT, nullptr);
+  m.DrawCgRows(scene, T_camera_table);
   glDisable(GL_BLEND);
 
   if (m.presentation == Presentation::kVisible) m.Present();

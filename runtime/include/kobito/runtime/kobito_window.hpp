@@ -8,6 +8,7 @@
 // fit (letterboxed) and --screenshot saves it at the camera's size.
 //
 // Threading: a KobitoWindow owns a GL context; create it, draw and destroy it on one thread.
+// GLFW is started by the first Create and ended at process exit; destroy windows before that.
 #pragma once
 
 #include <cstdint>
