@@ -221,7 +221,7 @@ void KobitoWindow::Impl::UploadMeshes(const animation::Model& model) {
 
 // The catcher is drawn only where a shadow can fall: per caster, the table rectangle holding the
 // shadow of a box around it (the penumbra included), so the costly PCF runs on a few per cent of
-// the table. A Kobito's box is its rest pose grown by 2 cm: poses stay inside the rigid body.
+// the table. A Kobito's box is its rest pose grown by 3 cm: poses stay inside the rigid body.
 void KobitoWindow::Impl::UploadCatcher(const animation::Model& model, glm::dvec2 table) {
   table_half_m = table / 2.0;
   const animation::Pose rest = animation::RestPose(model.skeleton);
@@ -233,7 +233,7 @@ void KobitoWindow::Impl::UploadCatcher(const animation::Model& model, glm::dvec2
       lo = glm::min(lo, p), hi = glm::max(hi, p);
     }
   }
-  lo -= 0.02, hi += 0.02;
+  lo -= 0.03, hi += 0.03;
   for (int i = 0; i < 8; ++i)
     kobito_box[i] = {i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z};
   catcher_vao = gl::MakeVertexArray();
@@ -588,6 +588,7 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   glClearColor(0, 0, 0, 0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
   if (can) {
+    glUseProgram(m.depth.get());
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     set_matrix(m.u.depth_clip, clip_from_table * T_table_can);
     draw_range(m.cube);
