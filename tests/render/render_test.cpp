@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -168,8 +169,8 @@ SceneView SceneOf(const Shot& shot, std::span<const KobitoDraw> kobitos, bool ca
           kobitos};
 }
 
-// Three Kobitos on the table under chosen pixels: the bottom-left and right, where the lens
-// distortion moves points most, and the middle.
+// Four Kobitos on the table under chosen pixels: the bottom-left and right, where the lens
+// distortion moves points most, and the middle; the fourth lies on its back, head away.
 class RenderTest : public testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -182,6 +183,10 @@ class RenderTest : public testing::Test {
     const glm::dvec2 feet_px[] = {{110, 640}, {1150, 600}, {420, 430}};
     for (int i = 0; i < 3; ++i)
       kobitos_.Add(TableUnderPixel(shot_.truth, feet_px[i]), 0.6 * i - 0.4, i);
+    const glm::dvec3 lying_at = TableUnderPixel(shot_.truth, {860, 440}) + glm::dvec3(0, 0.01, 0);
+    kobitos_.draws.push_back(
+        {Pose{lying_at, glm::angleAxis(-glm::half_pi<double>(), glm::dvec3(1, 0, 0))},
+         &kobitos_.pose, 0});
     for (const auto& k : kobitos_.draws)
       ASSERT_GT(glm::distance(k.T_table_body.p, shot_.truth.T_table_can.p), 0.12)
           << "test scene: Kobito on the can";
@@ -194,7 +199,7 @@ KobitoWindow* RenderTest::window_ = nullptr;
 
 TEST_F(RenderTest, KobitosRegisterWithOpenCvProjection) {
   const DrawStats stats = window_->Draw(SceneOf(shot_, kobitos_.draws));
-  EXPECT_EQ(stats.kobitos_drawn, 3);
+  EXPECT_EQ(stats.kobitos_drawn, 4);
   ColorImage img;
   window_->ReadBack(img);
   for (size_t i = 0; i < kobitos_.draws.size(); ++i) {
@@ -402,11 +407,11 @@ TEST(RenderWindow, MissingMonitorIsAnError) {
 TEST_F(RenderTest, NonFinitePoseIsSkipped) {
   kobitos_.draws[1].T_table_body.p.x = std::numeric_limits<double>::quiet_NaN();
   const DrawStats stats = window_->Draw(SceneOf(shot_, kobitos_.draws));
-  EXPECT_EQ(stats.kobitos_drawn, 2);
+  EXPECT_EQ(stats.kobitos_drawn, 3);
   EXPECT_EQ(stats.kobitos_skipped, 1);
 }
 
-// Draw time at the camera's 1280x720 with three Kobitos (reported, not asserted: shared machine,
+// Draw time at the camera's 1280x720 with four Kobitos (reported, not asserted: shared machine,
 // software GL). Draw + ReadBack is what --screenshot pays; Draw alone is pipelined by the driver.
 TEST_F(RenderTest, DrawTime) {
   using Clock = std::chrono::steady_clock;
@@ -422,7 +427,7 @@ TEST_F(RenderTest, DrawTime) {
   std::sort(with_readback_ms.begin(), with_readback_ms.end());
   std::sort(cpu_ms.begin(), cpu_ms.end());
   std::printf(
-      "draw %dx%d, 3 Kobitos: Draw+ReadBack median %.1f ms (min %.1f, max %.1f); Draw's own CPU "
+      "draw %dx%d, 4 Kobitos: Draw+ReadBack median %.1f ms (min %.1f, max %.1f); Draw's own CPU "
       "time median %.2f ms\n",
       img.width_px, img.height_px, with_readback_ms[7], with_readback_ms.front(),
       with_readback_ms.back(), cpu_ms[7]);
