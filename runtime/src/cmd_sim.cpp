@@ -12,6 +12,7 @@
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/kobito_poses.hpp"
+#include "kobito/runtime/sim_data.hpp"
 #include "kobito/runtime/sim_stats.hpp"
 #include "kobito/runtime/state_log.hpp"
 #include "kobito/sim/scenario.hpp"
@@ -27,25 +28,6 @@ struct SimArgs {
   std::uint64_t seed = 0;
   std::string data_dir;
 };
-
-struct SimData {
-  WorldDef world;
-  CharacterDef character;
-  ScenarioSet scenarios;
-  animation::CharacterAnimation animation;
-};
-
-Result<SimData> LoadSimData(const std::filesystem::path& dir) {
-  auto world = LoadWorldDef(dir / "world.toml");
-  if (!world) return std::unexpected(world.error());
-  auto character = LoadCharacterDef(dir / "kobito.toml");
-  if (!character) return std::unexpected(character.error());
-  auto scenarios = LoadScenarioSet(dir / "scenarios.toml");
-  if (!scenarios) return std::unexpected(scenarios.error());
-  auto animation = animation::LoadCharacterAnimation(dir, character->name);
-  if (!animation) return std::unexpected(animation.error());
-  return SimData{*world, *character, *scenarios, std::move(*animation)};
-}
 
 int RunSim(const SimArgs& args) {
   auto data =

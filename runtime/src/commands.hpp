@@ -12,6 +12,7 @@ inline constexpr int kExitFailure = 1;   // the job ran and failed (e.g. a devic
 inline constexpr int kExitBadInput = 2;  // bad arguments, data files or config: nothing was run
 
 void AddSimCommand(CLI::App& app, int& exit_code);
+void AddDemoCommand(CLI::App& app, int& exit_code);
 void AddKeyframesCommand(CLI::App& app, int& exit_code);
 void AddTrackCommand(CLI::App& app, int& exit_code);
 

@@ -7,6 +7,7 @@ int main(int argc, char** argv) {
   CLI::App app{"kobito: the runtime of the Kobito installation"};
   app.require_subcommand(1);
   int exit_code = kobito::runtime::kExitOk;
+  kobito::runtime::AddDemoCommand(app, exit_code);
   kobito::runtime::AddSimCommand(app, exit_code);
   kobito::runtime::AddKeyframesCommand(app, exit_code);
   kobito::runtime::AddTrackCommand(app, exit_code);

@@ -3,3 +3,11 @@ kobito_test(runtime_tests LABEL integration
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(runtime_tests kobito)
+
+# Mesa's GL driver, unloaded at exit, leaves 112 bytes that LeakSanitizer reports as leaked from
+# an unknown module; the demo's own allocations are checked by the other suites.
+add_test(NAME DemoCli.RunsThePipelineAndWritesScreenshotAndStateLog
+         COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
+                 ${CMAKE_COMMAND} -DKOBITO=$<TARGET_FILE:kobito> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.cmake)
+set_tests_properties(DemoCli.RunsThePipelineAndWritesScreenshotAndStateLog PROPERTIES LABELS render)

@@ -25,6 +25,8 @@ class ScenarioRun {
   // Moves the kinematic cans along their waypoints over the next tick, then ticks the world.
   void Tick();
   const World& world() const { return world_; }
+  // For a driver that moves the cans itself (the demo's tracked can) and ticks the world.
+  World& mutable_world() { return world_; }
   const ScenarioDef& scenario() const { return scenario_; }
 
  private:
