@@ -1,5 +1,6 @@
 // libFuzzer target for the keyframe-set reader and builder (the `fuzz` preset builds it):
-//   scripts/fuzz, or build/fuzz/tests/animation/keyframe_set_fuzz CORPUS_DIR config/default/keyframes
+//   scripts/fuzz, or build/fuzz/tests/animation/keyframe_set_fuzz CORPUS_DIR
+//   config/default/keyframes
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>

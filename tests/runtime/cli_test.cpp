@@ -7,24 +7,13 @@
 #include <fstream>
 #include <regex>
 
+#include "../run_kobito.hpp"
 #include "kobito/config/data_dir.hpp"
 
 namespace {
 
-struct Output {
-  int exit_code;
-  std::string text;  // stdout and stderr
-};
-
-Output RunKobito(const std::string& args) {
-  const std::string cmd = std::string(KOBITO_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  int status = pclose(p);
-  return {WEXITSTATUS(status), text};
-}
+using kobito::test_support::Output;
+using kobito::test_support::RunKobito;
 
 std::filesystem::path Temp(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / "kobito_cli_test";

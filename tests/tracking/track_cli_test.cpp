@@ -9,22 +9,12 @@
 #include <fstream>
 #include <regex>
 
+#include "../run_kobito.hpp"
+
 namespace {
 
-struct Output {
-  int exit_code;
-  std::string text;  // stdout and stderr
-};
-
-Output RunKobito(const std::string& args) {
-  const std::string cmd = std::string(KOBITO_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf{};
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), text};
-}
+using kobito::test_support::Output;
+using kobito::test_support::RunKobito;
 
 std::filesystem::path TempDir() {
   auto dir =
