@@ -3,12 +3,14 @@ find_package(CLI11 REQUIRED)
 # Subcommands and the wiring between modules; each cmd_*.cpp adds one `kobito` subcommand.
 kobito_module(runtime SOURCES
   src/cmd_demo.cpp
+  src/cmd_replay.cpp
   src/cmd_sim.cpp
   src/cmd_keyframes.cpp
   src/cmd_track.cpp
   src/state_log.cpp
   src/sim_stats.cpp
   src/kobito_poses.cpp
+  src/pipeline.cpp
   src/sim_data.cpp)
 target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::window CLI11::CLI11)
 

@@ -10,15 +10,14 @@
 
 #include "commands.hpp"
 #include "kobito/config/data_dir.hpp"
-#include "kobito/runtime/kobito_poses.hpp"
 #include "kobito/runtime/kobito_window.hpp"
+#include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/sim_data.hpp"
-#include "kobito/runtime/sim_stats.hpp"
 #include "kobito/runtime/state_log.hpp"
-#include "kobito/sim/scenario.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
+#include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
 
 namespace kobito::runtime {
@@ -29,7 +28,8 @@ namespace tr = kobito::tracking;
 struct DemoArgs {
   double seconds = 20.0;
   std::string screenshot;
-  std::string out;  // state log
+  std::string out;     // state log
+  std::string record;  // tag track
   bool headless = false;
 };
 
@@ -51,10 +51,8 @@ int RunDemo(const DemoArgs& args) {
   if (!source) return fail(kExitBadInput, source.error().message());
   auto detector = tr::TagDetector::Create(def->detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
-  auto demo = sim->scenarios.Find("demo");
-  if (!demo) return fail(kExitBadInput, demo.error().message());
-  auto run = sim::ScenarioRun::Create(sim->world, sim->character, sim->scenarios, **demo, {});
-  if (!run) return fail(kExitBadInput, run.error().message());
+  auto pipeline = Pipeline::Create(*sim);
+  if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
 
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
   std::optional<KobitoWindow> window;
@@ -67,23 +65,24 @@ int RunDemo(const DemoArgs& args) {
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
   }
+  std::optional<tr::TagTrackWriter> recorder;
+  if (!args.record.empty()) {
+    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(*def));
+    if (!created) return fail(kExitBadInput, created.error().message());
+    recorder = std::move(*created);
+  }
   std::ofstream log;
   const std::string partial = args.out + ".partial";
   if (!args.out.empty()) {
     log.open(partial, std::ios::binary | std::ios::trunc);
     if (!log) return fail(kExitBadInput, fmt::format("{}: cannot write the state log", args.out));
-    log << StateLogHeader("demo", run->world(), 0) << '\n';
+    log << StateLogHeader("demo", pipeline->world(), 0) << '\n';
   }
 
-  sim::World& world = run->mutable_world();
   tr::Tracker tracker(*def);
-  KobitoPoses poses(sim->animation);
-  SimStats stats;
-  std::vector<KobitoDraw> draws(size_t(world.kobito_count()));
+  std::vector<KobitoDraw> draws(size_t(pipeline->world().kobito_count()));
   tr::Frame frame;
   std::vector<tr::TagDetection> found;
-  Pose can_target = world.can(0).T_table_can;
-  const int ticks_per_frame = std::max(1, int(std::lround(sim->world.tick_hz / scene->motion.fps)));
   const auto frames = std::int64_t(std::llround(args.seconds * scene->motion.fps));
   const auto start = std::chrono::steady_clock::now();
   double poses_ms = 0, draw_ms = 0;
@@ -93,23 +92,22 @@ int RunDemo(const DemoArgs& args) {
     if (*status != tr::SourceStatus::kFrame) continue;
     const auto t0 = std::chrono::steady_clock::now();
     const tr::TrackOutput& out = tr::TrackFrame(*detector, tracker, frame, found);
-    // The tracked can moves the kinematic can over this frame's ticks.
-    const Pose from = can_target;
-    if (out.prop.ever_seen) can_target = out.prop.T_table_can;
-    for (int k = 0; k < ticks_per_frame; ++k) {
-      const double f = double(k + 1) / ticks_per_frame;
-      world.SetCanTarget(0,
-                         {glm::mix(from.p, can_target.p, f), glm::slerp(from.q, can_target.q, f)});
-      world.Tick();
-      poses.Update(world);
-      stats.Observe(world);
-      if (log.is_open()) log << StateLogLine(world, poses) << '\n';
+    if (recorder) {
+      auto appended = recorder->Append({.frame = frame.index,
+                                        .stamp_ns = frame.stamp_ns,
+                                        .width_px = frame.image.width,
+                                        .height_px = frame.image.height,
+                                        .full_frame = out.full_frame,
+                                        .detections = found});
+      if (!appended) return fail(kExitFailure, appended.error().message());
     }
+    pipeline->Step(out, log.is_open() ? &log : nullptr);
     const auto t1 = std::chrono::steady_clock::now();
     poses_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    const sim::World& world = pipeline->world();
     if (window && out.camera_known) {
       for (int k = 0; k < world.kobito_count(); ++k)
-        draws[size_t(k)] = {world.kobito(k).T_table_body, &poses.pose(k), k};
+        draws[size_t(k)] = {world.kobito(k).T_table_body, &pipeline->poses().pose(k), k};
       window->Draw({.frame = View(frame.image),
                     .T_camera_table = tr::Inverse(out.T_table_camera),
                     .T_table_can = out.prop.T_table_can,
@@ -131,13 +129,14 @@ int RunDemo(const DemoArgs& args) {
     if (auto saved = window->SaveScreenshot(args.screenshot); !saved)
       return fail(kExitFailure, saved.error().message());
   }
+  const sim::World& world = pipeline->world();
   fmt::print(
       "demo: {} frames, {:.1f} s simulated in {:.1f} s; per frame {:.2f} ms to poses, {:.2f} ms to "
       "draw\n",
       frames, world.time_s(), wall_s, poses_ms / double(std::max<std::int64_t>(frames, 1)),
       draw_ms / double(std::max<std::int64_t>(frames, 1)));
   for (int k = 0; k < world.kobito_count(); ++k) {
-    const KobitoStats& s = stats.kobitos()[size_t(k)];
+    const KobitoStats& s = pipeline->stats().kobitos()[size_t(k)];
     fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}\n", k, s.distance_m,
                s.falls, s.standups, s.pushes);
   }
@@ -154,6 +153,8 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--seconds", args->seconds, "How long to run")->check(CLI::PositiveNumber);
   cmd->add_option("--screenshot", args->screenshot, "Write the last frame as PNG");
   cmd->add_option("--out", args->out, "Write the state log (JSON Lines)");
+  cmd->add_option("--record", args->record,
+                  "Record the tag detections as a tag track (for kobito replay)");
   cmd->add_flag("--headless", args->headless,
                 "No visible window (a --screenshot is drawn off screen)");
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });

@@ -13,6 +13,7 @@ inline constexpr int kExitBadInput = 2;  // bad arguments, data files or config:
 
 void AddSimCommand(CLI::App& app, int& exit_code);
 void AddDemoCommand(CLI::App& app, int& exit_code);
+void AddReplayCommand(CLI::App& app, int& exit_code);
 void AddKeyframesCommand(CLI::App& app, int& exit_code);
 void AddTrackCommand(CLI::App& app, int& exit_code);
 

@@ -11,3 +11,9 @@ add_test(NAME DemoCli.RunsThePipelineAndWritesScreenshotAndStateLog
                  ${CMAKE_COMMAND} -DKOBITO=$<TARGET_FILE:kobito> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.cmake)
 set_tests_properties(DemoCli.RunsThePipelineAndWritesScreenshotAndStateLog PROPERTIES LABELS render)
+
+add_test(NAME ReplayCli.CommittedTrackMatchesItsGoldenStateLog
+         COMMAND ${CMAKE_COMMAND} -DKOBITO=$<TARGET_FILE:kobito> -DTRACK=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.ktt
+                 -DGOLDEN=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.state.sha256
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cmake)
+set_tests_properties(ReplayCli.CommittedTrackMatchesItsGoldenStateLog PROPERTIES LABELS integration)

@@ -68,4 +68,24 @@ TEST(Cli, MissingArgumentsAreABadInput) {
   EXPECT_NE(r.text.find("--out is required"), std::string::npos) << r.text;
 }
 
+TEST(Cli, CorruptTagTrackIsABadInputNamingTheRecord) {
+  const auto track = Temp("corrupt.ktt");
+  std::filesystem::copy_file(std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt", track,
+                             std::filesystem::copy_options::overwrite_existing);
+  {
+    std::fstream f(track, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(50000);  // inside a record in the middle of the track
+    f.put('\x5a').put('\x5a').put('\x5a');
+  }
+  Output r = RunKobito("replay " + track.string() + " --out " + Temp("corrupt_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_NE(r.text.find("record"), std::string::npos) << r.text;
+}
+
+TEST(Cli, ReplayWithoutAnOutputFolderIsABadInput) {
+  Output r = RunKobito("replay " + std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.text.find("--out is required"), std::string::npos) << r.text;
+}
+
 }  // namespace

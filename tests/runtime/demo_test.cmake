@@ -4,6 +4,7 @@
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 execute_process(COMMAND ${KOBITO} demo --headless --seconds 4 --screenshot ${OUT}/last.png --out ${OUT}/state.jsonl
+                        --record ${OUT}/demo.ktt
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "kobito demo exited ${rc}:\n${out}\n${err}")
@@ -18,10 +19,22 @@ if(NOT ihdr STREQUAL "00000500000002d0")
 endif()
 file(STRINGS ${OUT}/state.jsonl lines)
 list(LENGTH lines n)
-if(NOT n EQUAL 241)
-  message(FATAL_ERROR "state log has ${n} lines, expected a header and 240 ticks")
+# The world ticks at 60 Hz up to the last frame's stamp, 119/30 s: 239 ticks after the header.
+if(NOT n EQUAL 240)
+  message(FATAL_ERROR "state log has ${n} lines, expected a header and 239 ticks")
 endif()
-list(GET lines 240 last)
+list(GET lines 239 last)
 if(NOT last MATCHES "\"kobitos\":\\[{\"id\":0,.*\"set\":\"[a-z_0-9]+\",\"k\":\\[.*{\"id\":2,")
   message(FATAL_ERROR "last state line lacks three animated Kobitos: ${last}")
+endif()
+# Replaying what the demo recorded reproduces its state log byte for byte.
+execute_process(COMMAND ${KOBITO} replay ${OUT}/demo.ktt --out ${OUT}/replay RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "kobito replay exited ${rc}:\n${out}\n${err}")
+endif()
+file(SHA256 ${OUT}/state.jsonl live)
+file(SHA256 ${OUT}/replay/state.jsonl replayed)
+if(NOT live STREQUAL replayed)
+  message(FATAL_ERROR "the replayed state log differs from the live one")
 endif()

@@ -1,0 +1,45 @@
+// From the tracker's output to animated Kobitos, frame by frame (shared/DESIGN.md, "One frame,
+// end to end"): the tracked can drives the kinematic can, the world ticks until it reaches the
+// frame's exposure stamp, and every Kobito is animated. `kobito demo` feeds it live frames,
+// `kobito replay` a recorded tag track; the same outputs give the same bytes of state log.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <ostream>
+
+#include "kobito/runtime/kobito_poses.hpp"
+#include "kobito/runtime/sim_data.hpp"
+#include "kobito/runtime/sim_stats.hpp"
+#include "kobito/sim/scenario.hpp"
+#include "kobito/tracking/tracker.hpp"
+
+namespace kobito::runtime {
+
+class Pipeline {
+ public:
+  // The "demo" scenario's Kobitos and its kinematic can. Keeps a reference to `data`.
+  static Result<Pipeline> Create(const SimData& data);
+
+  // Ticks the world from the last frame's time to this frame's stamp (tick_hz, counted from the
+  // first frame's stamp), moving the can from its last target to the tracked pose over those
+  // ticks; animates the Kobitos and appends each tick's state-log line to `state_log` if given.
+  void Step(const tracking::TrackOutput& out, std::ostream* state_log);
+
+  const sim::World& world() const { return run_.world(); }
+  const KobitoPoses& poses() const { return poses_; }
+  const SimStats& stats() const { return stats_; }
+  double max_can_err_px() const { return max_can_err_px_; }
+
+ private:
+  Pipeline(const SimData& data, sim::ScenarioRun run);
+  const SimData* data_;
+  sim::ScenarioRun run_;
+  KobitoPoses poses_;
+  SimStats stats_;
+  Pose can_target_;
+  std::optional<StampNs> first_stamp_ns_;
+  double max_can_err_px_ = 0.0;
+};
+
+}  // namespace kobito::runtime

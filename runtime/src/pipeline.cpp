@@ -1,0 +1,46 @@
+#include "kobito/runtime/pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kobito/runtime/state_log.hpp"
+
+namespace kobito::runtime {
+
+Result<Pipeline> Pipeline::Create(const SimData& data) {
+  auto demo = data.scenarios.Find("demo");
+  if (!demo) return std::unexpected(demo.error());
+  auto run = sim::ScenarioRun::Create(data.world, data.character, data.scenarios, **demo, {});
+  if (!run) return std::unexpected(run.error());
+  if (run->world().can_count() != 1 || run->world().can(0).mode != CanMode::kKinematic)
+    return Fail("scenarios.toml: demo", "needs exactly one kinematic can, the tracked one");
+  return Pipeline(data, std::move(*run));
+}
+
+Pipeline::Pipeline(const SimData& data, sim::ScenarioRun run)
+    : data_(&data),
+      run_(std::move(run)),
+      poses_(data.animation),
+      can_target_(run_.world().can(0).T_table_can) {}
+
+void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log) {
+  if (!first_stamp_ns_) first_stamp_ns_ = out.stamp_ns;
+  if (out.can) max_can_err_px_ = std::max(max_can_err_px_, out.can->err_px);
+  sim::World& world = run_.mutable_world();
+  const double t_s = double(out.stamp_ns - *first_stamp_ns_) * 1e-9;
+  const std::int64_t until = std::llround(t_s * data_->world.tick_hz) + 1;
+  const auto ticks = std::max<std::int64_t>(0, until - world.tick());
+  const Pose from = can_target_;
+  if (out.prop.ever_seen) can_target_ = out.prop.T_table_can;
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    const double f = double(k + 1) / double(ticks);
+    world.SetCanTarget(0,
+                       {glm::mix(from.p, can_target_.p, f), glm::slerp(from.q, can_target_.q, f)});
+    world.Tick();
+    poses_.Update(world);
+    stats_.Observe(world);
+    if (state_log) *state_log << StateLogLine(world, poses_) << '\n';
+  }
+}
+
+}  // namespace kobito::runtime
