@@ -140,6 +140,9 @@ int RunDemo(const DemoArgs& args) {
     fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}\n", k, s.distance_m,
                s.falls, s.standups, s.pushes);
   }
+  if (world.resets().kobitos + world.resets().cans > 0)
+    fmt::print("  resets after numerical blow-ups: {} Kobitos, {} cans\n", world.resets().kobitos,
+               world.resets().cans);
   if (!args.screenshot.empty()) fmt::print("screenshot: {}\n", args.screenshot);
   return kExitOk;
 }

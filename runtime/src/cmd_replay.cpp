@@ -48,11 +48,12 @@ std::string Summary(const Pipeline& p, const tr::TagTrack& track,
   return fmt::format(
       "{{\n  \"frames\": {},\n  \"duration_s\": {:.3f},\n  \"ticks\": {},\n  \"kobitos\": [{}\n  "
       "],\n"
-      "  \"can_travel_m\": {:.4f},\n  \"max_can_reprojection_error_px\": {:.3f},\n"
+      "  \"resets\": {{\"kobitos\": {}, \"cans\": {}}},\n  \"can_travel_m\": {:.4f},\n  "
+      "\"max_can_reprojection_error_px\": {:.3f},\n"
       "  \"frame_ms\": {{\"p50\": {:.3f}, \"p90\": {:.3f}, \"p99\": {:.3f}}}\n}}\n",
-      track.frames.size(), duration_s, w.tick(), kobitos, p.stats().can_travel_m(),
-      p.max_can_err_px(), Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.9),
-      Percentile(frame_ms, 0.99));
+      track.frames.size(), duration_s, w.tick(), kobitos, w.resets().kobitos, w.resets().cans,
+      p.stats().can_travel_m(), p.max_can_err_px(), Percentile(frame_ms, 0.5),
+      Percentile(frame_ms, 0.9), Percentile(frame_ms, 0.99));
 }
 
 int RunReplay(const ReplayArgs& args) {
