@@ -54,14 +54,22 @@ void BM_RagdollTick(benchmark::State& state) {
   state.counters["bodies"] = ragdolls.body_count();
 }
 
+// A crowd changes as it runs (Kobitos gather at the cans), so every run measures the same ticks:
+// a fixed count after the same warm-up, not as many as fit a time.
+constexpr int kMeasuredTicks = 240;
 BENCHMARK(BM_KobitoTick)
     ->Arg(1)
     ->Arg(10)
     ->Arg(100)
     ->Arg(1000)
     ->Unit(benchmark::kMillisecond)
-    ->MinTime(0.5);
-BENCHMARK(BM_RagdollTick)->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+    ->Iterations(kMeasuredTicks);
+BENCHMARK(BM_RagdollTick)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(kMeasuredTicks);
 
 // Collects each run's real time per iteration (one tick) for the ratio printed at the end.
 class Collector : public benchmark::ConsoleReporter {
