@@ -22,7 +22,9 @@ std::filesystem::path Edited(const char* file, const std::string& pattern,
   std::string edited =
       std::regex_replace(text, std::regex(pattern), repl, std::regex_constants::format_first_only);
   EXPECT_NE(edited, text) << "pattern " << pattern << " not found in " << file;
-  auto out = std::filesystem::temp_directory_path() / (std::string("edited_") + file);
+  // One file per test: ctest runs tests in parallel processes.
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  auto out = std::filesystem::temp_directory_path() / ("edited_" + test + "_" + file);
   std::ofstream(out) << edited;
   return out;
 }
@@ -45,7 +47,7 @@ TEST(Defaults, NegativeMassNamesFileAndField) {
   auto path = Edited("kobito.toml", "mass_kg = 0.04", "mass_kg = -0.04");
   auto k = LoadCharacterDef(path);
   ASSERT_FALSE(k);
-  EXPECT_NE(k.error().where.find("edited_kobito.toml:"), std::string::npos);
+  EXPECT_NE(k.error().where.find("_kobito.toml:"), std::string::npos);
   EXPECT_NE(k.error().where.find("body.mass_kg"), std::string::npos);
   EXPECT_EQ(k.error().what, "must be > 0 (got -0.04)");
 }
