@@ -13,6 +13,24 @@ SurfaceDef ReadSurface(TableReader t) {
   return s;
 }
 
+CouplingDef ReadCoupling(TableReader t) {
+  CouplingDef c;
+  c.static_friction = t.Number("static_friction", Positive());
+  c.sliding_friction = t.Number("sliding_friction", Positive());
+  if (t.ok() && c.sliding_friction > c.static_friction)
+    t.Error("sliding_friction", "must be <= static_friction (a sliding can does not grip harder)");
+  c.apparent_mass_kg = t.Number("apparent_mass_kg", Positive());
+  c.follow_lag_s = t.Number("follow_lag_s", Between(0.0, 1.0));
+  c.depart_m = t.Number("depart_m", Positive());
+  c.depart_s = t.Number("depart_s", NonNegative());
+  c.lift_m = t.Number("lift_m", Positive());
+  c.tilt_deg = t.Number("tilt_deg", {.min = 0.0, .max = 45.0, .min_open = true});
+  c.stale_s = t.Number("stale_s", Positive());
+  c.rest_speed_m_s = t.Number("rest_speed_m_s", Positive());
+  c.resume_s = t.Number("resume_s", NonNegative());
+  return c;
+}
+
 }  // namespace
 
 Result<WorldDef> LoadWorldDef(const std::filesystem::path& file) {
@@ -39,6 +57,10 @@ Result<WorldDef> LoadWorldDef(const std::filesystem::path& file) {
   w.max_speed_m_s = limits.Number("speed_m_s", Positive());
   w.max_angular_speed_rad_s = limits.Number("angular_speed_rad_s", Positive());
   w.fallen_below_m = limits.Number("fallen_below_m", {.max = 0.0, .max_open = true});
+  TableReader coupling = root.Table("coupling");
+  w.coupling = ReadCoupling(coupling);
+  if (coupling.ok() && can.ok() && w.coupling.apparent_mass_kg < w.can_mass_kg)
+    coupling.Error("apparent_mass_kg", "must be >= can.mass_kg (the drive never lightens the can)");
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return w;
 }

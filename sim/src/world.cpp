@@ -5,7 +5,9 @@
 #include <btBulletDynamicsCommon.h>
 #include <fmt/format.h>
 
+#include <cassert>
 #include <cmath>
+#include <optional>
 
 #include "bullet_convert.hpp"
 #include "bullet_world.hpp"
@@ -57,6 +59,8 @@ struct CanBody {
   Pose spawn;
   Pose from, to;  // kinematic: this tick's motion
   CanView view;
+  std::optional<PropCoupling> drive;
+  btVector3 step_impulse{0, 0, 0}, step_moment{0, 0, 0};  // from the Kobitos, one physics step
 };
 
 }  // namespace
@@ -76,6 +80,7 @@ struct World::Impl {
   std::vector<CanBody> cans;
   std::int64_t ticks = 0;
   ResetCounts resets;
+  bool any_drive = false;
 
   ~Impl() {
     for (auto& k : kobitos) world.removeRigidBody(k.body.get());
@@ -151,6 +156,38 @@ struct World::Impl {
       else
         k.on_table = true;
     }
+  }
+
+  // After a physics step: the impulses of that step the Kobitos put on each driven can, summed
+  // over the contact points (normal and friction), with their moment about the can's centre.
+  // Impulse on body A is +n j + d1 j1 + d2 j2 (n: the normal on B), on body B the opposite.
+  void PushDrives(double dt_s) {
+    for (auto& c : cans) c.step_impulse = c.step_moment = btVector3(0, 0, 0);
+    for (int i = 0; i < dispatcher.getNumManifolds(); ++i) {
+      const btPersistentManifold* m = dispatcher.getManifoldByIndexInternal(i);
+      const btCollisionObject* a = m->getBody0();
+      const btCollisionObject* b = m->getBody1();
+      const bool can_is_a = a->getUserIndex2() == int(Kind::kCan);
+      const btCollisionObject* can = can_is_a ? a : b;
+      const btCollisionObject* other = can_is_a ? b : a;
+      if (can->getUserIndex2() != int(Kind::kCan) || other->getUserIndex2() != int(Kind::kKobito))
+        continue;
+      CanBody& c = cans[size_t(can->getUserIndex())];
+      if (!c.drive) continue;
+      const btVector3 centre = c.body->getWorldTransform().getOrigin();
+      const btScalar sign = can_is_a ? 1 : -1;
+      for (int p = 0; p < m->getNumContacts(); ++p) {
+        const btManifoldPoint& pt = m->getContactPoint(p);
+        const btVector3 j = sign * (pt.m_normalWorldOnB * pt.getAppliedImpulse() +
+                                    pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                                    pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2);
+        const btVector3& at = can_is_a ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
+        c.step_impulse += j;
+        c.step_moment += (at - centre).cross(j);
+      }
+    }
+    for (auto& c : cans)
+      if (c.drive) c.drive->Step({c.step_impulse.x(), c.step_impulse.z()}, c.step_moment.y(), dt_s);
   }
 
   void UpdateViews() {
@@ -292,12 +329,35 @@ void World::Tick() {
       k.body->applyTorque(ToBt(u.torque_nm));
     }
     w.bullet->Step(dt);
+    if (w.any_drive) w.PushDrives(dt);
   }
   for (auto& c : w.cans) c.from = c.to;
   w.ResetRunaways();
   w.UpdateViews();
   w.UpdateContacts();
   ++w.ticks;
+  for (auto& c : w.cans)
+    if (c.drive) c.drive->EndTick(double(w.ticks) / w.def.tick_hz);
+}
+
+void World::EnableDrive(int can) {
+  Impl& w = *impl_;
+  CanBody& c = w.cans.at(can);
+  assert(c.view.mode == CanMode::kKinematic && "the prop drive couples a tracked (kinematic) can");
+  if (!c.drive) c.drive.emplace(w.def, c.to);
+  w.any_drive = true;
+}
+
+void World::ObserveCan(int can, const TrackedCan& seen) {
+  auto& drive = impl_->cans.at(can).drive;
+  assert(drive && "ObserveCan needs EnableDrive");
+  drive->Observe(seen);
+}
+
+const DriveView& World::drive(int can) const {
+  const auto& drive = impl_->cans.at(can).drive;
+  assert(drive && "drive() needs EnableDrive");
+  return drive->view();
 }
 
 int World::kobito_count() const { return int(impl_->kobitos.size()); }

@@ -52,6 +52,24 @@ TEST(Defaults, NegativeMassNamesFileAndField) {
   EXPECT_EQ(k.error().what, "must be > 0 (got -0.04)");
 }
 
+TEST(Defaults, CouplingFrictionThatGripsHarderWhenSlidingIsRefused) {
+  auto path = Edited("world.toml", "sliding_friction = [0-9.]+", "sliding_friction = 0.3");
+  auto w = LoadWorldDef(path);
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().where.find("coupling.sliding_friction"), std::string::npos)
+      << w.error().message();
+  EXPECT_EQ(w.error().what, "must be <= static_friction (a sliding can does not grip harder)");
+}
+
+TEST(Defaults, CouplingLighterThanTheCanIsRefused) {
+  auto path = Edited("world.toml", "apparent_mass_kg = [0-9.]+", "apparent_mass_kg = 0.01");
+  auto w = LoadWorldDef(path);
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().where.find("coupling.apparent_mass_kg"), std::string::npos)
+      << w.error().message();
+  EXPECT_EQ(w.error().what, "must be >= can.mass_kg (the drive never lightens the can)");
+}
+
 TEST(Defaults, MissingConstantNamesTheTable) {
   auto path = Edited("kobito.toml", "settle_damping_n_s_per_m = [0-9.]+", "");
   auto k = LoadCharacterDef(path);

@@ -14,6 +14,24 @@ struct SurfaceDef {
   double collision_margin_m = 0.001;
 };
 
+// The prop drive's coupling (docs/prop-coupling.md): the virtual can the Kobitos push, whose
+// motion is the actuator's target, and when the drive yields to the tracked can.
+struct CouplingDef {
+  double static_friction = 0.2;    // the real can on the table top: breaking loose ...
+  double sliding_friction = 0.15;  // ... and sliding (<= static)
+  // The virtual can accelerates like a can this heavy (>= WorldDef::can_mass_kg), while its
+  // friction stays the real can's: the margin that keeps the delayed loop from pulsing.
+  double apparent_mass_kg = 0.2;
+  double follow_lag_s = 0.1;     // a target is seen reached this much later (drive + camera)
+  double depart_m = 0.01;        // the tracked can off the commanded one by more than this ...
+  double depart_s = 0.05;        // ... for this long (in camera time): yield
+  double lift_m = 0.004;         // centre higher than resting by this: lifted, yield
+  double tilt_deg = 5.0;         // no face within this of level: tipped, yield
+  double stale_s = 0.25;         // no camera frame for this long: yield
+  double rest_speed_m_s = 0.01;  // yielded: slower than this counts as resting ...
+  double resume_s = 1.0;         // ... and resting this long drives again
+};
+
 struct WorldDef {
   int tick_hz = 60;
   int substeps = 4;  // Bullet steps per tick
@@ -28,6 +46,7 @@ struct WorldDef {
   double max_speed_m_s = 5.0;
   double max_angular_speed_rad_s = 200.0;
   double fallen_below_m = -0.5;
+  CouplingDef coupling;
 
   double tick_s() const { return 1.0 / tick_hz; }
   double substep_s() const { return 1.0 / (tick_hz * substeps); }

@@ -14,6 +14,7 @@
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/sim/character_ai.hpp"
+#include "kobito/sim/prop_coupling.hpp"
 
 namespace kobito::sim {
 
@@ -53,6 +54,16 @@ class World {
   // A kinematic can moves to this pose over the next tick, reaching it at the tick's end; its
   // velocity is derived from that motion, so contacts feel it. Ignored for dynamic cans.
   void SetCanTarget(int can, const Pose& T_table_can);
+
+  // Couples a kinematic can to the prop drive (docs/prop-coupling.md): from now on the contact
+  // impulses the Kobitos exert on it push a virtual can (WorldDef::coupling), whose motion is the
+  // actuator's target; the can itself still follows SetCanTarget (the tracked pose). Starts
+  // yielded. Off unless called: a can that is not driven behaves exactly as before.
+  void EnableDrive(int can);
+  // A driven can's latest camera frame (once per frame, before the ticks that follow it).
+  void ObserveCan(int can, const TrackedCan& seen);
+  // A driven can's virtual can and drive state, as of the last Tick().
+  const DriveView& drive(int can) const;
 
   void Tick();
 
