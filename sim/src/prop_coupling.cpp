@@ -39,8 +39,8 @@ PropCoupling::PropCoupling(const WorldDef& world, const Pose& T_table_can)
       // A solid cube about its vertical axis: m a^2 / 6.
       inertia_kg_m2_(mass_kg_ * world.can_size_m * world.can_size_m / 6),
       weight_n_(world.can_mass_kg * glm::length(world.gravity_m_s2)),
-      // Uniform pressure over a square base of edge a: the friction torque of a spin about the
-      // centre is the force times the mean distance from the centre, a (sqrt 2 + asinh 1) / 6.
+      // A tin stands on the rim of its square bottom (edge a): the friction torque of a spin about
+      // the centre is the force times the rim's mean distance from it, a (sqrt 2 + asinh 1) / 4.
       friction_radius_m_(world.can_size_m * (std::numbers::sqrt2 + std::asinh(1.0)) / 4),
       max_speed_m_s_(world.max_speed_m_s),
       history_(std::size_t(std::ceil((def_.follow_lag_s + def_.stale_s) * world.tick_hz)) + 2) {
@@ -147,11 +147,13 @@ void PropCoupling::Observe(const TrackedCan& seen) {
 }
 
 void PropCoupling::Step(const glm::dvec2& impulse_n_s, double angular_impulse_n_m_s, double dt_s) {
-  if (view_.state != DriveState::kDriving) return;
   if (!std::isfinite(impulse_n_s.x + impulse_n_s.y + angular_impulse_n_m_s)) {
     ++view_.rejected;
     return;
   }
+  tick_impulse_n_s_ += impulse_n_s;
+  tick_s_ += dt_s;
+  if (view_.state != DriveState::kDriving) return;
   // Semi-implicit Coulomb friction on the twist (v, w) after the contact impulse, with an
   // elliptic limit surface (Goyal et al.): the can stays put while the impulse it would take to
   // stop it lies inside the friction limits of this step; otherwise friction acts against the

@@ -81,6 +81,7 @@ TEST(VirtualCan, StictionHoldsItUnderAPushBelowStaticFriction) {
   b.Ticks(2.0, {0.95 * breakaway_n, 0.0});
   EXPECT_EQ(PlaneDistance(b.view().T_table_can, b.Rest()), 0.0);
   EXPECT_EQ(b.view().v_m_s, glm::dvec2(0.0));
+  EXPECT_NEAR(b.view().push_n.x, 0.95 * breakaway_n, 1e-12) << "the push it reports";
   b.Ticks(0.5, {0.0, 1.05 * breakaway_n});
   EXPECT_GT(b.view().T_table_can.p.z - b.Rest().p.z, 0.001);
   EXPECT_EQ(b.view().state, DriveState::kDriving);
