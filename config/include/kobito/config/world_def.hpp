@@ -21,10 +21,10 @@ struct CouplingDef {
   double sliding_friction = 0.15;  // ... and sliding (<= static)
   // The virtual can accelerates like a can this heavy (>= WorldDef::can_mass_kg), while its
   // friction stays the real can's: the margin that keeps the delayed loop from pulsing.
-  double apparent_mass_kg = 0.2;
-  double follow_lag_s = 0.1;     // a target is seen reached this much later (drive + camera)
-  double depart_m = 0.01;        // the tracked can off the commanded one by more than this ...
-  double depart_s = 0.05;        // ... for this long (in camera time): yield
+  double apparent_mass_kg = 0.3;
+  double follow_lag_s = 0.08;    // a target is seen reached this much later (stage + filter)
+  double depart_m = 0.005;       // the tracked can off the commanded one by more than this ...
+  double depart_s = 0.03;        // ... for this long (in camera time): yield
   double lift_m = 0.004;         // centre higher than resting by this: lifted, yield
   double tilt_deg = 5.0;         // no face within this of level: tipped, yield
   double stale_s = 0.25;         // no camera frame for this long: yield
