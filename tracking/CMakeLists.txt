@@ -12,6 +12,8 @@ endforeach()
 
 kobito_module(tracking SOURCES
   src/tracking_def.cpp
+  src/camera_yaml.cpp
+  src/tag_pattern.cpp
   src/camera_math.cpp
   src/cv_util.cpp
   src/synthetic_scene.cpp
@@ -24,3 +26,11 @@ kobito_module(tracking SOURCES
   src/frame_source.cpp
   src/v4l2_source.cpp)
 target_link_libraries(kobito_tracking PUBLIC kobito::config PRIVATE kobito_opencv apriltag::apriltag)
+target_include_directories(kobito_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cv)
+
+# OpenCV views of the tracking types (cv/kobito/tracking/cv_util.hpp) for modules that use OpenCV
+# themselves; kept apart from include/ so that kobito::tracking's interface has no OpenCV.
+add_library(kobito_tracking_cv INTERFACE)
+add_library(kobito::tracking_cv ALIAS kobito_tracking_cv)
+target_include_directories(kobito_tracking_cv INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/cv)
+target_link_libraries(kobito_tracking_cv INTERFACE kobito::tracking kobito_opencv)

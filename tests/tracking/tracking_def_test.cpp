@@ -82,3 +82,78 @@ q = [1.0, 0.0, 0.0, 0.0]
 
 }  // namespace
 }  // namespace kobito::tracking
+
+namespace kobito::tracking {
+namespace {
+
+// An OpenCV FileStorage camera file as OpenCV's calibration tools write one.
+constexpr const char* kOpenCvYaml = R"(%YAML:1.0
+---
+image_width: 1280
+image_height: 720
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 905.5, 0., 640.25, 0., 906.5, 358.75, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ -0.11, 0.08, 0.0005, -0.0002, -0.015 ]
+avg_reprojection_error: 0.21
+)";
+
+TEST(TrackingDef, TrackingTomlMayNameAnOpenCvYamlCamera) {
+  std::string tracking;
+  {
+    std::ifstream in(DefaultDataDir() / "tracking/tracking.toml");
+    tracking.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string from = "camera = \"camera.toml\"";
+  tracking.replace(tracking.find(from), from.size(), "camera = \"camera.yaml\"");
+  const auto dir = CopyWith("tracking.toml", tracking);
+  std::ofstream(dir / "camera.yaml") << kOpenCvYaml;
+  auto def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  ASSERT_TRUE(def) << def.error().message();
+  EXPECT_EQ(def->camera.width_px, 1280);
+  EXPECT_EQ(def->camera.fx_px, 905.5);
+  EXPECT_EQ(def->camera.fy_px, 906.5);
+  EXPECT_EQ(def->camera.cx_px, 640.25);
+  EXPECT_EQ(def->camera.cy_px, 358.75);
+  EXPECT_EQ(def->camera.distortion[4], -0.015);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrackingDef, YamlCameraErrorsNameFileAndField) {
+  const auto dir = CopyWith("camera.toml", "");
+  auto load = [&](std::string text) {
+    std::ofstream(dir / "camera.yaml", std::ios::trunc) << text;
+    auto c = LoadCameraModel(dir / "camera.yaml");
+    return c ? std::string("loaded") : c.error().message();
+  };
+  const std::string file = (dir / "camera.yaml").string();
+  std::string text = kOpenCvYaml;
+  EXPECT_EQ(load(text), "loaded");
+  std::string no_size = text;
+  no_size.replace(no_size.find("image_width: 1280\n"), 18, "");
+  EXPECT_EQ(load(no_size), file + ": image_width: missing");
+  std::string eight = text;
+  eight.replace(eight.find("cols: 5"), 7, "cols: 8");
+  eight.replace(eight.find("-0.015 ]"), 8, "-0.015, 0.0, 0.3, 0.0 ]");
+  EXPECT_EQ(load(eight), file +
+                             ": distortion_coefficients: coefficient 7 is 0.3 but this runtime's "
+                             "model has only k1, k2, p1, p2, k3 (calibrate without the rational "
+                             "or thin-prism model)");
+  std::string skew = text;
+  skew.replace(skew.find("905.5, 0."), 9, "905.5, 2.");
+  EXPECT_EQ(load(skew), file +
+                            ": camera_matrix: expected [fx 0 cx; 0 fy cy; 0 0 1] (no skew: "
+                            "this runtime's model has none)");
+  EXPECT_TRUE(load("image_width: [").starts_with(file + ": not an OpenCV FileStorage file"))
+      << load("image_width: [");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace kobito::tracking

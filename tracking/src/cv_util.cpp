@@ -1,4 +1,4 @@
-#include "cv_util.hpp"
+#include "kobito/tracking/cv_util.hpp"
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <opencv2/calib3d.hpp>

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "cv_util.hpp"
+#include "kobito/tracking/cv_util.hpp"
 
 namespace kobito::tracking {
 namespace {
@@ -117,6 +117,24 @@ class ImageSequenceSource final : public FrameSource {
 
 }  // namespace
 
+Result<std::vector<std::filesystem::path>> ListImageFiles(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    std::string ext = entry.path().extension().string();
+    std::ranges::transform(ext, ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (entry.is_regular_file() &&
+        (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".bmp" ||
+         ext == ".tif" || ext == ".tiff"))
+      files.push_back(entry.path());
+  }
+  if (ec) return Fail(dir.string(), fmt::format("cannot list the folder: {}", ec.message()));
+  if (files.empty())
+    return Fail(dir.string(), "no image files (png, jpg, pgm, bmp, tif) in the folder");
+  std::ranges::sort(files);
+  return files;
+}
+
 Result<std::unique_ptr<FrameSource>> OpenSyntheticSource(const TrackingDef& def,
                                                          const SyntheticSceneDef& scene,
                                                          glm::dvec2 table_size_m,
@@ -130,20 +148,9 @@ Result<std::unique_ptr<FrameSource>> OpenFileSource(const std::filesystem::path&
                                                     const CameraModel& camera, double fps) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    std::vector<std::filesystem::path> files;
-    for (const auto& entry : std::filesystem::directory_iterator(path, ec)) {
-      std::string ext = entry.path().extension().string();
-      std::ranges::transform(ext, ext.begin(),
-                             [](unsigned char c) { return char(std::tolower(c)); });
-      if (entry.is_regular_file() &&
-          (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".bmp" ||
-           ext == ".tif" || ext == ".tiff"))
-        files.push_back(entry.path());
-    }
-    if (files.empty())
-      return Fail(path.string(), "no image files (png, jpg, pgm, bmp, tif) in the folder");
-    std::ranges::sort(files);
-    return std::make_unique<ImageSequenceSource>(std::move(files), camera, fps);
+    auto files = ListImageFiles(path);
+    if (!files) return std::unexpected(files.error());
+    return std::make_unique<ImageSequenceSource>(std::move(*files), camera, fps);
   }
   if (!std::filesystem::is_regular_file(path, ec))
     return Fail(path.string(), "no such file or folder");

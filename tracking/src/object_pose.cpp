@@ -6,7 +6,7 @@
 #include <numbers>
 #include <opencv2/calib3d.hpp>
 
-#include "cv_util.hpp"
+#include "kobito/tracking/cv_util.hpp"
 #include "kobito/tracking/projection.hpp"
 
 namespace kobito::tracking {

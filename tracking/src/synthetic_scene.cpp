@@ -8,10 +8,10 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "cv_util.hpp"
-#include "families.hpp"
 #include "kobito/config/reader.hpp"
+#include "kobito/tracking/cv_util.hpp"
 #include "kobito/tracking/projection.hpp"
+#include "kobito/tracking/tag_pattern.hpp"
 
 namespace kobito::tracking {
 
@@ -182,27 +182,6 @@ struct SceneRenderer::Impl {
   }
 };
 
-namespace {
-
-// The printed tag `id` of `family`, one texel per bit including the white border; 1 is white.
-// (As apriltag_to_image draws it, whose image type the library does not export.)
-cv::Mat TagBits(const apriltag_family_t& family, int id) {
-  const int n = family.total_width;
-  cv::Mat bits(n, n, CV_32F, cv::Scalar(0));
-  const int white_width = family.width_at_border + (family.reversed_border ? 0 : 2);
-  const int white_start = (n - white_width) / 2;
-  cv::rectangle(bits, cv::Rect(white_start, white_start, white_width, white_width), cv::Scalar(1),
-                1);
-  const int start = (n - family.width_at_border) / 2;
-  const std::uint64_t code = family.codes[id];
-  for (std::uint32_t i = 0; i < family.nbits; ++i)
-    if (code & (std::uint64_t{1} << (family.nbits - i - 1)))
-      bits.at<float>(int(family.bit_y[i]) + start, int(family.bit_x[i]) + start) = 1.f;
-  return bits;
-}
-
-}  // namespace
-
 SceneRenderer::SceneRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 SceneRenderer::~SceneRenderer() = default;
 SceneRenderer::SceneRenderer(SceneRenderer&&) noexcept = default;
@@ -217,15 +196,14 @@ Result<SceneRenderer> SceneRenderer::Create(const TrackingDef& tracking, const S
   impl->can_edge_m = tracking.can_edge_m;
   impl->table = tracking.table;
   impl->can = tracking.can;
-  FamilyPtr family = CreateFamily(tracking.detector.family);
-  if (!family)
-    return Fail("synthetic scene",
-                fmt::format("unknown tag family '{}'", tracking.detector.family));
-  impl->total_bits = family->total_width;
-  impl->border_bits = family->width_at_border;
   for (const TagLayout* layout : {&tracking.table, &tracking.can}) {
     for (const TagPlacement& t : layout->tags) {
-      impl->tag_bits[t.id] = TagBits(*family, t.id);
+      auto pattern = MakeTagPattern(tracking.detector.family, t.id);
+      if (!pattern) return Fail("synthetic scene", pattern.error().message());
+      impl->total_bits = pattern->total_cells;
+      impl->border_bits = pattern->black_cells;
+      cv::Mat(pattern->total_cells, pattern->total_cells, CV_8U, pattern->white.data())
+          .convertTo(impl->tag_bits[t.id], CV_32F);
     }
   }
 

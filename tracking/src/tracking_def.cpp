@@ -22,6 +22,8 @@ std::array<glm::dvec3, 4> TagCornersInTag(double size_m) {
 }
 
 Result<CameraModel> LoadCameraModel(const std::filesystem::path& file) {
+  const std::string ext = file.extension().string();
+  if (ext == ".yaml" || ext == ".yml") return LoadCameraModelYaml(file);
   auto doc = LoadToml(file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();

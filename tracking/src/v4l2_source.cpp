@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "cv_util.hpp"
+#include "kobito/tracking/cv_util.hpp"
 
 namespace kobito::tracking {
 namespace {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/image.hpp"
@@ -38,6 +39,9 @@ Result<std::unique_ptr<FrameSource>> OpenSyntheticSource(const TrackingDef& def,
 // A video file (OpenCV VideoCapture; stamps from the file's timestamps) or, for a directory, its
 // image files in name order at `fps`. Frames are converted to grey; their size must be the
 // camera model's.
+// The image files (png, jpg, pgm, bmp, tif) in `dir`, in name order; none is an error.
+Result<std::vector<std::filesystem::path>> ListImageFiles(const std::filesystem::path& dir);
+
 Result<std::unique_ptr<FrameSource>> OpenFileSource(const std::filesystem::path& path,
                                                     const CameraModel& camera, double fps);
 

@@ -94,11 +94,15 @@ struct TrackingDef {
   PropSettings prop;
 };
 
-// Reads tracking.toml and the camera and layout files it names (relative to it). `can_edge_m`
-// comes from the world (config/default/world.toml). Layout tags must be unique, of the detector's
-// family, and the camera's size positive.
+// Reads tracking.toml and the camera (TOML or YAML) and layout files it names (relative to it).
+// `can_edge_m` comes from the world (config/default/world.toml). Layout tags must be unique, of the
+// detector's family, and the camera's size positive.
 Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m);
+// A camera file: TOML (camera.toml) or, for .yaml/.yml, OpenCV FileStorage YAML with
+// image_width, image_height, camera_matrix (3x3, no skew) and distortion_coefficients (k1, k2,
+// p1, p2[, k3], further terms zero) as `kobito calibrate camera` and OpenCV's tools write it.
 Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
+Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file);
 Result<TagLayout> LoadTagLayout(const std::filesystem::path& file);
 
 }  // namespace kobito::tracking

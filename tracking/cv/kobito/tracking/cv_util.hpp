@@ -1,4 +1,6 @@
-// Conversions between the module's value types and OpenCV's (internal).
+// Conversions between the tracking types and OpenCV's, for tracking and for the modules that use
+// OpenCV themselves (calibration/) through kobito::tracking_cv; not a public header of
+// kobito::tracking, so OpenCV stays out of its interface.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,0 +1,76 @@
+// Camera models in OpenCV FileStorage YAML, as `kobito calibrate camera` and OpenCV's own
+// calibration tools write them.
+#include <fmt/format.h>
+
+#include <opencv2/core.hpp>
+
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::tracking {
+
+Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
+  const std::string where = file.string();
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(where, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
+      return Fail(where, "cannot open the camera file");
+  } catch (const cv::Exception& e) {
+    return Fail(where, fmt::format("not an OpenCV FileStorage file: {}", e.err));
+  }
+  auto field = [&](const char* name) { return where + ": " + name; };
+  auto read_mat = [&](const char* name, cv::Mat& out) -> Result<void> {
+    const cv::FileNode node = fs[name];
+    if (node.empty()) return Fail(field(name), "missing");
+    try {
+      node >> out;
+    } catch (const cv::Exception& e) {
+      return Fail(field(name), fmt::format("not a matrix: {}", e.err));
+    }
+    if (out.empty()) return Fail(field(name), "not a matrix (expected !!opencv-matrix)");
+    out.convertTo(out, CV_64F);
+    return {};
+  };
+  auto read_int = [&](const char* name, int& out) -> Result<void> {
+    const cv::FileNode node = fs[name];
+    if (!node.isInt()) return Fail(field(name), node.empty() ? "missing" : "expected an integer");
+    out = int(node);
+    if (out < 16 || out > 16384)
+      return Fail(field(name), fmt::format("{} is outside 16..16384", out));
+    return {};
+  };
+
+  CameraModel c;
+  cv::Mat K, D;
+  if (auto r = read_int("image_width", c.width_px); !r) return std::unexpected(r.error());
+  if (auto r = read_int("image_height", c.height_px); !r) return std::unexpected(r.error());
+  if (auto r = read_mat("camera_matrix", K); !r) return std::unexpected(r.error());
+  if (auto r = read_mat("distortion_coefficients", D); !r) return std::unexpected(r.error());
+  if (K.rows != 3 || K.cols != 3)
+    return Fail(field("camera_matrix"), fmt::format("expected 3x3, found {}x{}", K.rows, K.cols));
+  if (K.at<double>(0, 1) != 0 || K.at<double>(1, 0) != 0 || K.at<double>(2, 0) != 0 ||
+      K.at<double>(2, 1) != 0 || K.at<double>(2, 2) != 1)
+    return Fail(field("camera_matrix"),
+                "expected [fx 0 cx; 0 fy cy; 0 0 1] (no skew: this runtime's model has none)");
+  c.fx_px = K.at<double>(0, 0);
+  c.fy_px = K.at<double>(1, 1);
+  c.cx_px = K.at<double>(0, 2);
+  c.cy_px = K.at<double>(1, 2);
+  if (!(c.fx_px > 0 && c.fy_px > 0))
+    return Fail(field("camera_matrix"), "focal lengths fx, fy must be > 0");
+  // OpenCV's rational and thin-prism terms (entries 6..14) are not in the model; zeros are fine.
+  const int n = int(D.total());
+  if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+    return Fail(field("distortion_coefficients"),
+                fmt::format("expected 4, 5, 8, 12 or 14 numbers, found {}", n));
+  const cv::Mat d = D.reshape(1, 1);
+  for (int i = 5; i < n; ++i)
+    if (d.at<double>(i) != 0)
+      return Fail(field("distortion_coefficients"),
+                  fmt::format("coefficient {} is {} but this runtime's model has only k1, k2, "
+                              "p1, p2, k3 (calibrate without the rational or thin-prism model)",
+                              i + 1, d.at<double>(i)));
+  for (int i = 0; i < std::min(n, 5); ++i) c.distortion[size_t(i)] = d.at<double>(i);
+  return c;
+}
+
+}  // namespace kobito::tracking
