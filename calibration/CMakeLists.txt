@@ -1,0 +1,11 @@
+# Calibration: printable tag sheets and boards, camera intrinsics (docs/calibration.md).
+kobito_module(calibration SOURCES
+  src/board.cpp
+  src/tag_sheet.cpp
+  src/sheet_output.cpp
+  src/camera_calibration.cpp
+  src/capture_guide.cpp
+  src/synthetic_board.cpp
+  src/camera_calibration_def.cpp)
+target_link_libraries(kobito_calibration PUBLIC kobito::config kobito::tracking
+                      PRIVATE kobito::tracking_cv kobito_opencv)

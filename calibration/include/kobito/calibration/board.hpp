@@ -1,0 +1,92 @@
+// Camera calibration boards (config/default/calibration/board.toml): an AprilGrid (a grid of
+// AprilTags, usable when only partly in view) and a plain chessboard; their points in the board
+// frame, and finding them in an image.
+//
+// Board frame: origin at the top-left corner of the printed pattern (AprilGrid: of the first
+// tag's black square; chessboard: the top-left inner corner), x right, y down, z into the board;
+// metres.
+#pragma once
+
+#include <filesystem>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kobito/config/error.hpp"
+#include "kobito/tracking/image.hpp"
+
+namespace kobito::calibration {
+
+struct AprilGridDef {
+  std::string family = "tag36h11";
+  int rows = 0, cols = 0;
+  double tag_size_m = 0;  // edge of a tag's black square
+  double spacing_m = 0;   // gap between neighbouring black squares
+  int first_id = 0;       // ids first_id.. row by row from the top left
+  double quad_decimate = 1.0;
+
+  int TagCount() const { return rows * cols; }
+  // The board frame position of the centre of the tag in `row`, `col`.
+  glm::dvec2 TagCentre(int row, int col) const;
+};
+
+struct ChessboardDef {
+  int inner_cols = 0, inner_rows = 0;  // corners where four squares meet
+  double square_m = 0;
+};
+
+struct BoardDef {
+  AprilGridDef aprilgrid;
+  ChessboardDef chessboard;
+};
+
+enum class BoardKind { kAprilGrid, kChessboard };
+
+// "aprilgrid" or "chessboard".
+std::string_view BoardName(BoardKind kind);
+// A one-line description of the board as printed, e.g. "aprilgrid 5x7 tag36h11 ids 100-134,
+// tags 25.0 mm, gaps 12.5 mm".
+std::string DescribeBoard(const BoardDef& def, BoardKind kind);
+
+// Reads board.toml; checks the ids exist in the family and that the gaps leave room for the
+// tags' white borders.
+Result<BoardDef> LoadBoardDef(const std::filesystem::path& file);
+
+// Every point of the board, indexed by point id: AprilGrid point 4 * (tag id - first_id) + k is
+// corner k of the tag in the detector's order (tracking::TagCornersInTag); chessboard point
+// row * inner_cols + col. z = 0.
+std::vector<glm::dvec3> BoardPoints(const BoardDef& def, BoardKind kind);
+
+// Points of a board found in one image, each with its id and its place on the board.
+struct BoardView {
+  std::vector<int> point_ids;
+  std::vector<glm::dvec2> image_px;  // OpenCV pixel coordinates (centre of pixel (0, 0) is 0, 0)
+  std::vector<glm::dvec3> board_m;
+
+  size_t size() const { return point_ids.size(); }
+  bool empty() const { return point_ids.empty(); }
+};
+
+class BoardDetector {
+ public:
+  static Result<BoardDetector> Create(const BoardDef& def, BoardKind kind);
+  ~BoardDetector();
+  BoardDetector(BoardDetector&&) noexcept;
+  BoardDetector& operator=(BoardDetector&&) noexcept;
+
+  // The board's points in `image`: for the AprilGrid the corners of every board tag found (tags
+  // of other ids are ignored), for the chessboard all inner corners or none. Empty if not found.
+  BoardView Detect(const tracking::GrayImage& image);
+
+  BoardKind kind() const;
+
+ private:
+  struct Impl;
+  explicit BoardDetector(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kobito::calibration

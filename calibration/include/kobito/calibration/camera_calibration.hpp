@@ -1,0 +1,60 @@
+// Camera intrinsics from views of a calibration board: OpenCV's pinhole camera with radial-
+// tangential distortion (k1, k2, p1, p2, k3), outlier views rejected, uncertainties reported, and
+// the result as OpenCV FileStorage YAML (tracking::LoadCameraModel reads it back).
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "kobito/calibration/board.hpp"
+#include "kobito/config/error.hpp"
+#include "kobito/config/types.hpp"
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::calibration {
+
+struct SolveSettings {
+  int min_views = 8;            // fewer usable views is an error
+  int min_points = 16;          // a view with fewer board points is not used
+  double outlier_ratio = 3.0;   // a view whose RMS error exceeds ratio x the median is rejected...
+  double outlier_min_px = 0.5;  // ...if it also exceeds this (a sharp set has tiny medians)
+};
+
+struct CameraCalibration {
+  tracking::CameraModel camera;
+  double rms_px = 0;                    // over all points of the used views
+  std::vector<int> used_views;          // indices into the views given, in order
+  std::vector<double> view_rms_px;      // per used view
+  std::vector<int> rejected_views;      // outliers, in the order they were rejected
+  std::vector<double> rejected_rms_px;  // their RMS error when rejected
+  int points = 0;                       // board points in the used views
+  // One standard deviation of fx, fy, cx, cy (px) and k1, k2, p1, p2, k3.
+  std::array<double, 9> std_dev{};
+};
+
+// Calibrates from `views` (each a board seen in one image of `width_px` x `height_px`): views with
+// fewer than min_points are skipped; solve, reject the worst outlier view, solve again, until
+// none is left. Errors: fewer than min_views usable views (before or after rejection), or a solve
+// that does not converge; the message says how many more views are needed.
+Result<CameraCalibration> CalibrateCamera(std::span<const BoardView> views, int width_px,
+                                          int height_px, const SolveSettings& settings);
+
+// The pose of the board (T_camera_board) that fits `view` best through `camera`, and the errors
+// that remain: for checking a calibration on views it was not computed from, and for judging a
+// view's distance and tilt while capturing.
+struct BoardFit {
+  Pose T_camera_board;
+  double mean_px = 0;  // mean distance between the detected and the reprojected points
+  double rms_px = 0;
+};
+Result<BoardFit> FitBoard(const tracking::CameraModel& camera, const BoardView& view);
+
+// OpenCV FileStorage YAML: camera_matrix, distortion_coefficients, image_width, image_height,
+// rms, date, board, and the per-view errors and standard deviations.
+std::string CameraYaml(const CameraCalibration& result, const std::string& board,
+                       const std::string& date);
+
+}  // namespace kobito::calibration

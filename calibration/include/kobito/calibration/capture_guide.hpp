@@ -1,0 +1,88 @@
+// Live capture of calibration views: which frames to keep (sharp, still, new enough) and what is
+// still missing (image regions, distances, tilts), so a technician knows where to hold the board
+// next. Pure logic over board detections; the caller supplies each frame's sharpness.
+#pragma once
+
+#include <glm/vec2.hpp>
+#include <string>
+#include <vector>
+
+#include "kobito/calibration/board.hpp"
+#include "kobito/tracking/image.hpp"
+
+namespace kobito::calibration {
+
+struct CaptureSettings {
+  int grid_cols = 4, grid_rows = 3;  // image regions
+  int points_per_region = 12;        // captured board points that make a region covered
+  // Apparent size: the board's width as a fraction of the image width. Below `far_below` is far,
+  // from `near_from` on near, mid-range between.
+  double far_below = 0.5, near_from = 0.75;
+  double frontal_deg = 12;     // a view within this of facing the camera is frontal
+  double tilt_deg = 25;        // a view tilted at least this far fills that side's tilt
+  double min_sharpness = 250;  // variance of the Laplacian over the board, grey levels^2
+  double still_px = 0.8;       // largest mean motion of the board's points since the last frame
+  double new_px = 25;          // smallest mean distance to every captured view's points
+  int min_points = 16;         // a frame with fewer board points is not a view
+  int enough_views = 20;       // with everything covered, capture ends at this many views
+};
+
+// The variance of the Laplacian over the bounding box of the view's points: higher is sharper.
+double Sharpness(const tracking::GrayImage& image, const BoardView& view);
+
+enum class Verdict {
+  kNoBoard,  // too few board points
+  kBlurred,  // below min_sharpness
+  kMoving,   // moved more than still_px since the last frame (or no last frame)
+  kNotNew,   // too close to a captured view and fills nothing missing
+  kCaptured,
+};
+
+struct FrameCheck {
+  Verdict verdict = Verdict::kNoBoard;
+  double sharpness = 0;
+  double motion_px = 0;  // since the last frame; infinite without one
+  double new_px = 0;     // to the nearest captured view; infinite when none shares points
+  std::string text;      // one line for the console, e.g. "moving (3.2 px/frame)"
+};
+
+class CaptureGuide {
+ public:
+  CaptureGuide(const CaptureSettings& settings, const BoardDef& def, BoardKind kind, int width_px,
+               int height_px);
+
+  // Judges the next camera frame's board view and captures it if it is sharp, still and new.
+  FrameCheck Offer(const BoardView& view, double sharpness);
+  // Records a view chosen by someone else (a folder of images): coverage only, no checks.
+  void Add(const BoardView& view);
+
+  const std::vector<BoardView>& views() const { return views_; }
+  // All regions, distances and tilts covered and enough views.
+  bool Complete() const;
+  // What to capture next, e.g. "image regions: top left, bottom right; distances: near; tilts:
+  // left edge nearer"; empty when everything is covered.
+  std::string Missing() const;
+  // The coverage grid as text: captured points per image region.
+  std::string GridText() const;
+
+ private:
+  struct Bins {
+    int distance = 0;  // 0 far, 1 mid, 2 near
+    int tilt = 0;      // 0 frontal, 1 left edge nearer, 2 right, 3 top, 4 bottom; -1 between
+  };
+  Bins Classify(const BoardView& view) const;
+  bool AddsCoverage(const BoardView& view) const;
+  size_t RegionOf(const glm::dvec2& p) const;
+  void Record(const BoardView& view);
+
+  CaptureSettings settings_;
+  int width_px_, height_px_;
+  double board_width_m_;
+  std::vector<BoardView> views_;
+  std::vector<int> region_points_;
+  std::vector<int> distance_views_ = std::vector<int>(3);
+  std::vector<int> tilt_views_ = std::vector<int>(5);
+  BoardView last_;
+};
+
+}  // namespace kobito::calibration

@@ -1,0 +1,51 @@
+// Synthetic views of a calibration board through a known camera, for tests and for
+// `kobito calibrate camera --source synthetic`: the board's exact geometry (no texture
+// resampling) seen through the camera's lens distortion, with blur, exposure and sensor noise.
+#pragma once
+
+#include <cstdint>
+#include <glm/vec2.hpp>
+#include <memory>
+#include <vector>
+
+#include "kobito/calibration/board.hpp"
+#include "kobito/config/error.hpp"
+#include "kobito/config/types.hpp"
+#include "kobito/tracking/image.hpp"
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::calibration {
+
+struct BoardLook {
+  double paper_grey = 215, ink_grey = 30, background_grey = 70;  // 0..255
+  glm::dvec2 blur_sigma_px{0.4, 0.9};  // Gaussian blur, drawn per image in [min, max]
+  double noise_sigma = 2.0;            // grey levels
+  double exposure_jitter = 0.1;        // brightness varies by up to this fraction
+};
+
+class BoardRenderer {
+ public:
+  static Result<BoardRenderer> Create(const BoardDef& def, BoardKind kind,
+                                      const tracking::CameraModel& camera, const BoardLook& look);
+  ~BoardRenderer();
+  BoardRenderer(BoardRenderer&&) noexcept;
+  BoardRenderer& operator=(BoardRenderer&&) noexcept;
+
+  // The image of the board (on its sheet of paper) at T_camera_board. Pixels on an edge are
+  // supersampled 4 x 4 through the lens model; blur, exposure and noise are drawn from `seed`.
+  tracking::GrayImage Render(const Pose& T_camera_board, std::uint64_t seed) const;
+
+ private:
+  struct Impl;
+  explicit BoardRenderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// `count` board poses (T_camera_board) a careful technician would capture: the board over every
+// part of the image, near, mid-range and far, facing the camera and tilted 30-45 degrees each
+// way, turned a little about its normal. The chessboard stays wholly in view; the AprilGrid is
+// sometimes cut by the image border. Deterministic for a seed.
+std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const BoardDef& def,
+                                     BoardKind kind, int count, std::uint32_t seed);
+
+}  // namespace kobito::calibration
