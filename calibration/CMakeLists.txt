@@ -3,6 +3,7 @@ kobito_module(calibration SOURCES
   src/board.cpp
   src/tag_sheet.cpp
   src/sheet_output.cpp
+  src/image_file.cpp
   src/camera_calibration.cpp
   src/capture_guide.cpp
   src/synthetic_board.cpp

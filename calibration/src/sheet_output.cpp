@@ -1,4 +1,4 @@
-// Tag sheets to pixels (PNG) and to a vector PDF. The PDF is written by hand: a handful of
+// Tag sheets to pixels and to a vector PDF. The PDF is written by hand: a handful of
 // objects (catalog, pages, one font, a content stream per page) with filled rectangles for the
 // tags' black cells, so its sizes are exact whatever the printer's resolution.
 #include <fmt/format.h>
@@ -6,7 +6,6 @@
 #include <cassert>
 #include <cmath>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "kobito/calibration/tag_sheet.hpp"
@@ -30,19 +29,6 @@ const tracking::TagPattern& PatternOf(std::map<int, tracking::TagPattern>& cache
     it = cache.emplace(id, std::move(*pattern)).first;
   }
   return it->second;
-}
-
-std::uint32_t Crc32(const std::uint8_t* data, size_t n, std::uint32_t crc = 0) {
-  crc = ~crc;
-  for (size_t i = 0; i < n; ++i) {
-    crc ^= data[i];
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
-
-void PutBigEndian(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(std::uint8_t(v >> shift));
 }
 
 // PDF string literal: ASCII with ( ) \ escaped.
@@ -104,29 +90,6 @@ tracking::GrayImage RenderSheet(const Sheet& sheet, double dpi) {
                 cap_px / cap_px_at_1, cv::Scalar(255 * kTextGrey), thickness, cv::LINE_AA);
   }
   return out;
-}
-
-Result<std::vector<std::uint8_t>> EncodePng(const tracking::GrayImage& image, double dpi) {
-  std::vector<std::uint8_t> png;
-  try {
-    if (!cv::imencode(".png", tracking::View(image), png)) return Fail("png", "cannot encode");
-  } catch (const cv::Exception& e) {
-    return Fail("png", fmt::format("cannot encode: {}", e.err));
-  }
-  // pHYs right after IHDR (8-byte signature, then IHDR: 4 length + 4 type + 13 data + 4 CRC).
-  constexpr size_t kAfterIhdr = 8 + 4 + 4 + 13 + 4;
-  if (png.size() < kAfterIhdr) return Fail("png", "encoder returned no image");
-  std::vector<std::uint8_t> chunk;
-  PutBigEndian(chunk, 9);
-  const size_t type_at = chunk.size();
-  for (char c : std::string_view("pHYs")) chunk.push_back(std::uint8_t(c));
-  const auto px_per_m = std::uint32_t(std::lround(dpi / kInch_m));
-  PutBigEndian(chunk, px_per_m);
-  PutBigEndian(chunk, px_per_m);
-  chunk.push_back(1);  // unit: metre
-  PutBigEndian(chunk, Crc32(chunk.data() + type_at, chunk.size() - type_at));
-  png.insert(png.begin() + kAfterIhdr, chunk.begin(), chunk.end());
-  return png;
 }
 
 std::string SheetsPdf(const std::vector<Sheet>& sheets, std::string_view title) {

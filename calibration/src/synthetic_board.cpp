@@ -251,4 +251,47 @@ std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const 
   return poses;
 }
 
+namespace {
+
+class SyntheticBoardSource final : public tracking::FrameSource {
+ public:
+  SyntheticBoardSource(BoardRenderer renderer, std::vector<Pose> poses, int frames_per_view,
+                       std::uint32_t seed, StampNs start_ns)
+      : renderer_(std::move(renderer)),
+        poses_(std::move(poses)),
+        frames_per_view_(frames_per_view),
+        seed_(seed),
+        start_ns_(start_ns) {}
+
+  Result<tracking::SourceStatus> Next(tracking::Frame& out) override {
+    const size_t pose = size_t(index_ / frames_per_view_);
+    if (pose >= poses_.size()) return tracking::SourceStatus::kEnd;
+    out.image = renderer_.Render(poses_[pose], std::uint64_t(index_) * 7919u + seed_);
+    out.index = index_;
+    out.stamp_ns = start_ns_ + index_ * 1'000'000'000 / 30;
+    ++index_;
+    return tracking::SourceStatus::kFrame;
+  }
+
+ private:
+  BoardRenderer renderer_;
+  std::vector<Pose> poses_;
+  int frames_per_view_;
+  std::uint32_t seed_;
+  StampNs start_ns_;
+  std::int64_t index_ = 0;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<tracking::FrameSource>> OpenSyntheticBoardSource(
+    const BoardDef& def, BoardKind kind, const tracking::CameraModel& camera, const BoardLook& look,
+    std::uint32_t seed, int poses, int frames_per_view, StampNs start_ns) {
+  auto renderer = BoardRenderer::Create(def, kind, camera, look);
+  if (!renderer) return std::unexpected(renderer.error());
+  return std::make_unique<SyntheticBoardSource>(std::move(*renderer),
+                                                ScriptedBoardPoses(camera, def, kind, poses, seed),
+                                                std::max(frames_per_view, 1), seed, start_ns);
+}
+
 }  // namespace kobito::calibration

@@ -16,5 +16,11 @@ void AddDemoCommand(CLI::App& app, int& exit_code);
 void AddReplayCommand(CLI::App& app, int& exit_code);
 void AddKeyframesCommand(CLI::App& app, int& exit_code);
 void AddTrackCommand(CLI::App& app, int& exit_code);
+void AddTagsCommand(CLI::App& app, int& exit_code);
+
+// `kobito calibrate`: the group (cmd_calibrate.cpp), and one function per calibration that adds
+// its subcommand to the group (cmd_calibrate_<name>.cpp).
+void AddCalibrateCommand(CLI::App& app, int& exit_code);
+void AddCalibrateCameraCommand(CLI::App& calibrate, int& exit_code);
 
 }  // namespace kobito::runtime

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   kobito::runtime::AddSimCommand(app, exit_code);
   kobito::runtime::AddKeyframesCommand(app, exit_code);
   kobito::runtime::AddTrackCommand(app, exit_code);
+  kobito::runtime::AddTagsCommand(app, exit_code);
+  kobito::runtime::AddCalibrateCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,6 +10,7 @@
 #include <regex>
 #include <set>
 
+#include "kobito/calibration/image_file.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/tracking/detector.hpp"
 

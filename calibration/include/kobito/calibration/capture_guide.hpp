@@ -21,7 +21,7 @@ struct CaptureSettings {
   double frontal_deg = 12;     // a view within this of facing the camera is frontal
   double tilt_deg = 25;        // a view tilted at least this far fills that side's tilt
   double min_sharpness = 250;  // variance of the Laplacian over the board, grey levels^2
-  double still_px = 0.8;       // largest mean motion of the board's points since the last frame
+  double still_px = 1.0;       // largest mean motion of the board's points since the last frame
   double new_px = 25;          // smallest mean distance to every captured view's points
   int min_points = 16;         // a frame with fewer board points is not a view
   int enough_views = 20;       // with everything covered, capture ends at this many views

@@ -11,6 +11,7 @@
 #include "kobito/calibration/board.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
+#include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/image.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 
@@ -47,5 +48,11 @@ class BoardRenderer {
 // sometimes cut by the image border. Deterministic for a seed.
 std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const BoardDef& def,
                                      BoardKind kind, int count, std::uint32_t seed);
+
+// A camera that films the scripted poses, each for `frames_per_view` frames (fresh noise each),
+// at 30 frames/s from `start_ns`; ends after the last pose.
+Result<std::unique_ptr<tracking::FrameSource>> OpenSyntheticBoardSource(
+    const BoardDef& def, BoardKind kind, const tracking::CameraModel& camera, const BoardLook& look,
+    std::uint32_t seed, int poses, int frames_per_view, StampNs start_ns);
 
 }  // namespace kobito::calibration

@@ -1,6 +1,6 @@
 // Printable sheets of tags: the can's faces, the table's tags and the calibration boards, laid
 // out on pages, rasterised to PNG at a given resolution or written as a vector PDF whose sizes
-// are exact when printed at 100%.
+// are exact when printed at 100% (image_file.hpp writes the PNGs).
 //
 // Page coordinates: metres from the top-left corner of the page, x right, y down.
 #pragma once
@@ -68,8 +68,6 @@ Result<Sheet> LayoutBoardSheet(const BoardDef& def, BoardKind kind, const PageSi
 // The sheet at `dpi` dots per inch: white paper, black tags and boxes, grey cut lines and text.
 // Cell edges fall on whole pixels, so each tag's black square is its size at `dpi` within 1 px.
 tracking::GrayImage RenderSheet(const Sheet& sheet, double dpi);
-// A PNG of `image` that tells viewers and printers its resolution (a pHYs chunk).
-Result<std::vector<std::uint8_t>> EncodePng(const tracking::GrayImage& image, double dpi);
 // A PDF with one page per sheet: tags and boxes as filled rectangles, text in Helvetica.
 std::string SheetsPdf(const std::vector<Sheet>& sheets, std::string_view title);
 

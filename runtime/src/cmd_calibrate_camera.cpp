@@ -1,0 +1,305 @@
+// `kobito calibrate camera`: camera intrinsics from a calibration board (AprilGrid or
+// chessboard), from a folder of images or live from a camera (or the synthetic board camera)
+// with capture guidance; writes OpenCV FileStorage YAML that tracking.toml's `camera` can name
+// (docs/calibration.md).
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "kobito/calibration/camera_calibration.hpp"
+#include "kobito/calibration/camera_calibration_def.hpp"
+#include "kobito/calibration/capture_guide.hpp"
+#include "kobito/calibration/image_file.hpp"
+#include "kobito/calibration/synthetic_board.hpp"
+#include "kobito/config/data_dir.hpp"
+#include "kobito/tracking/frame_source.hpp"
+#include "kobito/tracking/v4l2_source.hpp"
+
+namespace kobito::runtime {
+namespace {
+
+namespace cal = kobito::calibration;
+namespace tr = kobito::tracking;
+
+struct CameraArgs {
+  std::string source;
+  std::string board = "aprilgrid";
+  std::string out;
+  std::string board_file;
+  std::string config;
+  std::string size = "1280x720";
+  std::string save_views;
+  int max_frames = 0;       // live: 0 until complete or interrupted
+  int synthetic_poses = 0;  // 0: camera_calibration.toml's
+};
+
+// Ctrl-C ends a live capture early; what was captured is calibrated.
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void OnCalibrateInterrupt(int) { g_interrupted = 1; }
+
+struct Capture {
+  std::vector<std::string> names;  // per captured view: the file or the frame it came from
+  int width_px = 0, height_px = 0;
+  int images = 0;  // images or frames looked at
+};
+
+// Every image of the folder that shows the board; all must have one size, which sizes `guide`.
+Result<Capture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetector& detector,
+                              const cal::CameraCalibrationDef& def, const cal::BoardDef& board,
+                              cal::BoardKind kind, std::optional<cal::CaptureGuide>& guide) {
+  auto files = tr::ListImageFiles(dir);
+  if (!files) return std::unexpected(files.error());
+  Capture c;
+  for (const std::filesystem::path& file : *files) {
+    auto image = cal::ReadGrayImage(file);
+    if (!image) return std::unexpected(image.error());
+    if (!guide) {
+      c.width_px = image->width, c.height_px = image->height;
+      guide.emplace(def.capture, board, kind, c.width_px, c.height_px);
+    } else if (image->width != c.width_px || image->height != c.height_px) {
+      return Fail(file.string(), fmt::format("the image is {}x{} but the first one is {}x{}: a "
+                                             "calibration is for one camera at one size",
+                                             image->width, image->height, c.width_px, c.height_px));
+    }
+    ++c.images;
+    const cal::BoardView view = detector.Detect(*image);
+    const std::string name = file.filename().string();
+    if (int(view.size()) < def.solve.min_points) {
+      fmt::print(
+          "{}: {}\n", name,
+          view.empty() ? "no board" : fmt::format("only {} board points, skipped", view.size()));
+      continue;
+    }
+    guide->Add(view);
+    c.names.push_back(name);
+    fmt::print("{}: {} board points\n", name, view.size());
+  }
+  return c;
+}
+
+// Frames from a live source through the guide until it is complete, the source ends, max_frames
+// or Ctrl-C; captured frames are saved to `save_dir` if given.
+Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detector,
+                            cal::CaptureGuide& guide, int width_px, int height_px, int max_frames,
+                            const std::string& save_dir) {
+  Capture c;
+  c.width_px = width_px, c.height_px = height_px;
+  g_interrupted = 0;
+  std::signal(SIGINT, OnCalibrateInterrupt);
+  tr::Frame frame;
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  cal::Verdict last_verdict = cal::Verdict::kCaptured;
+  fmt::print("Hold the board still in view; move it after each capture. Still needed: {}\n",
+             guide.Missing());
+  while (!guide.Complete() && (max_frames == 0 || c.images < max_frames) && !g_interrupted) {
+    auto status = source.Next(frame);
+    if (!status) return std::unexpected(status.error());
+    if (*status == tr::SourceStatus::kEnd) break;
+    if (*status == tr::SourceStatus::kWaiting) continue;
+    ++c.images;
+    const cal::BoardView view = detector.Detect(frame.image);
+    const cal::FrameCheck check = guide.Offer(view, cal::Sharpness(frame.image, view));
+    const auto now = std::chrono::steady_clock::now();
+    if (check.verdict == cal::Verdict::kCaptured) {
+      const std::string name = fmt::format("frame {}", frame.index);
+      c.names.push_back(name);
+      fmt::print("{}: {}\n", name, check.text);
+      if (!save_dir.empty()) {
+        auto png = cal::EncodePng(frame.image);
+        if (!png) return std::unexpected(png.error());
+        const auto file =
+            std::filesystem::path(save_dir) / fmt::format("view_{:03}.png", guide.views().size());
+        auto w = cal::WriteFileAtomically(
+            file, std::string_view(reinterpret_cast<const char*>(png->data()), png->size()));
+        if (!w) return std::unexpected(w.error());
+      }
+      const std::string missing = guide.Missing();
+      if (!missing.empty()) fmt::print("  still needed: {}\n", missing);
+      fmt::print("{}", guide.GridText());
+      last_print = now;
+    } else if (check.verdict != last_verdict || now - last_print >= std::chrono::seconds(1)) {
+      // Status when it changes, at most once a second otherwise.
+      fmt::print("frame {}: {}\n", frame.index, check.text);
+      last_print = now;
+    }
+    last_verdict = check.verdict;
+    std::fflush(stdout);
+  }
+  std::signal(SIGINT, SIG_DFL);
+  if (guide.Complete()) fmt::print("coverage complete: {} views\n", guide.views().size());
+  return c;
+}
+
+std::string UtcNow() {
+  return fmt::format("{:%Y-%m-%dT%H:%M:%SZ}", fmt::gmtime(std::time(nullptr)));
+}
+
+int RunCalibrateCamera(const CameraArgs& args) {
+  auto fail = [](int code, const std::string& what) {
+    fmt::print(stderr, "kobito calibrate camera: {}\n", what);
+    return code;
+  };
+  const std::filesystem::path data = DefaultDataDir() / "calibration";
+  auto board = cal::LoadBoardDef(args.board_file.empty() ? data / "board.toml"
+                                                         : std::filesystem::path(args.board_file));
+  if (!board) return fail(kExitBadInput, board.error().message());
+  auto def = cal::LoadCameraCalibrationDef(
+      args.config.empty() ? data / "camera_calibration.toml" : std::filesystem::path(args.config));
+  if (!def) return fail(kExitBadInput, def.error().message());
+  const cal::BoardKind kind =
+      args.board == "chessboard" ? cal::BoardKind::kChessboard : cal::BoardKind::kAprilGrid;
+  const std::string board_text = cal::DescribeBoard(*board, kind);
+  auto detector = cal::BoardDetector::Create(*board, kind);
+  if (!detector) return fail(kExitBadInput, detector.error().message());
+  if (!args.save_views.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(args.save_views, ec);
+    if (ec)
+      return fail(kExitBadInput,
+                  fmt::format("{}: cannot create the folder: {}", args.save_views, ec.message()));
+  }
+  fmt::print("board: {}\n", board_text);
+
+  // The views: a folder, a camera or the synthetic board camera.
+  std::optional<cal::CaptureGuide> guide;
+  std::optional<tr::CameraModel> truth;
+  const std::string& s = args.source;
+  std::error_code ec;
+  const bool folder = std::filesystem::is_directory(s, ec);
+  const bool camera = s.starts_with("/dev/") || s.starts_with("v4l2:");
+  if (!folder && !camera && s != "synthetic")
+    return fail(kExitBadInput, fmt::format("--source: '{}' is not a folder of images, a camera "
+                                           "(/dev/videoN) or 'synthetic'",
+                                           s));
+  std::optional<tr::CameraModel> live_size;
+  if (camera) {
+    int w = 0, h = 0;
+    if (std::sscanf(args.size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16)
+      return fail(kExitBadInput,
+                  fmt::format("--size: expected WIDTHxHEIGHT in pixels, e.g. 1280x720, not '{}'",
+                              args.size));
+    live_size.emplace();
+    live_size->width_px = w, live_size->height_px = h;
+  }
+  auto capture = [&]() -> Result<Capture> {
+    if (folder) return CaptureFolder(s, *detector, *def, *board, kind, guide);
+    tr::CameraModel size;
+    std::unique_ptr<tr::FrameSource> source;
+    if (s == "synthetic") {
+      truth = def->synthetic.camera;
+      size = *truth;
+      const int poses = args.synthetic_poses > 0 ? args.synthetic_poses : def->synthetic.views;
+      auto opened = cal::OpenSyntheticBoardSource(*board, kind, *truth, def->synthetic.look,
+                                                  def->synthetic.seed, poses,
+                                                  def->synthetic.frames_per_view, 0);
+      if (!opened) return std::unexpected(opened.error());
+      source = std::move(*opened);
+      fmt::print("source: synthetic board camera, {}x{}, {} poses\n", size.width_px, size.height_px,
+                 poses);
+    } else {
+      const std::string path = s.starts_with("v4l2:") ? s.substr(5) : s;
+      auto opened = tr::OpenV4l2Source(path, *live_size, {}, tr::SystemV4l2Device());
+      if (!opened) return std::unexpected(opened.error());
+      source = std::move(*opened);
+      size = *live_size;
+      fmt::print("source: {} at {}x{} (Ctrl-C ends the capture early)\n", path, size.width_px,
+                 size.height_px);
+    }
+    guide.emplace(def->capture, *board, kind, size.width_px, size.height_px);
+    return CaptureLive(*source, *detector, *guide, size.width_px, size.height_px, args.max_frames,
+                       args.save_views);
+  };
+  auto captured = capture();
+  // A folder's problems are its files'; a camera's are the device's.
+  if (!captured) return fail(folder ? kExitBadInput : kExitFailure, captured.error().message());
+
+  // What to capture next, for any failure from here on.
+  const std::string where = folder ? "images" : "frames";
+  if (guide->views().empty())
+    return fail(kExitBadInput,
+                fmt::format("the board ({}) was not found in any of the {} {}: show the printed "
+                            "board whole, flat, well lit and in focus, and check that --board "
+                            "matches it (aprilgrid or chessboard) and board.toml matches the "
+                            "print",
+                            board_text, captured->images, where));
+  auto result =
+      cal::CalibrateCamera(guide->views(), captured->width_px, captured->height_px, def->solve);
+  if (!result) {
+    const std::string missing = guide->Missing();
+    return fail(kExitBadInput,
+                fmt::format("{}{}; no calibration written", result.error().message(),
+                            missing.empty() ? "" : fmt::format(". Capture next: {}", missing)));
+  }
+
+  const cal::CameraCalibration& r = *result;
+  fmt::print("calibrated from {} views ({} points) of {} {} looked at:\n", r.used_views.size(),
+             r.points, captured->images, where);
+  for (size_t i = 0; i < r.used_views.size(); ++i)
+    fmt::print("  {:<24} {:.3f} px\n", captured->names[size_t(r.used_views[i])], r.view_rms_px[i]);
+  for (size_t i = 0; i < r.rejected_views.size(); ++i)
+    fmt::print("  {:<24} {:.3f} px: rejected (more than {} x the median)\n",
+               captured->names[size_t(r.rejected_views[i])], r.rejected_rms_px[i],
+               def->solve.outlier_ratio);
+  const tr::CameraModel& c = r.camera;
+  const auto& sd = r.std_dev;
+  fmt::print("RMS reprojection error {:.3f} px\n", r.rms_px);
+  fmt::print(
+      "fx {:.2f} ± {:.2f} px, fy {:.2f} ± {:.2f} px, cx {:.2f} ± {:.2f} px, cy {:.2f} ± "
+      "{:.2f} px\n",
+      c.fx_px, sd[0], c.fy_px, sd[1], c.cx_px, sd[2], c.cy_px, sd[3]);
+  fmt::print(
+      "k1 {:.5f} ± {:.5f}, k2 {:.5f} ± {:.5f}, p1 {:.5f} ± {:.5f}, p2 {:.5f} ± {:.5f}, "
+      "k3 {:.5f} ± {:.5f}\n",
+      c.distortion[0], sd[4], c.distortion[1], sd[5], c.distortion[2], sd[6], c.distortion[3],
+      sd[7], c.distortion[4], sd[8]);
+  if (const std::string missing = guide->Missing(); !missing.empty())
+    fmt::print("coverage: still missing {}; the calibration may be poor there\n", missing);
+  auto written = cal::WriteFileAtomically(args.out, cal::CameraYaml(r, board_text, UtcNow()));
+  if (!written) return fail(kExitFailure, written.error().message());
+  fmt::print("wrote {} (tracking.toml: camera = \"{}\")\n", args.out,
+             std::filesystem::path(args.out).filename().string());
+  if (truth) {
+    auto pct = [](double est, double t) { return 100 * (est - t) / t; };
+    fmt::print("synthetic truth: fx {:+.3f}%, fy {:+.3f}%, cx {:+.3f}%, cy {:+.3f}%\n",
+               pct(c.fx_px, truth->fx_px), pct(c.fy_px, truth->fy_px), pct(c.cx_px, truth->cx_px),
+               pct(c.cy_px, truth->cy_px));
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddCalibrateCameraCommand(CLI::App& calibrate, int& exit_code) {
+  auto args = std::make_shared<CameraArgs>();
+  CLI::App* cmd = calibrate.add_subcommand(
+      "camera", "camera intrinsics from a calibration board (kobito tags print --what board)");
+  cmd->add_option("--source", args->source,
+                  "a folder of images | /dev/videoN (live, guided) | synthetic")
+      ->required();
+  cmd->add_option("--board", args->board, "aprilgrid (default) | chessboard")
+      ->check(CLI::IsMember({"aprilgrid", "chessboard"}));
+  cmd->add_option("--out", args->out, "the OpenCV YAML file to write (e.g. camera.yaml)")
+      ->required();
+  cmd->add_option("--board-file", args->board_file,
+                  "board.toml (default: the data folder's calibration/board.toml)");
+  cmd->add_option("--config", args->config,
+                  "camera_calibration.toml (default: the data folder's calibration/)");
+  cmd->add_option("--size", args->size, "camera: frame size WIDTHxHEIGHT (default 1280x720)");
+  cmd->add_option("--save-views", args->save_views,
+                  "camera: save each captured frame as a PNG in this folder (to re-run later "
+                  "with --source FOLDER)");
+  cmd->add_option("--max-frames", args->max_frames,
+                  "camera: stop after N frames (default: when coverage is complete, or Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--synthetic-poses", args->synthetic_poses,
+                  "synthetic: number of scripted board poses (default: camera_calibration.toml)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([args, &exit_code] { exit_code = RunCalibrateCamera(*args); });
+}
+
+}  // namespace kobito::runtime
