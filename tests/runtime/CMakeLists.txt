@@ -17,3 +17,10 @@ add_test(NAME ReplayCli.CommittedTrackMatchesItsGoldenStateLog
                  -DGOLDEN=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.state.sha256
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cmake)
 set_tests_properties(ReplayCli.CommittedTrackMatchesItsGoldenStateLog PROPERTIES LABELS integration)
+
+# The prop drive (docs/prop-drive.md): protocol (unit), the frame decoder (fuzz).
+kobito_test(propdrive_tests LABEL unit
+  SOURCES prop_protocol_test.cpp
+  LIBS kobito::propdrive)
+kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
+  CORPUS ${PROJECT_SOURCE_DIR}/tests/data/propdrive/frame_corpus)
