@@ -12,7 +12,7 @@ kobito_module(runtime SOURCES
   src/kobito_poses.cpp
   src/pipeline.cpp
   src/sim_data.cpp)
-target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::window CLI11::CLI11)
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::window kobito::propdrive CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)
 target_include_directories(kobito PRIVATE src)
