@@ -15,7 +15,7 @@ kobito_module(runtime SOURCES
   src/kobito_poses.cpp
   src/pipeline.cpp
   src/sim_data.cpp)
-target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window CLI11::CLI11)
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window kobito::propdrive CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)
 target_include_directories(kobito PRIVATE src)
@@ -23,3 +23,5 @@ target_link_libraries(kobito PRIVATE kobito::runtime)
 
 # The Kobito Window renderer (kobito::window), docs/kobito-window.md.
 add_subdirectory(window)
+# The prop drive (kobito::propdrive), docs/prop-drive.md.
+add_subdirectory(propdrive)
