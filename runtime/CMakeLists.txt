@@ -7,12 +7,14 @@ kobito_module(runtime SOURCES
   src/cmd_sim.cpp
   src/cmd_keyframes.cpp
   src/cmd_track.cpp
+  src/cmd_calibrate_layout.cpp
+  src/cmd_calibrate_check.cpp
   src/state_log.cpp
   src/sim_stats.cpp
   src/kobito_poses.cpp
   src/pipeline.cpp
   src/sim_data.cpp)
-target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::window CLI11::CLI11)
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)
 target_include_directories(kobito PRIVATE src)

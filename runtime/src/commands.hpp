@@ -16,5 +16,8 @@ void AddDemoCommand(CLI::App& app, int& exit_code);
 void AddReplayCommand(CLI::App& app, int& exit_code);
 void AddKeyframesCommand(CLI::App& app, int& exit_code);
 void AddTrackCommand(CLI::App& app, int& exit_code);
+// Subcommands of the `calibrate` group.
+void AddCalibrateLayoutCommand(CLI::App& calibrate, int& exit_code);
+void AddCalibrateCheckCommand(CLI::App& calibrate, int& exit_code);
 
 }  // namespace kobito::runtime

@@ -12,6 +12,11 @@ int main(int argc, char** argv) {
   kobito::runtime::AddSimCommand(app, exit_code);
   kobito::runtime::AddKeyframesCommand(app, exit_code);
   kobito::runtime::AddTrackCommand(app, exit_code);
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate", "calibrate the installation: tag layouts, the site calibration file");
+  calibrate->require_subcommand(1);
+  kobito::runtime::AddCalibrateLayoutCommand(*calibrate, exit_code);
+  kobito::runtime::AddCalibrateCheckCommand(*calibrate, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

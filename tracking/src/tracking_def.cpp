@@ -21,22 +21,26 @@ std::array<glm::dvec3, 4> TagCornersInTag(double size_m) {
   return {glm::dvec3{-h, h, 0}, glm::dvec3{h, h, 0}, glm::dvec3{h, -h, 0}, glm::dvec3{-h, -h, 0}};
 }
 
+CameraModel ReadCameraModel(TableReader t) {
+  CameraModel c;
+  c.width_px = t.Integer("width_px", Between(16, 16384));
+  c.height_px = t.Integer("height_px", Between(16, 16384));
+  c.fx_px = t.Number("fx_px", Positive());
+  c.fy_px = t.Number("fy_px", Positive());
+  c.cx_px = t.Number("cx_px");
+  c.cy_px = t.Number("cy_px");
+  std::vector<double> d = t.NumberList("distortion", Between(-10.0, 10.0));
+  if (t.ok() && d.size() != 5)
+    t.Error("distortion",
+            fmt::format("expected 5 numbers [k1, k2, p1, p2, k3], found {}", d.size()));
+  if (t.ok()) std::copy(d.begin(), d.end(), c.distortion.begin());
+  return c;
+}
+
 Result<CameraModel> LoadCameraModel(const std::filesystem::path& file) {
   auto doc = LoadToml(file);
   if (!doc) return std::unexpected(doc.error());
-  TableReader root = doc->root();
-  CameraModel c;
-  c.width_px = root.Integer("width_px", Between(16, 16384));
-  c.height_px = root.Integer("height_px", Between(16, 16384));
-  c.fx_px = root.Number("fx_px", Positive());
-  c.fy_px = root.Number("fy_px", Positive());
-  c.cx_px = root.Number("cx_px");
-  c.cy_px = root.Number("cy_px");
-  std::vector<double> d = root.NumberList("distortion", Between(-10.0, 10.0));
-  if (root.ok() && d.size() != 5)
-    root.Error("distortion",
-               fmt::format("expected 5 numbers [k1, k2, p1, p2, k3], found {}", d.size()));
-  if (root.ok()) std::copy(d.begin(), d.end(), c.distortion.begin());
+  CameraModel c = ReadCameraModel(doc->root());
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return c;
 }
@@ -67,6 +71,18 @@ Result<TagLayout> LoadTagLayout(const std::filesystem::path& file) {
   if (root.ok() && layout.tags.empty()) root.Error("tag", "a layout needs at least one [[tag]]");
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return layout;
+}
+
+Result<void> CheckLayouts(const TrackingDef& def, const std::string& where) {
+  for (const TagLayout* l : {&def.table, &def.can}) {
+    if (l->family != def.detector.family)
+      return Fail(where, fmt::format("layout '{}' uses {} but the detector looks for {}", l->name,
+                                     l->family, def.detector.family));
+  }
+  for (const TagPlacement& t : def.can.tags)
+    if (def.table.Find(t.id))
+      return Fail(where, fmt::format("tag {} is in both the table and the can layout", t.id));
+  return {};
 }
 
 Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m) {
@@ -129,16 +145,8 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
   auto can = LoadTagLayout(dir / can_file);
   if (!can) return std::unexpected(can.error());
   def.can = std::move(*can);
-  for (const TagLayout* l : {&def.table, &def.can}) {
-    if (l->family != def.detector.family)
-      return Fail(tracking_toml.string(),
-                  fmt::format("layout '{}' uses {} but the detector looks for {}", l->name,
-                              l->family, def.detector.family));
-  }
-  for (const TagPlacement& t : def.can.tags)
-    if (def.table.Find(t.id))
-      return Fail(tracking_toml.string(),
-                  fmt::format("tag {} is in both the table and the can layout", t.id));
+  if (auto checked = CheckLayouts(def, tracking_toml.string()); !checked)
+    return std::unexpected(checked.error());
   return def;
 }
 

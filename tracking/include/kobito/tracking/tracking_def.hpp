@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/reader.hpp"
 #include "kobito/config/types.hpp"
 
 namespace kobito::tracking {
@@ -99,6 +100,12 @@ struct TrackingDef {
 // family, and the camera's size positive.
 Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m);
 Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
+// The camera fields of camera.toml (width_px, height_px, fx_px, fy_px, cx_px, cy_px, distortion)
+// from table `t`, which records any problem.
+CameraModel ReadCameraModel(TableReader t);
 Result<TagLayout> LoadTagLayout(const std::filesystem::path& file);
+// The table's and the can's layouts of `def` use the detector's family and share no tag id;
+// errors are reported at `where`.
+Result<void> CheckLayouts(const TrackingDef& def, const std::string& where);
 
 }  // namespace kobito::tracking

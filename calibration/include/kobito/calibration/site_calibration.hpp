@@ -1,0 +1,89 @@
+// The site calibration: one file per installation that says which camera was calibrated, its
+// intrinsics, the measured tag layouts, the display and the actuator, and when. `kobito run`
+// reads it. Schema: docs/calibration.md, "The site calibration file"; example and default:
+// config/default/site_calibration.toml.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <filesystem>
+#include <glm/vec2.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kobito/config/error.hpp"
+#include "kobito/config/types.hpp"
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::calibration {
+
+// Which physical camera: what V4L2 and USB report for it.
+struct CameraIdentity {
+  std::string card;    // V4L2 card name (VIDIOC_QUERYCAP, `v4l2-ctl --info`); "" if unknown
+  std::string serial;  // USB serial number; "" if the camera has none or it is unknown
+};
+
+enum class Mirror { kNone, kHorizontal, kVertical };
+enum class ScreenMapping {
+  kFit,         // the whole camera image, letterboxed
+  kCrop,        // the screen filled, the image's overflow cut off
+  kHomography,  // camera pixels to screen pixels by `H_screen_image`
+};
+
+// How the Kobito Window shows the camera image. Fields only: display calibration fills them.
+struct DisplayCalibration {
+  int monitor = 0;  // index of the connected monitor (0: the primary one), as in window.toml
+  bool fullscreen = true;
+  int rotation_deg = 0;  // 0, 90, 180 or 270: the image turned clockwise on the screen
+  Mirror mirror = Mirror::kNone;
+  ScreenMapping mapping = ScreenMapping::kFit;
+  std::array<double, 9> H_screen_image{};  // row-major, camera px -> screen px (kHomography)
+  std::optional<double> latency_ms;        // camera exposure to light on the screen; unmeasured
+};
+
+// Where the actuator's stage is on the table. Fields only: actuator calibration fills them.
+struct ActuatorCalibration {
+  Pose T_table_stage;
+};
+
+struct SiteCalibration {
+  std::filesystem::path file;
+  std::string site;  // the installation's name, free text
+  std::chrono::sys_days date;
+  int max_age_days = 0;  // older is stale (a warning); 0: the age is not checked
+  CameraIdentity camera_identity;
+  std::string intrinsics_source;  // the file the intrinsics were read from, or "inline"
+  tracking::CameraModel camera;   // its size is the file's image_size_px
+  std::filesystem::path can_layout_file, table_layout_file;
+  tracking::TagLayout can, table;
+  DisplayCalibration display;
+  std::optional<ActuatorCalibration> actuator;
+  // Problems that leave the calibration usable: stale, no camera identity recorded.
+  std::vector<std::string> warnings;
+};
+
+// What the caller knows about the installation it runs: each check is made when its value is set.
+struct SiteExpectations {
+  std::optional<glm::ivec2> camera_size_px;    // the size the live camera delivers
+  std::optional<CameraIdentity> camera;        // the live camera's identity
+  std::optional<std::chrono::sys_days> today;  // for the age; unset: the system clock's date
+};
+
+// Reads and validates the file and the intrinsics and layout files it names (relative to it).
+// Errors name file:line: field: missing or malformed fields, an intrinsics size other than
+// image_size_px, a live camera of another size or identity (its intrinsics do not apply), a
+// date in the future.
+Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
+                                            const SiteExpectations& expect);
+
+// The site's camera model and layouts replace those of `def` (left unchanged on failure: a layout
+// of another family than the detector's, a tag id in both layouts).
+Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def);
+
+// Camera intrinsics from OpenCV FileStorage (YAML, XML or JSON, as cv::FileStorage writes them):
+// image_width, image_height, camera_matrix (3x3), distortion_coefficients (k1, k2, p1, p2[, k3],
+// further coefficients must be zero: the tracker's model is plumb-bob).
+Result<tracking::CameraModel> LoadOpenCvIntrinsics(const std::filesystem::path& file);
+
+}  // namespace kobito::calibration

@@ -1,0 +1,534 @@
+#include "kobito/calibration/layout_calibration.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <glm/gtx/quaternion.hpp>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <optional>
+
+#include "kobito/config/reader.hpp"
+#include "kobito/tracking/object_pose.hpp"
+#include "kobito/tracking/projection.hpp"
+
+namespace kobito::calibration {
+namespace {
+
+using tracking::TagDetection;
+using tracking::TagLayout;
+using tracking::TagPlacement;
+
+// Per-frame relative poses of two tags agreeing within this are one consensus.
+constexpr double kConsensusRad = 0.087;  // 5 deg
+// The table's tags must span a plane: the second principal spread of their centres at least this.
+constexpr double kMinPlaneSpreadM = 0.01;
+
+// One tag seen in one frame, with the start pose of the tag from its own corners.
+struct Observation {
+  int frame = 0;  // index into the capture
+  int tag = 0;    // index into the nominal layout's tags
+  const TagDetection* detection = nullptr;
+  Pose T_camera_tag;  // single-tag PnP
+};
+
+std::string IdList(const TagLayout& layout, const std::vector<int>& tag_indices) {
+  std::string s;
+  for (size_t i = 0; i < tag_indices.size(); ++i)
+    s += fmt::format("{}{}", i == 0 ? "" : ", ", layout.tags[tag_indices[i]].id);
+  return s;
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int Find(int i) { return parent[i] == i ? i : parent[i] = Find(parent[i]); }
+  bool Join(int a, int b) {
+    a = Find(a), b = Find(b);
+    if (a == b) return false;
+    parent[std::max(a, b)] = std::min(a, b);
+    return true;
+  }
+};
+
+// Frames of the observations grouped: for each frame (in capture order) its observations.
+std::map<int, std::vector<const Observation*>> ByFrame(const std::vector<Observation>& obs) {
+  std::map<int, std::vector<const Observation*>> frames;
+  for (const Observation& o : obs) frames[o.frame].push_back(&o);
+  return frames;
+}
+
+// Whether the observations can determine every tag relative to the reference: enough frames that
+// show two or more tags, every tag in the reference's group of co-visible tags, enough views of
+// each. The messages name the tags and say what to capture.
+Result<void> CheckCoverage(const LayoutProblem& problem, const std::vector<Observation>& obs,
+                           const LayoutSolverSettings& settings, int reference) {
+  const TagLayout& layout = problem.nominal;
+  const size_t n = layout.tags.size();
+  std::vector<int> seen(n, 0), together(n, 0);
+  std::vector<std::vector<bool>> pair(n, std::vector<bool>(n, false));
+  UnionFind groups(n);
+  int covisible_frames = 0;
+  for (const auto& [frame, list] : ByFrame(obs)) {
+    for (const Observation* o : list) ++seen[o->tag];
+    if (list.size() < 2) continue;
+    ++covisible_frames;
+    for (const Observation* a : list) {
+      ++together[a->tag];
+      for (const Observation* b : list) {
+        if (a->tag != b->tag) pair[a->tag][b->tag] = true;
+        groups.Join(a->tag, b->tag);
+      }
+    }
+  }
+  const std::string where = fmt::format("{} layout", layout.name);
+  if (covisible_frames < settings.min_frames)
+    return Fail(where, fmt::format("only {} frames show two or more of its tags (at least {} are "
+                                   "needed): capture more frames in which two or more of the "
+                                   "{}'s tags are in view at once, from different angles",
+                                   covisible_frames, settings.min_frames, layout.name));
+  if (together[reference] == 0)
+    return Fail(where, fmt::format("the reference tag {} is never seen together with another of "
+                                   "its tags: capture frames that show tag {} with its "
+                                   "neighbours, or choose another reference tag",
+                                   layout.tags[reference].id, layout.tags[reference].id));
+  std::vector<int> linked, cut_off;
+  for (size_t i = 0; i < n; ++i)
+    (groups.Find(int(i)) == groups.Find(reference) ? linked : cut_off).push_back(int(i));
+  if (!cut_off.empty()) {
+    std::string details;
+    for (int t : cut_off) {
+      std::vector<int> partners;
+      for (size_t j = 0; j < n; ++j)
+        if (pair[t][j]) partners.push_back(int(j));
+      const int id = layout.tags[t].id;
+      std::string what = seen[t] == 0 ? fmt::format("tag {} was never seen", id)
+                         : partners.empty()
+                             ? fmt::format(
+                                   "tag {} was seen in {} frames but never together "
+                                   "with another of the {}'s tags",
+                                   id, seen[t], layout.name)
+                             : fmt::format(
+                                   "tag {} is never seen together with tags {} (only "
+                                   "with tags {})",
+                                   id, IdList(layout, linked), IdList(layout, partners));
+      details += (details.empty() ? "" : "; ") + what;
+    }
+    return Fail(where,
+                fmt::format("{}: capture frames that show {} {} together with at least one of "
+                            "tags {}",
+                            details, cut_off.size() == 1 ? "tag" : "each of tags",
+                            IdList(layout, cut_off), IdList(layout, linked)));
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (together[i] >= settings.min_views_per_tag) continue;
+    std::vector<int> partners;
+    for (size_t j = 0; j < n; ++j)
+      if (pair[i][j]) partners.push_back(int(j));
+    return Fail(where,
+                fmt::format("tag {} is seen together with other tags of the {} in only {} "
+                            "frames (at least {} are needed): capture more frames that "
+                            "show tag {} with one of tags {}",
+                            layout.tags[i].id, layout.name, together[i], settings.min_views_per_tag,
+                            layout.tags[i].id, IdList(layout, partners)));
+  }
+  return {};
+}
+
+// The mean of poses whose rotations are close (sign-aligned quaternion sum).
+Pose MeanPose(const std::vector<Pose>& poses) {
+  glm::dvec3 p(0);
+  glm::dvec4 q(0);
+  for (const Pose& pose : poses) {
+    p += pose.p;
+    const glm::dvec4 v(pose.q.w, pose.q.x, pose.q.y, pose.q.z);
+    q += glm::dot(v, q) < 0 ? -v : v;
+  }
+  const glm::dvec4 u = glm::normalize(q);
+  return {p / double(poses.size()), glm::dquat(u.x, u.y, u.z, u.w)};
+}
+
+// T_a_b of two tags from the frames that show both: the largest group of per-frame estimates
+// that agree in rotation (a planar tag's pose may flip), averaged.
+Pose RelativePose(const std::vector<std::pair<const Observation*, const Observation*>>& seen) {
+  std::vector<Pose> each;
+  for (const auto& [a, b] : seen)
+    each.push_back(tracking::Inverse(a->T_camera_tag) * b->T_camera_tag);
+  size_t best = 0, best_count = 0;
+  for (size_t i = 0; i < each.size(); ++i) {
+    size_t count = 0;
+    for (const Pose& other : each)
+      count += tracking::AngleBetween(each[i].q, other.q) < kConsensusRad;
+    if (count > best_count) best = i, best_count = count;
+  }
+  std::vector<Pose> agreeing;
+  for (const Pose& other : each)
+    if (tracking::AngleBetween(each[best].q, other.q) < kConsensusRad) agreeing.push_back(other);
+  return MeanPose(agreeing);
+}
+
+// The starting layout: tag poses chained from the reference through a maximum spanning tree of
+// the co-visibility graph (edges weighted by the frames showing both tags).
+std::vector<Pose> StartLayout(const LayoutProblem& problem, const std::vector<Observation>& obs,
+                              int reference) {
+  const size_t n = problem.nominal.tags.size();
+  std::map<std::pair<int, int>, std::vector<std::pair<const Observation*, const Observation*>>>
+      edges;
+  for (const auto& [frame, list] : ByFrame(obs))
+    for (const Observation* a : list)
+      for (const Observation* b : list)
+        if (a->tag < b->tag) edges[{a->tag, b->tag}].push_back({a, b});
+  std::vector<std::pair<int, int>> order;
+  for (const auto& [key, list] : edges) order.push_back(key);
+  std::ranges::stable_sort(
+      order, [&](const auto& x, const auto& y) { return edges[x].size() > edges[y].size(); });
+  UnionFind tree(n);
+  std::vector<std::vector<std::pair<int, Pose>>> next(n);  // tag -> (neighbour, T_tag_neighbour)
+  for (const auto& [a, b] : order) {
+    if (!tree.Join(a, b)) continue;
+    const Pose T_a_b = RelativePose(edges[{a, b}]);
+    next[a].push_back({b, T_a_b});
+    next[b].push_back({a, tracking::Inverse(T_a_b)});
+  }
+  std::vector<std::optional<Pose>> T_object_tag(n);
+  T_object_tag[reference] = problem.nominal.tags[reference].T_object_tag;
+  std::vector<int> todo{reference};
+  while (!todo.empty()) {
+    const int t = todo.back();
+    todo.pop_back();
+    for (const auto& [u, T_t_u] : next[t]) {
+      if (T_object_tag[u]) continue;
+      T_object_tag[u] = *T_object_tag[t] * T_t_u;
+      todo.push_back(u);
+    }
+  }
+  std::vector<Pose> out;
+  for (const auto& T : T_object_tag) out.push_back(*T);  // CheckCoverage: all are linked
+  return out;
+}
+
+// Angle-axis rotation and translation, the solver's parameters of a pose.
+using PoseParams = std::array<double, 6>;
+
+PoseParams ToParams(const Pose& T) {
+  const glm::dquat q = T.q.w < 0 ? -T.q : T.q;
+  const double quat[4] = {q.w, q.x, q.y, q.z};
+  PoseParams x;
+  ceres::QuaternionToAngleAxis(quat, x.data());
+  x[3] = T.p.x, x[4] = T.p.y, x[5] = T.p.z;
+  return x;
+}
+
+Pose FromParams(const PoseParams& x) {
+  double quat[4];
+  ceres::AngleAxisToQuaternion(x.data(), quat);
+  return {{x[3], x[4], x[5]}, glm::normalize(glm::dquat(quat[0], quat[1], quat[2], quat[3]))};
+}
+
+// tracking::Project for automatic differentiation. The residuals reported are tracking::Project's,
+// so a noise-free capture solving to zero residual (a test) shows the two agree.
+template <class T>
+void ProjectT(const tracking::CameraModel& c, const T* p, T* px) {
+  const T x = p[0] / p[2], y = p[1] / p[2];
+  const auto& [k1, k2, p1, p2, k3] = c.distortion;
+  const T r2 = x * x + y * y;
+  const T radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  const T xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+  const T yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+  px[0] = c.fx_px * xd + c.cx_px;
+  px[1] = c.fy_px * yd + c.cy_px;
+}
+
+// One corner: its pixel from T_camera_object (frame) and T_object_tag (tag) minus the detected one.
+struct CornerError {
+  tracking::CameraModel camera;
+  glm::dvec3 corner_tag;
+  glm::dvec2 detected_px;
+
+  template <class T>
+  bool operator()(const T* frame, const T* tag, T* residual) const {
+    const T c[3] = {T(corner_tag.x), T(corner_tag.y), T(corner_tag.z)};
+    T p_object[3], p_camera[3], px[2];
+    ceres::AngleAxisRotatePoint(tag, c, p_object);
+    for (int i = 0; i < 3; ++i) p_object[i] += tag[3 + i];
+    ceres::AngleAxisRotatePoint(frame, p_object, p_camera);
+    for (int i = 0; i < 3; ++i) p_camera[i] += frame[3 + i];
+    if (p_camera[2] < 1e-6) return false;
+    ProjectT(camera, p_camera, px);
+    residual[0] = px[0] - detected_px.x;
+    residual[1] = px[1] - detected_px.y;
+    return true;
+  }
+};
+
+// Corner residuals (px) of one observation.
+std::array<double, 4> CornerResiduals(const tracking::CameraModel& camera,
+                                      const Pose& T_camera_object, const TagPlacement& tag,
+                                      const Pose& T_object_tag, const TagDetection& det) {
+  const auto corners = tracking::TagCornersInTag(tag.size_m);
+  std::array<double, 4> r;
+  for (int k = 0; k < 4; ++k)
+    r[k] = glm::length(tracking::Project(camera, T_camera_object * (T_object_tag * corners[k])) -
+                       det.corners_px[k]);
+  return r;
+}
+
+double Rms(const std::array<double, 4>& r) {
+  double s = 0;
+  for (double v : r) s += v * v;
+  return std::sqrt(s / 4);
+}
+
+struct Solved {
+  std::vector<PoseParams> frames;  // by capture frame index (unused ones stay as they are)
+  std::vector<PoseParams> tags;
+};
+
+// Bundle adjustment over the frames' and tags' poses, the reference tag held fixed.
+Result<void> Solve(const LayoutProblem& problem, const std::vector<Observation>& obs,
+                   const LayoutSolverSettings& settings, int reference, Solved& x) {
+  ceres::Problem::Options options;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem solver(options);
+  ceres::HuberLoss huber(settings.huber_px);
+  for (const Observation& o : obs) {
+    const auto corners = tracking::TagCornersInTag(problem.nominal.tags[o.tag].size_m);
+    for (int k = 0; k < 4; ++k) {
+      auto* cost = new ceres::AutoDiffCostFunction<CornerError, 2, 6, 6>(
+          new CornerError{problem.camera, corners[k], o.detection->corners_px[k]});
+      solver.AddResidualBlock(cost, &huber, x.frames[o.frame].data(), x.tags[o.tag].data());
+    }
+  }
+  solver.SetParameterBlockConstant(x.tags[reference].data());
+  ceres::Solver::Options solve;
+  solve.linear_solver_type = ceres::DENSE_SCHUR;
+  solve.max_num_iterations = 200;
+  solve.function_tolerance = 1e-12;
+  solve.gradient_tolerance = 1e-12;
+  solve.parameter_tolerance = 1e-12;
+  solve.num_threads = 1;
+  solve.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solve, &solver, &summary);
+  if (!summary.IsSolutionUsable())
+    return Fail(fmt::format("{} layout", problem.nominal.name),
+                fmt::format("the bundle adjustment failed: {}", summary.message));
+  return {};
+}
+
+// The table frame from the tags: their fitted plane becomes the table top (y = the nominal tags'
+// mean height, normal +y); in that plane, the rigid fit of the tag centres onto the nominal
+// layout's places the origin and the axes. A fit over all tags, not the reference alone: a single
+// 6 cm tag's heading, carried a metre across the table, would move the far tags by millimetres.
+// Returns each tag's distance from the plane, m.
+Result<std::vector<double>> AlignToTable(const TagLayout& nominal,
+                                         std::vector<Pose>& T_object_tag) {
+  const size_t n = T_object_tag.size();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  glm::dvec3 outward(0);
+  for (const Pose& T : T_object_tag) {
+    mean += Eigen::Vector3d(T.p.x, T.p.y, T.p.z) / double(n);
+    outward += T.q * glm::dvec3(0, 0, -1);  // the tag frame's z points into the surface
+  }
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Pose& T : T_object_tag) {
+    const Eigen::Vector3d d = Eigen::Vector3d(T.p.x, T.p.y, T.p.z) - mean;
+    scatter += d * d.transpose() / double(n);
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);  // ascending eigenvalues
+  if (n < 3 || std::sqrt(std::max(0.0, eigen.eigenvalues()[1])) < kMinPlaneSpreadM)
+    return Fail(fmt::format("{} layout", nominal.name),
+                "its tags lie on a line (or there are fewer than three): they do not define the "
+                "table's plane; add tags spread over the table");
+  const Eigen::Vector3d e = eigen.eigenvectors().col(0);
+  glm::dvec3 normal(e.x(), e.y(), e.z());
+  if (glm::dot(normal, outward) < 0) normal = -normal;
+  const glm::dvec3 up(0, 1, 0);
+  const glm::dvec3 centre(mean.x(), mean.y(), mean.z());
+  const glm::dquat level = glm::rotation(glm::normalize(normal), up);
+  glm::dvec3 nominal_centre(0);
+  for (const TagPlacement& t : nominal.tags) nominal_centre += t.T_object_tag.p / double(n);
+  // In the plane: the turn about y by atan2(B, A) maximises the sum of n . R m over the centred
+  // nominal (n) and measured (m) centres.
+  double A = 0, B = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec3 m = level * (T_object_tag[i].p - centre);
+    const glm::dvec3 c = nominal.tags[i].T_object_tag.p - nominal_centre;
+    A += c.x * m.x + c.z * m.z;
+    B += c.x * m.z - c.z * m.x;
+  }
+  const glm::dquat align = glm::angleAxis(std::atan2(B, A), up) * level;
+  std::vector<double> off_plane(n);
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec3 m = align * (T_object_tag[i].p - centre);
+    off_plane[i] = std::abs(m.y);
+    T_object_tag[i] = {m + nominal_centre, glm::normalize(align * T_object_tag[i].q)};
+  }
+  return off_plane;
+}
+
+}  // namespace
+
+Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
+  LayoutCalibrationDef d;
+  TableReader solver = root.Table("solver");
+  d.solver.huber_px = solver.Number("huber_px", Positive());
+  d.solver.min_frames = solver.Integer("min_frames", Between(1, 100000));
+  d.solver.min_views_per_tag = solver.Integer("min_views_per_tag", Between(1, 100000));
+  d.solver.max_view_err_px = solver.Number("max_view_err_px", Positive());
+  d.solver.warn_tag_rms_px = solver.Number("warn_tag_rms_px", Positive());
+  TableReader synthetic = root.Table("synthetic");
+  d.synthetic.frames = synthetic.Integer("frames", Between(1, 10000));
+  d.synthetic.can_distance_m = synthetic.Number("can_distance_m", Between(0.1, 3.0));
+  d.synthetic.table_height_m = synthetic.Number("table_height_m", Between(0.1, 3.0));
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return d;
+}
+
+Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
+                                          std::span<const CaptureFrame> capture,
+                                          const LayoutSolverSettings& settings) {
+  const TagLayout& nominal = problem.nominal;
+  const std::string where = fmt::format("{} layout", nominal.name);
+  int reference = -1;
+  for (size_t i = 0; i < nominal.tags.size(); ++i)
+    if (nominal.tags[i].id == problem.reference_id) reference = int(i);
+  if (reference < 0)
+    return Fail(where,
+                fmt::format("the reference tag {} is not in the layout", problem.reference_id));
+
+  // Every detection of the layout's tags with the pose of the tag alone; a tag found twice in one
+  // frame (a misread id) is left out of that frame.
+  tracking::PoseSettings single;
+  single.max_err_px = settings.max_view_err_px;
+  std::vector<Observation> obs;
+  for (size_t f = 0; f < capture.size(); ++f) {
+    for (const TagDetection& det : capture[f].detections) {
+      const auto tag = std::ranges::find(nominal.tags, det.id, &TagPlacement::id);
+      if (tag == nominal.tags.end()) continue;
+      if (std::ranges::count(capture[f].detections, det.id, &TagDetection::id) > 1) continue;
+      const TagLayout alone{nominal.name, nominal.family, {{tag->id, tag->size_m, Pose{}}}};
+      const auto pose =
+          tracking::SolveObjectPose(problem.camera, alone, std::span(&det, 1), single, {});
+      if (!pose) continue;
+      obs.push_back({int(f), int(tag - nominal.tags.begin()), &det, pose->T_camera_object});
+    }
+  }
+  if (auto ok = CheckCoverage(problem, obs, settings, reference); !ok)
+    return std::unexpected(ok.error());
+
+  // Start: the chained layout, and each frame's object pose from it.
+  const std::vector<Pose> start = StartLayout(problem, obs, reference);
+  TagLayout start_layout = nominal;
+  for (size_t i = 0; i < start.size(); ++i) start_layout.tags[i].T_object_tag = start[i];
+  Solved x;
+  x.frames.resize(capture.size());
+  for (const Pose& T : start) x.tags.push_back(ToParams(T));
+  tracking::PoseSettings joint;
+  joint.max_err_px = std::numeric_limits<double>::infinity();
+  std::vector<Observation> used;
+  for (const auto& [frame, list] : ByFrame(obs)) {
+    if (list.size() < 2) continue;
+    std::vector<TagDetection> dets;
+    for (const Observation* o : list) dets.push_back(*o->detection);
+    const auto pose = tracking::SolveObjectPose(problem.camera, start_layout, dets, joint, {});
+    if (!pose) continue;
+    x.frames[frame] = ToParams(pose->T_camera_object);
+    for (const Observation* o : list) used.push_back(*o);
+  }
+  if (auto ok = CheckCoverage(problem, used, settings, reference); !ok)
+    return std::unexpected(ok.error());
+
+  // Solve, leave out the observations that still fit badly (a misdetected corner, a tag peeling
+  // off during the capture), solve again.
+  if (auto ok = Solve(problem, used, settings, reference, x); !ok)
+    return std::unexpected(ok.error());
+  auto residuals = [&](const Observation& o) {
+    return CornerResiduals(problem.camera, FromParams(x.frames[o.frame]), nominal.tags[o.tag],
+                           FromParams(x.tags[o.tag]), *o.detection);
+  };
+  std::vector<Observation> kept;
+  for (const Observation& o : used)
+    if (Rms(residuals(o)) <= settings.max_view_err_px) kept.push_back(o);
+  if (kept.size() != used.size()) {
+    if (auto ok = CheckCoverage(problem, kept, settings, reference); !ok)
+      return std::unexpected(ok.error());
+    if (auto ok = Solve(problem, kept, settings, reference, x); !ok)
+      return std::unexpected(ok.error());
+  }
+
+  LayoutCalibration result;
+  result.layout = nominal;
+  result.frames_total = int(capture.size());
+  result.frames_used = int(ByFrame(kept).size());
+  std::vector<Pose> T_object_tag;
+  for (const PoseParams& t : x.tags) T_object_tag.push_back(FromParams(t));
+  for (size_t i = 0; i < nominal.tags.size(); ++i)
+    result.tags.push_back({.id = nominal.tags[i].id});
+  double sum_sq = 0;
+  std::vector<double> tag_sum_sq(nominal.tags.size(), 0);
+  for (const Observation& o : kept) {
+    TagReport& r = result.tags[o.tag];
+    ++r.views;
+    for (double v : residuals(o)) {
+      tag_sum_sq[o.tag] += v * v;
+      sum_sq += v * v;
+      r.max_px = std::max(r.max_px, v);
+    }
+  }
+  result.rms_px = std::sqrt(sum_sq / (4.0 * double(kept.size())));
+  if (problem.frame == ObjectFrame::kTablePlane) {
+    auto off_plane = AlignToTable(nominal, T_object_tag);
+    if (!off_plane) return std::unexpected(off_plane.error());
+    for (size_t i = 0; i < off_plane->size(); ++i)
+      result.tags[i].off_plane_mm = 1000 * (*off_plane)[i];
+  }
+  for (size_t i = 0; i < nominal.tags.size(); ++i) {
+    TagReport& r = result.tags[i];
+    r.rms_px = std::sqrt(tag_sum_sq[i] / (4.0 * r.views));
+    r.suspect = r.rms_px > settings.warn_tag_rms_px;
+    const Pose& nominal_pose = nominal.tags[i].T_object_tag;
+    r.moved_mm = 1000 * glm::length(T_object_tag[i].p - nominal_pose.p);
+    r.turned_deg = glm::degrees(tracking::AngleBetween(T_object_tag[i].q, nominal_pose.q));
+    result.layout.tags[i].T_object_tag = T_object_tag[i];
+  }
+  return result;
+}
+
+std::string LayoutToml(const LayoutCalibration& result, const std::string& header) {
+  // Positions to 0.1 um, quaternions (w >= 0) to 1e-12, without negative zeros.
+  auto num = [](double v, int digits) {
+    const double scale = std::pow(10.0, digits);
+    return fmt::format("{:.{}f}", std::round(v * scale) / scale + 0.0, digits);
+  };
+  std::string out;
+  size_t start = 0;
+  while (start <= header.size()) {
+    const size_t end = std::min(header.find('\n', start), header.size());
+    out += fmt::format("# {}\n", header.substr(start, end - start));
+    start = end + 1;
+  }
+  out += fmt::format("name = \"{}\"\nfamily = \"{}\"\n", result.layout.name, result.layout.family);
+  for (size_t i = 0; i < result.layout.tags.size(); ++i) {
+    const TagPlacement& t = result.layout.tags[i];
+    const TagReport& r = result.tags[i];
+    const glm::dquat q = t.T_object_tag.q.w < 0 ? -t.T_object_tag.q : t.T_object_tag.q;
+    out += fmt::format(
+        "\n[[tag]]  # {} views, RMS {:.2f} px (max {:.2f}); {:.2f} mm, {:.2f} deg from the "
+        "nominal{}\nid = {}\nsize_m = {}\np = [{}, {}, {}]\nq = [{}, {}, {}, {}]\n",
+        r.views, r.rms_px, r.max_px, r.moved_mm, r.turned_deg, r.suspect ? "; SUSPECT" : "", t.id,
+        t.size_m, num(t.T_object_tag.p.x, 7), num(t.T_object_tag.p.y, 7),
+        num(t.T_object_tag.p.z, 7), num(q.w, 12), num(q.x, 12), num(q.y, 12), num(q.z, 12));
+  }
+  return out;
+}
+
+}  // namespace kobito::calibration

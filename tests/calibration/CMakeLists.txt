@@ -1,0 +1,8 @@
+kobito_test(calibration_tests LABEL unit
+  SOURCES layout_calibration_test.cpp site_calibration_test.cpp
+  LIBS kobito::calibration kobito_opencv)
+
+kobito_test(calibration_cli_tests LABEL integration SOURCES calibrate_cli_test.cpp
+  LIBS kobito::calibration kobito_opencv)
+target_compile_definitions(calibration_cli_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(calibration_cli_tests kobito)

@@ -1,0 +1,276 @@
+// The site calibration file: the default loads and applies, intrinsics from OpenCV YAML or inline,
+// and clear errors for missing fields, sizes that do not match, another camera, stale dates.
+#include "kobito/calibration/site_calibration.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <regex>
+
+#include "../tracking/fixture.hpp"
+
+namespace kobito::calibration {
+namespace {
+
+using namespace std::chrono;
+
+// A per-test folder holding a copy of the default site file (with `edit` applied: each pair
+// replaces the first occurrence of .first) beside the default data it refers to.
+class SiteFile {
+ public:
+  explicit SiteFile(std::initializer_list<std::pair<std::string, std::string>> edit = {}) {
+    const auto* test = testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("kobito_site_" + std::string(test->name()) + "_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+    std::filesystem::copy(DefaultDataDir() / "tracking", dir_ / "tracking",
+                          std::filesystem::copy_options::recursive |
+                              std::filesystem::copy_options::overwrite_existing);
+    std::ifstream in(DefaultDataDir() / "site_calibration.toml");
+    text_.assign(std::istreambuf_iterator<char>(in), {});
+    for (const auto& [from, to] : edit) {
+      const size_t at = text_.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) text_.replace(at, from.size(), to);
+    }
+    std::ofstream(path()) << text_;
+  }
+  ~SiteFile() { std::filesystem::remove_all(dir_); }
+  std::filesystem::path path() const { return dir_ / "site.toml"; }
+  const std::filesystem::path& dir() const { return dir_; }
+  // The line of the file on which `text` first appears (1-based).
+  int LineOf(const std::string& text) const {
+    return 1 + int(std::count(text_.begin(), text_.begin() + text_.find(text), '\n'));
+  }
+
+ private:
+  std::filesystem::path dir_;
+  std::string text_;
+};
+
+SiteExpectations On(int y, unsigned m, unsigned d) {
+  SiteExpectations e;
+  e.today = sys_days(year_month_day{year(y), month(m), day(d)});
+  return e;
+}
+
+TEST(SiteCalibration, DefaultFileLoadsAndGivesTheTrackerItsCameraAndLayouts) {
+  const tracking::DefaultData d = tracking::LoadDefaultData();
+  auto site = LoadSiteCalibration(DefaultDataDir() / "site_calibration.toml", {});
+  ASSERT_TRUE(site) << site.error().message();
+  EXPECT_TRUE(site->warnings.empty()) << site->warnings.front();
+  EXPECT_EQ(site->camera.width_px, 1280);
+  EXPECT_EQ(site->camera.fx_px, d.tracking.camera.fx_px);
+  EXPECT_EQ(site->camera_identity.card, "synthetic");
+  EXPECT_EQ(site->can.tags.size(), d.tracking.can.tags.size());
+  EXPECT_EQ(site->display.mapping, ScreenMapping::kFit);
+  EXPECT_FALSE(site->display.latency_ms);
+  EXPECT_FALSE(site->actuator);
+  tracking::TrackingDef def = d.tracking;
+  def.camera.fx_px = 1;
+  def.table.tags.pop_back();
+  ASSERT_TRUE(ApplyTo(*site, def));
+  EXPECT_EQ(def.camera.fx_px, d.tracking.camera.fx_px);
+  EXPECT_EQ(def.table.tags.size(), d.tracking.table.tags.size());
+}
+
+TEST(SiteCalibration, IntrinsicsFromOpenCvYaml) {
+  SiteFile f({{"intrinsics_file = \"tracking/camera.toml\"", "intrinsics_file = \"cam.yaml\""},
+              {"image_size_px = [1280, 720]", "image_size_px = [1920, 1080]"}});
+  {
+    cv::FileStorage fs((f.dir() / "cam.yaml").string(), cv::FileStorage::WRITE);
+    fs << "image_width" << 1920 << "image_height" << 1080;
+    fs << "camera_matrix" << cv::Mat(cv::Matx33d(1400.5, 0, 960.25, 0, 1401.5, 541.75, 0, 0, 1));
+    fs << "distortion_coefficients"
+       << cv::Mat(cv::Matx<double, 5, 1>(-0.1, 0.05, 0.001, -0.002, 0.01));
+  }
+  auto site = LoadSiteCalibration(f.path(), {});
+  ASSERT_TRUE(site) << site.error().message();
+  EXPECT_EQ(site->camera.width_px, 1920);
+  EXPECT_EQ(site->camera.height_px, 1080);
+  EXPECT_EQ(site->camera.fx_px, 1400.5);
+  EXPECT_EQ(site->camera.fy_px, 1401.5);
+  EXPECT_EQ(site->camera.cx_px, 960.25);
+  EXPECT_EQ(site->camera.cy_px, 541.75);
+  EXPECT_EQ(site->camera.distortion, (std::array<double, 5>{-0.1, 0.05, 0.001, -0.002, 0.01}));
+  EXPECT_EQ(site->intrinsics_source, (f.dir() / "cam.yaml").string());
+
+  {  // A rational model's extra coefficients cannot be represented.
+    cv::FileStorage fs((f.dir() / "cam.yaml").string(), cv::FileStorage::WRITE);
+    fs << "image_width" << 1920 << "image_height" << 1080;
+    fs << "camera_matrix" << cv::Mat(cv::Matx33d(1400, 0, 960, 0, 1400, 540, 0, 0, 1));
+    fs << "distortion_coefficients"
+       << cv::Mat(cv::Matx<double, 8, 1>(-0.1, 0.05, 0, 0, 0.01, 0.2, 0, 0));
+  }
+  auto rational = LoadSiteCalibration(f.path(), {});
+  ASSERT_FALSE(rational);
+  EXPECT_EQ(rational.error().message(),
+            (f.dir() / "cam.yaml").string() +
+                ": distortion_coefficients: 8 coefficients with non-zero ones beyond k3 (rational "
+                "or thin-prism model); the tracker uses k1, k2, p1, p2, k3 only: calibrate without "
+                "them");
+}
+
+TEST(SiteCalibration, InlineIntrinsics) {
+  SiteFile f({{"intrinsics_file = \"tracking/camera.toml\"",
+               "[camera.intrinsics]\nwidth_px = 1280\nheight_px = 720\nfx_px = 900.0\nfy_px = "
+               "901.0\ncx_px = 640.0\ncy_px = 360.0\ndistortion = [0.0, 0.0, 0.0, 0.0, 0.0]"}});
+  auto site = LoadSiteCalibration(f.path(), {});
+  ASSERT_TRUE(site) << site.error().message();
+  EXPECT_EQ(site->camera.fy_px, 901.0);
+  EXPECT_EQ(site->intrinsics_source, "inline");
+}
+
+TEST(SiteCalibration, MissingAndMalformedFieldsNameFileLineAndField) {
+  {
+    SiteFile f({{"serial = \"\"", ""}});
+    auto site = LoadSiteCalibration(f.path(), {});
+    ASSERT_FALSE(site);
+    EXPECT_EQ(site.error().message(), fmt::format("{}:{}: camera: missing field 'serial'",
+                                                  f.path().string(), f.LineOf("[camera]")));
+  }
+  {
+    SiteFile f({{"date = \"2025-01-01\"", "date = \"2025-02-30\""}});
+    auto site = LoadSiteCalibration(f.path(), {});
+    ASSERT_FALSE(site);
+    EXPECT_EQ(site.error().message(),
+              fmt::format("{}:{}: date: '2025-02-30' is not a date written YYYY-MM-DD",
+                          f.path().string(), f.LineOf("date =")));
+  }
+  {
+    SiteFile f({{"mapping = \"fit\"", "mapping = \"homography\""}});
+    auto site = LoadSiteCalibration(f.path(), {});
+    ASSERT_FALSE(site);
+    EXPECT_NE(site.error().message().find("display: missing field 'homography'"), std::string::npos)
+        << site.error().message();
+  }
+  {
+    SiteFile f({{"rotation_deg = 0", "rotation_deg = 45"}});
+    auto site = LoadSiteCalibration(f.path(), {});
+    ASSERT_FALSE(site);
+    EXPECT_NE(site.error().message().find("display.rotation_deg: expected 0, 90, 180 or 270"),
+              std::string::npos)
+        << site.error().message();
+  }
+  {
+    SiteFile f({{"[layouts]", "[camera.intrinsics]\nfx_px = 1.0\n[layouts]"}});
+    auto site = LoadSiteCalibration(f.path(), {});
+    ASSERT_FALSE(site);
+    EXPECT_NE(site.error().message().find("camera.intrinsics_file: give the intrinsics either as a "
+                                          "file (intrinsics_file = \"camera.yaml\") or inline "
+                                          "([camera.intrinsics]), not both or neither"),
+              std::string::npos)
+        << site.error().message();
+  }
+}
+
+TEST(SiteCalibration, ImageSizeMustMatchTheIntrinsicsAndTheCameraInUse) {
+  {
+    SiteFile f({{"image_size_px = [1280, 720]", "image_size_px = [1920, 1080]"}});
+    auto site = LoadSiteCalibration(f.path(), {});
+    ASSERT_FALSE(site);
+    EXPECT_EQ(
+        site.error().message(),
+        fmt::format("{}:{}: camera.image_size_px: 1920x1080 but the intrinsics ({}) are for "
+                    "1280x720: they must be from a calibration at the size the camera runs at",
+                    f.path().string(), f.LineOf("image_size_px"),
+                    (f.dir() / "tracking/camera.toml").string()));
+  }
+  SiteFile f;
+  SiteExpectations live;
+  live.camera_size_px = glm::ivec2(640, 480);
+  auto site = LoadSiteCalibration(f.path(), live);
+  ASSERT_FALSE(site);
+  EXPECT_EQ(site.error().message(),
+            fmt::format("{}:{}: camera.image_size_px: calibrated at 1280x720 but the camera in use "
+                        "delivers 640x480: set the camera to 1280x720, or calibrate it at 640x480 "
+                        "(kobito calibrate camera)",
+                        f.path().string(), f.LineOf("image_size_px")));
+  live.camera_size_px = glm::ivec2(1280, 720);
+  EXPECT_TRUE(LoadSiteCalibration(f.path(), live));
+}
+
+TEST(SiteCalibration, AnotherCameraIsRefusedAndAnUnknownOneWarned) {
+  SiteFile f({{"card = \"synthetic\"", "card = \"HD Pro Webcam C920\""},
+              {"serial = \"\"", "serial = \"A1B2\""}});
+  SiteExpectations live;
+  live.camera = CameraIdentity{"HD Pro Webcam C920", "A1B2"};
+  EXPECT_TRUE(LoadSiteCalibration(f.path(), live));
+  live.camera = CameraIdentity{"HD Pro Webcam C920", "Z9"};
+  auto other = LoadSiteCalibration(f.path(), live);
+  ASSERT_FALSE(other);
+  EXPECT_EQ(other.error().message(),
+            fmt::format("{}:{}: camera.card: calibrated with camera 'HD Pro Webcam C920' (serial "
+                        "A1B2) but the camera in use is 'HD Pro Webcam C920' (serial Z9): the "
+                        "intrinsics do not apply; calibrate this camera (kobito calibrate camera) "
+                        "and update the file",
+                        f.path().string(), f.LineOf("card =")));
+  live.camera = CameraIdentity{"USB2.0 Camera", ""};
+  EXPECT_FALSE(LoadSiteCalibration(f.path(), live));
+
+  SiteFile unknown({{"card = \"synthetic\"", "card = \"\""}});
+  auto site = LoadSiteCalibration(unknown.path(), live);
+  ASSERT_TRUE(site) << site.error().message();
+  ASSERT_EQ(site->warnings.size(), 1u);
+  EXPECT_EQ(site->warnings[0],
+            fmt::format("{}:{}: camera.card: no camera identity recorded: cannot tell whether "
+                        "this calibration is of the camera in use",
+                        unknown.path().string(), unknown.LineOf("card =")));
+}
+
+TEST(SiteCalibration, OldCalibrationIsStaleAndAFutureDateAnError) {
+  SiteFile f({{"max_age_days = 0", "max_age_days = 90"}});
+  auto fresh = LoadSiteCalibration(f.path(), On(2025, 3, 31));
+  ASSERT_TRUE(fresh) << fresh.error().message();
+  EXPECT_TRUE(fresh->warnings.empty());
+  auto old = LoadSiteCalibration(f.path(), On(2025, 4, 2));
+  ASSERT_TRUE(old) << old.error().message();
+  ASSERT_EQ(old->warnings.size(), 1u);
+  EXPECT_EQ(old->warnings[0],
+            fmt::format("{}:{}: date: stale: calibrated 91 days ago (max_age_days = 90); check "
+                        "the camera and layouts and recalibrate what moved",
+                        f.path().string(), f.LineOf("date =")));
+  auto future = LoadSiteCalibration(f.path(), On(2024, 12, 31));
+  ASSERT_FALSE(future);
+  EXPECT_EQ(future.error().message(),
+            fmt::format("{}:{}: date: 2025-01-01 is in the future (today is 2024-12-31): a typo "
+                        "or a wrong clock",
+                        f.path().string(), f.LineOf("date =")));
+}
+
+TEST(SiteCalibration, DisplayAndActuatorFields) {
+  SiteFile f({{"mapping = \"fit\"",
+               "mapping = \"homography\"\nhomography = [1.1, 0.0, 5.0, 0.0, 1.1, -3.0, 0.0, 0.0, "
+               "1.0]\nlatency_ms = 83.5"},
+              {"mirror = \"none\"", "mirror = \"horizontal\""},
+              {"rotation_deg = 0", "rotation_deg = 180"},
+              {"# [actuator]", "[actuator]\np = [0.1, -0.02, 0.0]\nq = [1.0, 0.0, 0.0, 0.0]\n#"}});
+  auto site = LoadSiteCalibration(f.path(), {});
+  ASSERT_TRUE(site) << site.error().message();
+  EXPECT_EQ(site->display.mapping, ScreenMapping::kHomography);
+  EXPECT_EQ(site->display.H_screen_image[2], 5.0);
+  EXPECT_EQ(site->display.latency_ms, 83.5);
+  EXPECT_EQ(site->display.mirror, Mirror::kHorizontal);
+  EXPECT_EQ(site->display.rotation_deg, 180);
+  ASSERT_TRUE(site->actuator);
+  EXPECT_EQ(site->actuator->T_table_stage.p, glm::dvec3(0.1, -0.02, 0.0));
+}
+
+TEST(SiteCalibration, LayoutsSharingATagAreRefusedWhenApplied) {
+  SiteFile f({{"table = \"tracking/table_tags.toml\"", "table = \"tracking/can_tags.toml\""}});
+  auto site = LoadSiteCalibration(f.path(), {});
+  ASSERT_TRUE(site) << site.error().message();
+  tracking::TrackingDef def = tracking::LoadDefaultData().tracking;
+  const double fx = def.camera.fx_px;
+  auto applied = ApplyTo(*site, def);
+  ASSERT_FALSE(applied);
+  EXPECT_EQ(applied.error().message(),
+            f.path().string() + ": tag 0 is in both the table and the can layout");
+  EXPECT_EQ(def.camera.fx_px, fx);
+}
+
+}  // namespace
+}  // namespace kobito::calibration
