@@ -140,6 +140,10 @@ int RunCalibrateLayout(const LayoutArgs& args) {
     fmt::print(stderr, "kobito calibrate layout: {}\n", what);
     return code;
   };
+  const std::filesystem::path out_dir = std::filesystem::path(args.out).parent_path();
+  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir))
+    return fail(kExitBadInput,
+                fmt::format("{}: no such folder to write the layout to", out_dir.string()));
   const std::filesystem::path data = DefaultDataDir();
   auto world = LoadWorldDef(data / "world.toml");
   if (!world) return fail(kExitBadInput, world.error().message());
@@ -189,17 +193,19 @@ int RunCalibrateLayout(const LayoutArgs& args) {
       "corner residual, change from the nominal layout.",
       args.object, TodayText(), result->frames_used, result->frames_total, args.source, frame);
   const std::string partial = args.out + ".partial";
+  std::error_code ec;
   {
     std::ofstream out(partial, std::ios::binary | std::ios::trunc);
     out << cal::LayoutToml(*result, header);
-    if (!out) {
-      std::filesystem::remove(partial);
-      return fail(kExitFailure, fmt::format("{}: cannot write the layout file", args.out));
-    }
+    if (out.close(); !out) ec = std::make_error_code(std::errc::io_error);
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, args.out, ec);
-  if (ec) return fail(kExitFailure, fmt::format("{}: cannot write: {}", args.out, ec.message()));
+  if (!ec) std::filesystem::rename(partial, args.out, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(partial, ignored);
+    return fail(kExitFailure,
+                fmt::format("{}: cannot write the layout file: {}", args.out, ec.message()));
+  }
   fmt::print("wrote {}\n", args.out);
   return kExitOk;
 }

@@ -121,13 +121,19 @@ TEST_F(CalibrateCli, TooFewFramesIsRefused) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
-TEST_F(CalibrateCli, UnknownObjectAndMissingSourceAreBadInput) {
+TEST_F(CalibrateCli, UnknownObjectMissingSourceAndMissingFolderAreBadInput) {
   Output r = RunKobito("calibrate layout --object chair --source synthetic --out x.toml");
   EXPECT_EQ(r.exit_code, 2) << r.text;
   r = RunKobito(fmt::format("calibrate layout --object can --source {} --out {}",
                             (dir_ / "none").string(), (dir_ / "x.toml").string()));
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_NE(r.text.find((dir_ / "none").string() + ": no such file or folder"), std::string::npos)
+      << r.text;
+  r = RunKobito(fmt::format("calibrate layout --object can --source synthetic --out {}",
+                            (dir_ / "no" / "x.toml").string()));
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_NE(r.text.find((dir_ / "no").string() + ": no such folder to write the layout to"),
+            std::string::npos)
       << r.text;
 }
 
