@@ -1,4 +1,7 @@
-# Calibration: printable tag sheets and boards, camera intrinsics (docs/calibration.md).
+# Calibration: printable tag sheets and boards, camera intrinsics, tag layouts by bundle
+# adjustment (Ceres), the site calibration file. docs/calibration.md.
+find_package(Ceres REQUIRED)
+
 kobito_module(calibration SOURCES
   src/board.cpp
   src/tag_sheet.cpp
@@ -7,6 +10,9 @@ kobito_module(calibration SOURCES
   src/camera_calibration.cpp
   src/capture_guide.cpp
   src/synthetic_board.cpp
-  src/camera_calibration_def.cpp)
+  src/camera_calibration_def.cpp
+  src/layout_calibration.cpp
+  src/synthetic_capture.cpp
+  src/site_calibration.cpp)
 target_link_libraries(kobito_calibration PUBLIC kobito::config kobito::tracking
-                      PRIVATE kobito::tracking_cv kobito_opencv)
+                      PRIVATE kobito::tracking_cv kobito_opencv Ceres::ceres)

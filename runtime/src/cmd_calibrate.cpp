@@ -8,6 +8,8 @@ void AddCalibrateCommand(CLI::App& app, int& exit_code) {
   CLI::App* calibrate = app.add_subcommand("calibrate", "calibrate the installation on site");
   calibrate->require_subcommand(1);
   AddCalibrateCameraCommand(*calibrate, exit_code);
+  AddCalibrateLayoutCommand(*calibrate, exit_code);
+  AddCalibrateCheckCommand(*calibrate, exit_code);
 }
 
 }  // namespace kobito::runtime

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/reader.hpp"
 #include "kobito/config/types.hpp"
 
 namespace kobito::tracking {
@@ -103,6 +104,12 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
 // p1, p2[, k3], further terms zero) as `kobito calibrate camera` and OpenCV's tools write it.
 Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
 Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file);
+// The camera fields of camera.toml (width_px, height_px, fx_px, fy_px, cx_px, cy_px, distortion)
+// from table `t`, which records any problem.
+CameraModel ReadCameraModel(TableReader t);
 Result<TagLayout> LoadTagLayout(const std::filesystem::path& file);
+// The table's and the can's layouts of `def` use the detector's family and share no tag id;
+// errors are reported at `where`.
+Result<void> CheckLayouts(const TrackingDef& def, const std::string& where);
 
 }  // namespace kobito::tracking
