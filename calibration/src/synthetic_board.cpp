@@ -180,20 +180,8 @@ tracking::GrayImage BoardRenderer::Render(const Pose& T_camera_board, std::uint6
     }
 
   cv::RNG rng(seed * 2654435761u + 977u);
-  const double sigma = rng.uniform(s.look.blur_sigma_px.x, s.look.blur_sigma_px.y + 1e-9);
-  if (sigma > 0.05) cv::GaussianBlur(image, image, cv::Size(0, 0), sigma);
-  image *= 1.0 + rng.uniform(-s.look.exposure_jitter, s.look.exposure_jitter + 1e-12);
-  if (s.look.noise_sigma > 0) {
-    cv::Mat noise(image.size(), CV_32F);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, s.look.noise_sigma);
-    image += noise;
-  }
-  tracking::GrayImage out;
-  out.width = w;
-  out.height = h;
-  out.pixels.resize(size_t(w) * h);
-  image.convertTo(tracking::View(out), CV_8U);
-  return out;
+  return tracking::SensorImage(image, s.look.blur_sigma_px, s.look.exposure_jitter,
+                               s.look.noise_sigma, rng);
 }
 
 std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const BoardDef& def,
@@ -233,8 +221,9 @@ std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const 
       const glm::dvec3 centre_c{(px.x - camera.cx_px) / camera.fx_px * z,
                                 (px.y - camera.cy_px) / camera.fy_px * z, z};
       T = {centre_c - q * glm::dvec3(centre_b, 0), q};
-      // The chessboard wholly in view (a margin of 3% of the width); the AprilGrid at least
-      // with its centre in view.
+      // The AprilGrid may be cut by the image border (its centre is in view); the chessboard
+      // is moved inwards and away until it is wholly in view, 3% of the width from the border.
+      if (kind == BoardKind::kAprilGrid) break;
       const double margin = 0.03 * camera.width_px;
       bool inside = true;
       for (const glm::dvec3& c : outline) {
@@ -242,7 +231,7 @@ std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const 
         inside &= p.x >= margin && p.y >= margin && p.x < camera.width_px - margin &&
                   p.y < camera.height_px - margin;
       }
-      if (kind == BoardKind::kAprilGrid || inside) break;
+      if (inside) break;
       target = glm::mix(target, glm::dvec2(0.5), 0.15);
       apparent *= 0.95;
     }

@@ -89,9 +89,8 @@ Result<std::vector<Sheet>> LayoutTagSheets(const tracking::TagLayout& layout, do
     tiles.push_back(std::move(tile));
   }
 
-  const glm::dvec2 page_m = Oriented(page, false);
-  const std::string title = fmt::format("Kobito {} tags ({}), from the {} layout", layout.name,
-                                        layout.family, layout.name);
+  const glm::dvec2 page_m = page.size_m;
+  const std::string title = fmt::format("Kobito {} tags ({})", layout.name, layout.family);
   const std::string note =
       cut_m > 0 ? fmt::format(
                       "Cut along the grey squares ({:.1f} mm, one face each); stick each "
@@ -130,6 +129,9 @@ Result<std::vector<Sheet>> LayoutTagSheets(const tracking::TagLayout& layout, do
     x += tile.size_m.x + kTileGap_m;
     row_height = std::max(row_height, tile.size_m.y);
   }
+  if (sheets.size() > 1)  // the title is each page's first text
+    for (size_t i = 0; i < sheets.size(); ++i)
+      sheets[i].texts.front().text += fmt::format(", page {} of {}", i + 1, sheets.size());
   return sheets;
 }
 

@@ -2,6 +2,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace kobito::tracking {
 
@@ -36,6 +37,24 @@ Pose FromRvecTvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
 cv::Mat View(const GrayImage& image) {
   return cv::Mat(image.height, image.width, CV_8UC1,
                  const_cast<std::uint8_t*>(image.pixels.data()));
+}
+
+GrayImage SensorImage(cv::Mat& image, glm::dvec2 blur_sigma_px, double exposure_jitter,
+                      double noise_sigma, cv::RNG& rng) {
+  const double sigma = rng.uniform(blur_sigma_px.x, blur_sigma_px.y + 1e-9);
+  if (sigma > 0.05) cv::GaussianBlur(image, image, cv::Size(0, 0), sigma);
+  image *= 1.0 + rng.uniform(-exposure_jitter, exposure_jitter + 1e-12);
+  if (noise_sigma > 0) {
+    cv::Mat noise(image.size(), CV_32F);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, noise_sigma);
+    image += noise;
+  }
+  GrayImage out;
+  out.width = image.cols;
+  out.height = image.rows;
+  out.pixels.resize(size_t(out.width) * out.height);
+  image.convertTo(View(out), CV_8U);
+  return out;
 }
 
 }  // namespace kobito::tracking

@@ -287,20 +287,7 @@ GrayImage SceneRenderer::Render(const SceneTruth& truth, std::uint64_t noise_see
   cv::Mat frame;
   cv::remap(canvas, frame, s.map_x, s.map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
             cv::Scalar(s.look.background_grey));
-  const double sigma = rng.uniform(s.look.blur_sigma_px.x, s.look.blur_sigma_px.y + 1e-9);
-  if (sigma > 0.05) cv::GaussianBlur(frame, frame, cv::Size(0, 0), sigma);
-  frame *= 1.0 + rng.uniform(-s.look.exposure_jitter, s.look.exposure_jitter + 1e-12);
-  if (s.look.noise_sigma > 0) {
-    cv::Mat noise(frame.size(), CV_32F);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, s.look.noise_sigma);
-    frame += noise;
-  }
-  GrayImage out;
-  out.width = frame.cols;
-  out.height = frame.rows;
-  out.pixels.resize(size_t(out.width) * out.height);
-  frame.convertTo(View(out), CV_8U);
-  return out;
+  return SensorImage(frame, s.look.blur_sigma_px, s.look.exposure_jitter, s.look.noise_sigma, rng);
 }
 
 }  // namespace kobito::tracking
