@@ -1,10 +1,10 @@
 // Camera models in OpenCV FileStorage YAML, as `kobito calibrate camera` and OpenCV's own
 // calibration tools write them.
+#include "camera_yaml.hpp"
+
 #include <fmt/format.h>
 
 #include <opencv2/core.hpp>
-
-#include "kobito/tracking/tracking_def.hpp"
 
 namespace kobito::tracking {
 

@@ -5,6 +5,7 @@
 #include <glm/trigonometric.hpp>
 #include <set>
 
+#include "camera_yaml.hpp"
 #include "families.hpp"
 #include "kobito/config/reader.hpp"
 

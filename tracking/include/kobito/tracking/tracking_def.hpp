@@ -102,7 +102,6 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
 // image_width, image_height, camera_matrix (3x3, no skew) and distortion_coefficients (k1, k2,
 // p1, p2[, k3], further terms zero) as `kobito calibrate camera` and OpenCV's tools write it.
 Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
-Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file);
 Result<TagLayout> LoadTagLayout(const std::filesystem::path& file);
 
 }  // namespace kobito::tracking
