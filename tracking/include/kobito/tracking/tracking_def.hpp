@@ -103,7 +103,6 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
 // image_width, image_height, camera_matrix (3x3, no skew) and distortion_coefficients (k1, k2,
 // p1, p2[, k3], further terms zero) as `kobito calibrate camera` and OpenCV's tools write it.
 Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
-Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file);
 // The camera fields of camera.toml (width_px, height_px, fx_px, fy_px, cx_px, cy_px, distortion)
 // from table `t`, which records any problem.
 CameraModel ReadCameraModel(TableReader t);
