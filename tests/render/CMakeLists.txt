@@ -5,5 +5,5 @@ target_include_directories(window_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/runti
 
 # Needs a display (scripts/test runs ctest under xvfb-run when DISPLAY is unset); Mesa llvmpipe.
 kobito_test(render_tests LABEL render
-  SOURCES render_test.cpp
+  SOURCES render_scene.cpp render_test.cpp
   LIBS kobito::window kobito_opencv)

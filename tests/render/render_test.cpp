@@ -2,175 +2,23 @@
 // ground truth, under Xvfb with Mesa llvmpipe: Kobitos register with OpenCV's projection
 // (distortion included), the background is the camera frame, the can hides a Kobito behind it,
 // and a Kobito's shadow darkens the table.
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <glm/gtc/constants.hpp>
-#include <glm/gtc/quaternion.hpp>
 #include <limits>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "kobito/animation/model.hpp"
-#include "kobito/config/data_dir.hpp"
-#include "kobito/config/world_def.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/projection.hpp"
-#include "kobito/tracking/synthetic_scene.hpp"
-
-// Mesa and X11 keep process-lifetime allocations that LeakSanitizer would report. They are
-// matched by library name, so the GL driver libraries are kept loaded after glfwTerminate
-// (PinGlDriver): an unloaded library's frames cannot be named.
-extern "C" const char* __lsan_default_suppressions() {
-  return "leak:libGLX_mesa.so\nleak:swrast_dri.so\nleak:libLLVM\nleak:libX11.so\n";
-}
-
-void PinGlDriver() {
-  for (const char* lib : {"libGLX_mesa.so.0", "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so"})
-    dlopen(lib, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
-}
+#include "render_scene.hpp"
 
 namespace kobito::runtime {
 namespace {
 
 namespace kt = kobito::tracking;
 
-struct Data {
-  WorldDef world;
-  kt::TrackingDef tracking;
-  kt::SyntheticSceneDef scene;
-  WindowSettings settings;
-  animation::Model model;
-  glm::dvec2 table_m;
-};
-
-const Data& D() {
-  static const Data data = [] {
-    const auto dir = DefaultDataDir();
-    Data d;
-    auto world = LoadWorldDef(dir / "world.toml");
-    EXPECT_TRUE(world) << world.error().message();
-    d.world = *world;
-    auto tracking = kt::LoadTrackingDef(dir / "tracking/tracking.toml", d.world.can_size_m);
-    EXPECT_TRUE(tracking) << tracking.error().message();
-    d.tracking = *tracking;
-    auto scene = kt::LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
-    EXPECT_TRUE(scene) << scene.error().message();
-    d.scene = *scene;
-    auto settings = LoadWindowSettings(dir / "window.toml");
-    EXPECT_TRUE(settings) << settings.error().message();
-    d.settings = *settings;
-    auto model = animation::LoadModel(dir / "models/kobito.gltf");
-    EXPECT_TRUE(model) << model.error().message();
-    d.model = *model;
-    d.table_m = {d.world.table_size_m.x, d.world.table_size_m.z};
-    return d;
-  }();
-  return data;
-}
-
-KobitoWindow MakeWindow(const WindowSettings& settings) {
-  auto w = KobitoWindow::Create(settings, D().tracking.camera, D().model, D().table_m,
-                                Presentation::kHidden);
-  if (!w) ADD_FAILURE() << w.error().message();
-  return std::move(*w);
-}
-
-// A camera frame of the synthetic scene with its ground truth.
-struct Shot {
-  kt::SceneTruth truth;
-  kt::GrayImage image;
-};
-
-Shot Render(const kt::SceneTruth& truth) {
-  static const auto renderer = [] {
-    auto r = kt::SceneRenderer::Create(D().tracking, D().scene.look, D().table_m);
-    EXPECT_TRUE(r) << r.error().message();
-    return std::move(*r);
-  }();
-  return {truth, renderer.Render(truth, 7)};
-}
-
-// Where the ray through (undistorted) pixel `px` meets the table top.
-glm::dvec3 TableUnderPixel(const kt::SceneTruth& truth, glm::dvec2 px) {
-  const auto& c = D().tracking.camera;
-  const cv::Matx33d K(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
-  std::vector<cv::Point2d> in{{px.x, px.y}}, out;
-  cv::undistortPoints(in, out, K, std::vector<double>(c.distortion.begin(), c.distortion.end()));
-  const glm::dvec3 dir = truth.T_table_camera.q * glm::dvec3(out[0].x, out[0].y, 1.0);
-  const glm::dvec3 eye = truth.T_table_camera.p;
-  return eye - dir * (eye.y / dir.y);
-}
-
-// OpenCV's projection (with the distortion model) of table-frame points.
-std::vector<cv::Point2d> ProjectCv(const kt::SceneTruth& truth,
-                                   const std::vector<glm::dvec3>& p_table) {
-  const auto& c = D().tracking.camera;
-  const Pose T_camera_table = kt::Inverse(truth.T_table_camera);
-  const glm::dmat3 R = glm::mat3_cast(T_camera_table.q);
-  cv::Matx33d Rcv;
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) Rcv(r, k) = R[k][r];
-  cv::Vec3d rvec;
-  cv::Rodrigues(Rcv, rvec);
-  const cv::Vec3d tvec(T_camera_table.p.x, T_camera_table.p.y, T_camera_table.p.z);
-  std::vector<cv::Point3d> obj;
-  for (const auto& p : p_table) obj.emplace_back(p.x, p.y, p.z);
-  std::vector<cv::Point2d> px;
-  const cv::Matx33d K(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
-  cv::projectPoints(obj, rvec, tvec, K,
-                    std::vector<double>(c.distortion.begin(), c.distortion.end()), px);
-  return px;
-}
-
-// Every mesh vertex of a Kobito at T_table_body in its rest pose, table frame.
-std::vector<glm::dvec3> KobitoVertices(const Pose& T_table_body) {
-  const auto& m = D().model;
-  const animation::Pose pose = animation::RestPose(m.skeleton);
-  std::vector<glm::dmat4> T_body_joint(m.skeleton.size());
-  animation::BodyTransforms(m.skeleton, pose, T_body_joint);
-  std::vector<glm::dvec3> out;
-  for (size_t j = 0; j < m.meshes.size(); ++j) {
-    for (const auto& v : m.meshes[j].positions_m)
-      out.push_back(T_table_body * glm::dvec3(T_body_joint[j] * glm::dvec4(v, 1.0)));
-  }
-  return out;
-}
-
-bool KobitoColoured(const ColorImage& img, int x, int y) {
-  const uint8_t* p = &img.bgr[(size_t(y) * img.width_px + x) * 3];
-  return std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 40;
-}
-
-double Grey(const ColorImage& img, int x, int y) {
-  const uint8_t* p = &img.bgr[(size_t(y) * img.width_px + x) * 3];
-  return (p[0] + p[1] + p[2]) / 3.0;
-}
-
-struct Kobitos {
-  animation::Pose pose = animation::RestPose(D().model.skeleton);
-  std::vector<KobitoDraw> draws;
-  void Add(const glm::dvec3& p_table, double yaw_rad, int colour) {
-    draws.push_back({Pose{p_table, glm::angleAxis(yaw_rad, glm::dvec3(0, 1, 0))}, &pose, colour});
-  }
-};
-
-SceneView SceneOf(const Shot& shot, std::span<const KobitoDraw> kobitos, bool can_present = true) {
-  return {View(shot.image),
-          kt::Inverse(shot.truth.T_table_camera),
-          shot.truth.T_table_can,
-          D().tracking.can_edge_m,
-          can_present,
-          kobitos};
-}
-
-// Four Kobitos on the table under chosen pixels: the bottom-left and right, where the lens
-// distortion moves points most, and the middle; the fourth lies on its back, head away.
 class RenderTest : public testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -179,17 +27,8 @@ class RenderTest : public testing::Test {
   }
   static void TearDownTestSuite() { delete window_; }
   void SetUp() override {
-    shot_ = Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_edge_m, 0));
-    const glm::dvec2 feet_px[] = {{110, 640}, {1150, 600}, {420, 430}};
-    for (int i = 0; i < 3; ++i)
-      kobitos_.Add(TableUnderPixel(shot_.truth, feet_px[i]), 0.6 * i - 0.4, i);
-    const glm::dvec3 lying_at = TableUnderPixel(shot_.truth, {860, 440}) + glm::dvec3(0, 0.01, 0);
-    kobitos_.draws.push_back(
-        {Pose{lying_at, glm::angleAxis(-glm::half_pi<double>(), glm::dvec3(1, 0, 0))},
-         &kobitos_.pose, 0});
-    for (const auto& k : kobitos_.draws)
-      ASSERT_GT(glm::distance(k.T_table_body.p, shot_.truth.T_table_can.p), 0.12)
-          << "test scene: Kobito on the can";
+    shot_ = FirstShot();
+    kobitos_.AddFour(shot_.truth);
   }
   static KobitoWindow* window_;
   Shot shot_;
@@ -340,7 +179,7 @@ TEST(RenderShadow, KobitoDarkensTheTableOnTheFarSideFromTheLight) {
   WindowSettings settings = D().settings;
   settings.light_dir = glm::normalize(glm::dvec3(1, 1, 0));
   KobitoWindow window = MakeWindow(settings);
-  const Shot shot = Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_edge_m, 0));
+  const Shot shot = FirstShot();
   Kobitos one;
   one.Add({0.15, 0.0, 0.2}, 0.0, 1);
   ColorImage lit, shadowed;
@@ -379,7 +218,7 @@ TEST(RenderWindow, VisibleWindowDrawsTheSameImage) {
   auto window = KobitoWindow::Create(settings, D().tracking.camera, D().model, D().table_m,
                                      Presentation::kVisible);
   ASSERT_TRUE(window) << window.error().message();
-  const Shot shot = Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_edge_m, 0));
+  const Shot shot = FirstShot();
   Kobitos one;
   one.Add({0.1, 0.0, 0.15}, 0.0, 2);
   EXPECT_EQ(window->Draw(SceneOf(shot, one.draws)).kobitos_drawn, 1);
