@@ -19,6 +19,8 @@
 #include <system_error>
 
 #include "lens_warp.hpp"
+#include "overlay.hpp"
+#include "pointer.hpp"
 #include "shaders.hpp"
 
 namespace kobito::runtime {
@@ -35,9 +37,7 @@ void OnGlfwError(int code, const char* text) {
   g_glfw_error = fmt::format("{} (GLFW 0x{:x})", text, code);
 }
 
-void OnKey(GLFWwindow* window, int key, int /*scancode*/, int action, int /*mods*/) {
-  if (key == GLFW_KEY_ESCAPE && action == GLFW_PRESS) glfwSetWindowShouldClose(window, GLFW_TRUE);
-}
+bool AnyOn(const OverlayToggles& t) { return !(t == OverlayToggles{}); }
 
 glm::dmat4 Matrix(const Pose& T) {
   glm::dmat4 m = glm::mat4_cast(T.q);
@@ -125,10 +125,23 @@ struct KobitoWindow::Impl {
   glm::dvec2 table_half_m{0.0};
   std::array<glm::dvec3, 8> kobito_box{};   // corners of a box around any pose, body frame
   std::vector<glm::vec3> catcher_vertices;  // scratch: shadow footprints, 6 vertices each
+  double head_m = 0;                        // top of the rest pose above the feet
+
+  std::unique_ptr<DebugOverlay> overlay;
+  OverlayToggles toggles;
+  bool overlay_drawn = false;  // the last Draw drew the overlay
+  std::chrono::steady_clock::time_point overlay_time{};
+  // The pointer, updated by the callbacks and PollEvents; buttons: left, right, middle.
+  std::array<bool, 3> buttons_down{}, buttons_pressed{};  // pressed: since the last overlay frame
+  bool held = false;
+  std::optional<glm::dvec2> cursor_px;
+  std::optional<Pose> last_T_camera_table;
+  std::optional<glm::dvec3> pointer_on_table;
 
   ~Impl() {
     // GL objects go before their context.
     if (window) glfwMakeContextCurrent(window);
+    overlay.reset();
     depth = {}, kobito = {}, catcher = {}, composite = {};
     mesh_vao = {}, catcher_vao = {}, warp_vao = {};
     mesh_vbo = {}, mesh_ibo = {}, catcher_vbo = {}, warp_vbo = {}, warp_ibo = {};
@@ -149,7 +162,63 @@ struct KobitoWindow::Impl {
   template <class DrawJoint>
   void ForEachJoint(const SceneView& scene, DrawJoint&& draw_joint);
   void Present();
+  std::optional<glm::dvec2> CursorPixel() const;
+  void UpdatePointer();
+  static void OnKey(GLFWwindow* window, int key, int scancode, int action, int mods);
+  static void OnMouseButton(GLFWwindow* window, int button, int action, int mods);
 };
+
+void KobitoWindow::Impl::OnKey(GLFWwindow* window, int key, int /*scancode*/, int action,
+                               int /*mods*/) {
+  if (action != GLFW_PRESS) return;
+  OverlayToggles& t = static_cast<Impl*>(glfwGetWindowUserPointer(window))->toggles;
+  bool* const layers[] = {&t.tags, &t.axes, &t.shapes, &t.labels, &t.timing};  // keys 1-5
+  if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(window, GLFW_TRUE);
+  if (key == GLFW_KEY_F1) t.panel = !t.panel;
+  if (key == GLFW_KEY_0 || key == GLFW_KEY_KP_0) t = {};
+  for (int i = 0; i < 5; ++i) {
+    if (key == GLFW_KEY_1 + i || key == GLFW_KEY_KP_1 + i) *layers[i] = !*layers[i];
+  }
+}
+
+void KobitoWindow::Impl::OnMouseButton(GLFWwindow* window, int button, int action, int /*mods*/) {
+  Impl& m = *static_cast<Impl*>(glfwGetWindowUserPointer(window));
+  if (button < 0 || button >= int(m.buttons_down.size())) return;
+  const auto b = size_t(button);
+  if (action == GLFW_PRESS) {
+    m.buttons_down[b] = m.buttons_pressed[b] = true;
+    // A press on the overlay's panel is the panel's, one on the bars nobody's.
+    if (button == GLFW_MOUSE_BUTTON_LEFT)
+      m.held = !(m.overlay_drawn && m.overlay->WantsMouse()) && m.CursorPixel().has_value();
+  } else if (action == GLFW_RELEASE) {
+    m.buttons_down[b] = false;
+    if (button == GLFW_MOUSE_BUTTON_LEFT) m.held = false;
+  }
+}
+
+// The image pixel under the cursor, through the letterbox Present draws into.
+std::optional<glm::dvec2> KobitoWindow::Impl::CursorPixel() const {
+  double x = 0, y = 0;
+  glfwGetCursorPos(window, &x, &y);
+  int w = 0, h = 0, fb_w = 0, fb_h = 0;
+  glfwGetWindowSize(window, &w, &h);
+  glfwGetFramebufferSize(window, &fb_w, &fb_h);
+  if (w <= 0 || h <= 0) return std::nullopt;
+  const glm::ivec2 image(camera.width_px, camera.height_px);
+  // Cursor positions are in screen coordinates, which differ from pixels on HiDPI displays.
+  return ImagePixelAt(FitImage(image, {fb_w, fb_h}), image,
+                      {x * fb_w / double(w), y * fb_h / double(h)});
+}
+
+// While the button is held the cursor is followed beyond the window (X grabs the pointer then).
+void KobitoWindow::Impl::UpdatePointer() {
+  cursor_px.reset();
+  pointer_on_table.reset();
+  if (!held && !glfwGetWindowAttrib(window, GLFW_HOVERED)) return;
+  cursor_px = CursorPixel();
+  if (cursor_px && last_T_camera_table)
+    pointer_on_table = TableUnderPixel(camera, *last_T_camera_table, *cursor_px);
+}
 
 Result<void> KobitoWindow::Impl::BuildPrograms() {
   auto d = gl::BuildProgram("depth", shaders::kDepthVertex, shaders::kDepthFragment);
@@ -233,6 +302,7 @@ void KobitoWindow::Impl::UploadCatcher(const animation::Model& model, glm::dvec2
       lo = glm::min(lo, p), hi = glm::max(hi, p);
     }
   }
+  head_m = hi.y;
   lo -= 0.03, hi += 0.03;
   for (int i = 0; i < 8; ++i)
     kobito_box[i] = {i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z};
@@ -451,14 +521,14 @@ void KobitoWindow::Impl::Present() {
   glViewport(0, 0, fb_w, fb_h);
   glClearColor(0, 0, 0, 1);
   glClear(GL_COLOR_BUFFER_BIT);
-  // Fit, keeping the aspect ratio; the image's row 0 goes to the top of the window.
-  const double scale = std::min(fb_w / double(camera.width_px), fb_h / double(camera.height_px));
-  const int w = static_cast<int>(camera.width_px * scale),
-            h = static_cast<int>(camera.height_px * scale);
-  const int x0 = (fb_w - w) / 2, y0 = (fb_h - h) / 2;
+  // Fit, keeping the aspect ratio; the image's row 0 goes to the top of the window (GL rows
+  // count from the bottom).
+  const Letterbox box = FitImage({camera.width_px, camera.height_px}, {fb_w, fb_h});
+  const int top = fb_h - box.origin_px.y;
   glBindFramebuffer(GL_READ_FRAMEBUFFER, output_fbo.get());
-  glBlitFramebuffer(0, 0, camera.width_px, camera.height_px, x0, y0 + h, x0 + w, y0,
-                    GL_COLOR_BUFFER_BIT, GL_LINEAR);
+  glBlitFramebuffer(0, 0, camera.width_px, camera.height_px, box.origin_px.x, top,
+                    box.origin_px.x + box.size_px.x, top - box.size_px.y, GL_COLOR_BUFFER_BIT,
+                    GL_LINEAR);
   glfwSwapBuffers(window);
 }
 
@@ -507,7 +577,9 @@ Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
   if (!impl->window)
     return Fail("Kobito Window", "cannot open an OpenGL 3.3 core window: " + g_glfw_error);
   glfwMakeContextCurrent(impl->window);
-  glfwSetKeyCallback(impl->window, OnKey);
+  glfwSetWindowUserPointer(impl->window, impl.get());
+  glfwSetKeyCallback(impl->window, Impl::OnKey);
+  glfwSetMouseButtonCallback(impl->window, Impl::OnMouseButton);
   glfwSwapInterval(settings.vsync ? 1 : 0);
 
   impl->warp = MakeLensWarp(camera, 16);
@@ -528,6 +600,9 @@ Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
   impl->UploadWarp();
   if (auto ok = impl->MakeTargets(); !ok) return std::unexpected(ok.error());
   impl->FitShadow(table_size_m);
+  auto overlay = DebugOverlay::Create(settings, camera, impl->warp, impl->head_m);
+  if (!overlay) return std::unexpected(overlay.error());
+  impl->overlay = std::move(*overlay);
   if (const GLenum err = glGetError(); err != GL_NO_ERROR)
     return Fail("Kobito Window", fmt::format("OpenGL error 0x{:x} while setting up", err));
   return KobitoWindow(std::move(impl));
@@ -658,6 +733,22 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   m.DrawCgRows(scene, T_camera_table);
   glDisable(GL_BLEND);
 
+  // 4. The debug overlay, only while a layer or the panel is on.
+  m.last_T_camera_table.reset();
+  if (Finite(scene.T_camera_table)) m.last_T_camera_table = scene.T_camera_table;
+  m.overlay_drawn = AnyOn(m.toggles);
+  if (m.overlay_drawn) {
+    const auto now = std::chrono::steady_clock::now();
+    OverlayInput input{.cursor_px = m.cursor_px};
+    for (size_t b = 0; b < input.buttons.size(); ++b)
+      input.buttons[b] = m.buttons_down[b] || m.buttons_pressed[b];
+    m.buttons_pressed = {};
+    if (m.overlay_time != std::chrono::steady_clock::time_point{})
+      input.dt_s = std::chrono::duration<double>(now - m.overlay_time).count();
+    m.overlay_time = now;
+    m.overlay->Draw(scene, input, m.toggles, m.output_fbo.get());
+  }
+
   if (m.presentation == Presentation::kVisible) m.Present();
   assert(glGetError() == GL_NO_ERROR);
   stats.cpu_ms =
@@ -698,7 +789,17 @@ Result<void> KobitoWindow::SaveScreenshot(const std::filesystem::path& png_file)
 
 bool KobitoWindow::PollEvents() {
   glfwPollEvents();
+  impl_->UpdatePointer();
   return glfwWindowShouldClose(impl_->window);
 }
+
+void KobitoWindow::SetOverlay(const OverlayToggles& toggles) { impl_->toggles = toggles; }
+OverlayToggles KobitoWindow::Overlay() const { return impl_->toggles; }
+void KobitoWindow::SetCollisionShapes(const CharacterDef& character) {
+  impl_->overlay->SetShapes(character);
+}
+
+std::optional<glm::dvec3> KobitoWindow::PointerOnTable() const { return impl_->pointer_on_table; }
+bool KobitoWindow::PointerHeld() const { return impl_->held; }
 
 }  // namespace kobito::runtime

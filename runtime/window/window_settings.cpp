@@ -48,6 +48,21 @@ Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   s.far_m = clip.Number("far_m", Positive());
   if (clip.ok() && !(s.far_m > s.near_m)) clip.Error("far_m", "must be greater than near_m");
 
+  TableReader overlay = root.Table("overlay");
+  s.line_px = overlay.Number("line_px", Between(0.5, 20.0));
+  s.table_axis_m = overlay.Number("table_axis_m", Positive());
+  s.can_axis_m = overlay.Number("can_axis_m", Positive());
+  auto colour = [&](std::string_view key) {
+    const glm::dvec3 c = overlay.Vec3(key);
+    if (overlay.ok() && !(glm::all(glm::greaterThanEqual(c, glm::dvec3(0.0))) &&
+                          glm::all(glm::lessThanEqual(c, glm::dvec3(1.0)))))
+      overlay.Error(key, "each channel must be 0..1");
+    return c;
+  };
+  s.tag_colour = colour("tag_colour");
+  s.floor_shape_colour = colour("floor_shape_colour");
+  s.can_shape_colour = colour("can_shape_colour");
+
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return s;
 }

@@ -32,6 +32,8 @@ TEST(WindowSettings, DefaultLoads) {
   EXPECT_EQ(s->kobito_colours.size(), 3u);
   EXPECT_NEAR(glm::length(s->light_dir), 1.0, 1e-12);
   EXPECT_EQ(s->size_px, glm::ivec2(1280, 720));
+  EXPECT_EQ(s->line_px, 2.0);
+  EXPECT_EQ(s->table_axis_m, 0.10);
 }
 
 TEST(WindowSettings, MissingFileNamesIt) {
@@ -68,6 +70,18 @@ TEST(WindowSettings, LightBelowTableIsRejected) {
   auto s = LoadWindowSettings(path);
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().message().find("light_dir"), std::string::npos) << s.error().message();
+}
+
+TEST(WindowSettings, OverlayColourOutOfRangeNamesTheField) {
+  const auto path =
+      WriteTemp("overlay_window.toml", Replace(DefaultText(), "tag_colour = [1.0, 0.85, 0.0]",
+                                               "tag_colour = [1.0, 85, 0.0]"));
+  auto s = LoadWindowSettings(path);
+  ASSERT_FALSE(s);
+  const std::string msg = s.error().message();
+  EXPECT_NE(msg.find("overlay_window.toml:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("tag_colour"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("0..1"), std::string::npos) << msg;
 }
 
 }  // namespace

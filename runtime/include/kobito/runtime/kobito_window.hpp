@@ -7,21 +7,28 @@
 // copied pixel for pixel. The drawn image has the camera's size; the window shows it scaled to
 // fit (letterboxed) and --screenshot saves it at the camera's size.
 //
+// The debug overlay (Dear ImGui, off by default) draws into the same image, so a screenshot
+// shows it only while it is on; docs/kobito-window.md "Debug overlay" lists its keys and layers.
+//
 // Threading: a KobitoWindow owns a GL context; create it, draw and destroy it on one thread.
 // GLFW is started by the first Create and ended at process exit; destroy windows before that.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kobito/animation/model.hpp"
 #include "kobito/animation/skeleton.hpp"
+#include "kobito/config/character_def.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/tracking/image.hpp"
@@ -48,6 +55,12 @@ struct WindowSettings {
   bool can_casts = true;      // the can proxy casts a shadow too
   // [clip]
   double near_m = 0.02, far_m = 10.0;  // camera clip planes
+  // [overlay] (the debug overlay; colours sRGB 0..1)
+  double line_px = 2.0;                           // outline, axis and wireframe thickness
+  double table_axis_m = 0.10, can_axis_m = 0.06;  // length of the drawn frame axes
+  glm::dvec3 tag_colour{1.0, 0.85, 0.0};
+  glm::dvec3 floor_shape_colour{0.0, 0.9, 0.9};  // CharacterDef::floor_contact
+  glm::dvec3 can_shape_colour{1.0, 0.3, 0.9};    // CharacterDef::can_contact
 };
 
 // Reads window.toml; errors name file:line and field (unknown fields are errors).
@@ -69,6 +82,34 @@ struct KobitoDraw {
   int colour = 0;  // index into WindowSettings::kobito_colours, taken modulo their count
 };
 
+// A detected tag's outline, as tracking::TagDetection gives it.
+struct TagOutline {
+  int id = 0;
+  std::array<glm::dvec2, 4> corners_px;  // OpenCV pixels of the frame ((0, 0): top-left centre)
+};
+
+// What a Kobito is doing, written next to it. Views into the caller's data, valid during Draw.
+struct KobitoLabel {
+  std::string_view posture;   // e.g. sim::Name(Posture)
+  std::string_view action;    // e.g. sim::Name(Action)
+  std::string_view set;       // keyframe set, animation::Animator::set_name()
+  std::span<const double> k;  // the keyframe-space point, animation::Animator::k()
+};
+
+// One measured time, e.g. {"detect", 2.1} or {"latency", 14.0}; `name` valid during Draw.
+struct StageTime {
+  std::string_view name;
+  double ms = 0;
+};
+
+// The debug overlay's per-frame data; empty spans leave those layers without data. Drawn only
+// for the layers switched on (KobitoWindow::SetOverlay, keys, panel); non-finite values skipped.
+struct OverlayView {
+  std::span<const TagOutline> tags;     // this frame's detections
+  std::span<const KobitoLabel> labels;  // by index of SceneView::kobitos; may be shorter
+  std::span<const StageTime> timing;    // in the order shown
+};
+
 // Everything one frame shows, all derived from the frame drawn as background.
 struct SceneView {
   FrameView frame;  // the camera model's size
@@ -77,6 +118,19 @@ struct SceneView {
   double can_edge_m = 0.08;
   bool can_present = true;  // false: no can proxy (can not tracked)
   std::span<const KobitoDraw> kobitos;
+  OverlayView overlay{};
+};
+
+// The debug overlay's layers (docs/kobito-window.md "Debug overlay"), all off by default. Keys:
+// F1 the panel, 1-5 the layers in this order, 0 everything off.
+struct OverlayToggles {
+  bool panel = false;   // the ImGui panel with these switches
+  bool tags = false;    // detected tag outlines and ids
+  bool axes = false;    // the table's and the can's frames (x red, y green, z blue)
+  bool shapes = false;  // each Kobito's collision hulls, wireframe (SetCollisionShapes)
+  bool labels = false;  // each Kobito's posture, action, keyframe set and point
+  bool timing = false;  // OverlayView::timing
+  bool operator==(const OverlayToggles&) const = default;
 };
 
 struct DrawStats {
@@ -115,8 +169,25 @@ class KobitoWindow {
   void ReadBack(ColorImage& out) const;
   // Writes the last drawn image as PNG (beside the target, then renamed over it).
   Result<void> SaveScreenshot(const std::filesystem::path& png_file) const;
-  // Processes window events; true once the user closed the window or pressed Escape.
+  // Processes window events (the overlay's keys among them) and updates the pointer; true once
+  // the user closed the window or pressed Escape.
   bool PollEvents();
+
+  // The overlay's layers; the keys and the panel change them too.
+  void SetOverlay(const OverlayToggles& toggles);
+  OverlayToggles Overlay() const;
+  // The hulls the `shapes` layer draws in each Kobito's body frame: `character`'s floor_contact
+  // and can_contact. Until called, that layer draws nothing.
+  void SetCollisionShapes(const CharacterDef& character);
+
+  // As of the last PollEvents, with the T_camera_table of the last Draw: where the ray through
+  // the cursor (window pixels -> image pixels through the letterbox -> undistorted ray) meets the
+  // table plane y = 0, in the table frame (metres; not limited to the table top). None when the
+  // cursor is outside the image or the window (unless held), the ray misses the plane, or nothing
+  // was drawn yet.
+  std::optional<glm::dvec3> PointerOnTable() const;
+  // The left button is down and was pressed over the image, not over the overlay's panel.
+  bool PointerHeld() const;
 
  private:
   struct Impl;

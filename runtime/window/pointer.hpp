@@ -1,0 +1,38 @@
+// From a window position to the table: the letterbox that Present draws the image into, and the
+// undistorted ray through an image pixel met with the table plane. Internal to runtime/window;
+// pure math, so unit tests need no window.
+#pragma once
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <optional>
+
+#include "kobito/config/types.hpp"
+#include "kobito/tracking/tracking_def.hpp"
+
+namespace kobito::runtime {
+
+// The image scaled to fit a framebuffer, keeping its aspect ratio, centred between black bars.
+// Framebuffer pixels from the top-left corner, y down.
+struct Letterbox {
+  glm::ivec2 origin_px{0};  // the image's top-left corner
+  glm::ivec2 size_px{0};    // the image's drawn size
+};
+Letterbox FitImage(glm::ivec2 image_px, glm::ivec2 framebuffer_px);
+
+// The image pixel (OpenCV: (0, 0) is the centre of the top-left pixel) shown at a framebuffer
+// position (continuous: (0, 0) is the framebuffer's top-left corner); none in the bars.
+std::optional<glm::dvec2> ImagePixelAt(const Letterbox& box, glm::ivec2 image_px,
+                                       glm::dvec2 framebuffer_pos);
+
+// The ideal pinhole point (x/z, y/z) of the ray the camera images at `px`: the inverse of
+// tracking::Project. None if the iteration does not converge to 1e-6 px (far outside the image,
+// where the distortion polynomial folds).
+std::optional<glm::dvec2> UndistortPixel(const tracking::CameraModel& camera, glm::dvec2 px);
+
+// Where the ray through image pixel `px` meets the table plane y = 0, table frame; none when it
+// does not (parallel, or behind the camera) or `px` cannot be undistorted.
+std::optional<glm::dvec3> TableUnderPixel(const tracking::CameraModel& camera,
+                                          const Pose& T_camera_table, glm::dvec2 px);
+
+}  // namespace kobito::runtime
