@@ -384,6 +384,10 @@ TEST(RenderPointer, CursorOverTheImageFindsTheTablePoint) {
   window->Draw(SceneOf(shot, {}));
   GLFWwindow* glfw = glfwGetCurrentContext();  // the window's context is current after Draw
   ASSERT_NE(glfw, nullptr);
+  // Away from the top-left corner, where other tests' windows (ctest runs them in parallel on one
+  // display) open and could cover this one; scripts/test's virtual screen is 1280x1024.
+  glfwSetWindowPos(glfw, 640, 520);
+  window->PollEvents();
   int w = 0, h = 0;
   glfwGetWindowSize(glfw, &w, &h);
   ASSERT_EQ(w, 640);
