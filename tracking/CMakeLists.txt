@@ -14,6 +14,7 @@ kobito_module(tracking SOURCES
   src/tracking_def.cpp
   src/camera_math.cpp
   src/cv_util.cpp
+  src/image.cpp
   src/synthetic_scene.cpp
   src/detector.cpp
   src/object_pose.cpp

@@ -15,8 +15,6 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/mat3x3.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <system_error>
 
 #include "lens_warp.hpp"
 #include "shaders.hpp"
@@ -679,21 +677,7 @@ void KobitoWindow::ReadBack(ColorImage& out) const {
 Result<void> KobitoWindow::SaveScreenshot(const std::filesystem::path& png_file) const {
   ColorImage image;
   ReadBack(image);
-  const cv::Mat mat(image.height_px, image.width_px, CV_8UC3, image.bgr.data());
-  std::filesystem::path partial = png_file;
-  partial += ".partial.png";
-  bool written = false;
-  try {
-    written = cv::imwrite(partial.string(), mat);
-  } catch (const cv::Exception& e) {
-    return Fail(png_file.string(), std::string("cannot write the screenshot: ") + e.what());
-  }
-  if (!written)
-    return Fail(png_file.string(), "cannot write the screenshot (folder missing or not writable?)");
-  std::error_code ec;
-  std::filesystem::rename(partial, png_file, ec);
-  if (ec) return Fail(png_file.string(), "cannot write the screenshot: " + ec.message());
-  return {};
+  return tracking::SavePng(png_file, image.width_px, image.height_px, 3, image.bgr);
 }
 
 bool KobitoWindow::PollEvents() {

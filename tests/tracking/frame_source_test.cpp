@@ -40,6 +40,27 @@ TEST(FrameSource, SyntheticFramesCarryStampsAndTruth) {
             ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 1).T_table_can.p);
 }
 
+// `kobito demo` places the can itself; the frame is then what the renderer draws for the
+// scripted camera and that can, with the frame's noise seed, byte for byte.
+TEST(FrameSource, SyntheticCanPoseSetFromOutsideIsRendered) {
+  DefaultData d = LoadDefaultData();
+  auto source = OpenSyntheticSource(d.tracking, d.scene, TableTop(d.world), 0);
+  ASSERT_TRUE(source) << source.error().message();
+  Frame f;
+  ASSERT_TRUE((*source)->Next(f));
+  const Pose lifted{{0.1, 0.12, -0.05}, glm::angleAxis(0.3, glm::dvec3(0, 1, 0))};
+  (*source)->SetCanPose(lifted);
+  ASSERT_TRUE((*source)->Next(f));
+  ASSERT_TRUE((*source)->truth());
+  EXPECT_EQ((*source)->truth()->T_table_can.p, lifted.p);
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 1);
+  EXPECT_EQ((*source)->truth()->T_table_camera.p, truth.T_table_camera.p);
+  truth.T_table_can = lifted;
+  auto renderer = SceneRenderer::Create(d.tracking, d.scene.look, TableTop(d.world));
+  ASSERT_TRUE(renderer) << renderer.error().message();
+  EXPECT_TRUE(f.image.pixels == renderer->Render(truth, 1 * 7919u + d.scene.seed).pixels);
+}
+
 TEST(FrameSource, ImageFolderInNameOrderThenEnd) {
   DefaultData d = LoadDefaultData();
   auto synthetic = OpenSyntheticSource(d.tracking, d.scene, TableTop(d.world), 0);

@@ -13,34 +13,6 @@
 namespace kobito::tracking {
 namespace {
 
-class SyntheticSource final : public FrameSource {
- public:
-  SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene, double can_edge_m,
-                  StampNs start_ns)
-      : renderer_(std::move(renderer)),
-        scene_(scene),
-        can_edge_m_(can_edge_m),
-        start_ns_(start_ns) {}
-
-  Result<SourceStatus> Next(Frame& out) override {
-    truth_ = ScriptedTruth(scene_.motion, can_edge_m_, index_);
-    out.image = renderer_.Render(*truth_, std::uint64_t(index_) * 7919u + scene_.seed);
-    out.index = index_;
-    out.stamp_ns = start_ns_ + StampNs(std::llround(double(index_) * 1e9 / scene_.motion.fps));
-    ++index_;
-    return SourceStatus::kFrame;
-  }
-  std::optional<SceneTruth> truth() const override { return truth_; }
-
- private:
-  SceneRenderer renderer_;
-  SyntheticSceneDef scene_;
-  double can_edge_m_;
-  StampNs start_ns_;
-  std::int64_t index_ = 0;
-  std::optional<SceneTruth> truth_;
-};
-
 // Copies a decoded OpenCV image into `out` as grey, checking its size against the camera's.
 Result<void> ToGray(const cv::Mat& decoded, const CameraModel& camera, const std::string& where,
                     GrayImage& out) {
@@ -117,10 +89,24 @@ class ImageSequenceSource final : public FrameSource {
 
 }  // namespace
 
-Result<std::unique_ptr<FrameSource>> OpenSyntheticSource(const TrackingDef& def,
-                                                         const SyntheticSceneDef& scene,
-                                                         glm::dvec2 table_size_m,
-                                                         StampNs start_ns) {
+SyntheticSource::SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene,
+                                 double can_edge_m, StampNs start_ns)
+    : renderer_(std::move(renderer)), scene_(scene), can_edge_m_(can_edge_m), start_ns_(start_ns) {}
+
+Result<SourceStatus> SyntheticSource::Next(Frame& out) {
+  truth_ = ScriptedTruth(scene_.motion, can_edge_m_, index_);
+  if (can_override_) truth_->T_table_can = *can_override_;
+  out.image = renderer_.Render(*truth_, std::uint64_t(index_) * 7919u + scene_.seed);
+  out.index = index_;
+  out.stamp_ns = start_ns_ + StampNs(std::llround(double(index_) * 1e9 / scene_.motion.fps));
+  ++index_;
+  return SourceStatus::kFrame;
+}
+
+Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingDef& def,
+                                                             const SyntheticSceneDef& scene,
+                                                             glm::dvec2 table_size_m,
+                                                             StampNs start_ns) {
   auto renderer = SceneRenderer::Create(def, scene.look, table_size_m);
   if (!renderer) return std::unexpected(renderer.error());
   return std::make_unique<SyntheticSource>(std::move(*renderer), scene, def.can_edge_m, start_ns);

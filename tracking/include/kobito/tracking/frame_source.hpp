@@ -30,10 +30,33 @@ class FrameSource {
   virtual std::optional<SceneTruth> truth() const { return std::nullopt; }
 };
 
-// The scripted synthetic scene; frame i is stamped i / fps seconds after `start_ns`.
-Result<std::unique_ptr<FrameSource>> OpenSyntheticSource(const TrackingDef& def,
-                                                         const SyntheticSceneDef& scene,
-                                                         glm::dvec2 table_size_m, StampNs start_ns);
+// The synthetic scene: frame i shows ScriptedTruth(scene.motion, i), or the can where
+// SetCanPose put it, rendered with noise seed i * 7919 + scene.seed, and is stamped i / fps
+// seconds after `start_ns`.
+class SyntheticSource final : public FrameSource {
+ public:
+  SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene, double can_edge_m,
+                  StampNs start_ns);
+  Result<SourceStatus> Next(Frame& out) override;
+  std::optional<SceneTruth> truth() const override { return truth_; }
+  // From the next frame on, the can stands at T_table_can (table frame, centre of the cube)
+  // instead of following the script: `kobito demo` moves it. The camera keeps its scripted motion.
+  void SetCanPose(const Pose& T_table_can) { can_override_ = T_table_can; }
+
+ private:
+  SceneRenderer renderer_;
+  SyntheticSceneDef scene_;
+  double can_edge_m_;
+  StampNs start_ns_;
+  std::int64_t index_ = 0;
+  std::optional<Pose> can_override_;
+  std::optional<SceneTruth> truth_;
+};
+
+Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingDef& def,
+                                                             const SyntheticSceneDef& scene,
+                                                             glm::dvec2 table_size_m,
+                                                             StampNs start_ns);
 
 // A video file (OpenCV VideoCapture; stamps from the file's timestamps) or, for a directory, its
 // image files in name order at `fps`. Frames are converted to grey; their size must be the

@@ -2,8 +2,11 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <span>
 #include <vector>
 
+#include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 
 namespace kobito::tracking {
@@ -22,5 +25,11 @@ struct Frame {
   StampNs stamp_ns = 0;
   std::int64_t index = 0;  // 0, 1, 2, ... in the order the source delivered them
 };
+
+// Writes 8-bit pixels (`channels` 1: grey, 3: BGR; rows of width_px * channels bytes) as a PNG.
+// The file is written beside as FILE.partial.png, then renamed, so a failed write leaves an
+// existing file alone; the error names the file.
+Result<void> SavePng(const std::filesystem::path& png_file, int width_px, int height_px,
+                     int channels, std::span<const std::uint8_t> bytes);
 
 }  // namespace kobito::tracking
