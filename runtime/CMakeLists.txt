@@ -11,7 +11,8 @@ kobito_module(runtime SOURCES
   src/sim_stats.cpp
   src/kobito_poses.cpp
   src/pipeline.cpp
-  src/sim_data.cpp)
+  src/sim_data.cpp
+  src/demo_world.cpp)
 target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::window CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)

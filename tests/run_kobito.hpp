@@ -15,8 +15,9 @@ struct Output {
   std::string text;  // stdout and stderr
 };
 
-inline Output RunKobito(const std::string& args) {
-  const std::string cmd = std::string(KOBITO_EXE) + " " + args + " 2>&1";
+// `env` is put before the command, e.g. "ASAN_OPTIONS=detect_leaks=0".
+inline Output RunKobito(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(KOBITO_EXE) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string text;
   std::array<char, 4096> buf{};

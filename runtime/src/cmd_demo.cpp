@@ -1,7 +1,8 @@
 // `kobito demo`: the whole installation on the embedded default scene, without a camera. The
 // synthetic camera's frames go through the real pipeline: detection -> poses -> prop state ->
 // simulation (the tracked can is a kinematic body) -> animation -> the Kobito Window, which draws
-// the CG over the very frame the poses came from.
+// the CG over the very frame the poses came from. The camera sees the can where the demo world
+// (demo_world.hpp) has it: resting, or held by the scripted visitor who pokes the Kobitos with it.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -10,6 +11,7 @@
 
 #include "commands.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/sim_data.hpp"
@@ -30,6 +32,7 @@ struct DemoArgs {
   std::string screenshot;
   std::string out;     // state log
   std::string record;  // tag track
+  std::string frame;   // the last camera frame, PNG
   bool headless = false;
 };
 
@@ -53,6 +56,10 @@ int RunDemo(const DemoArgs& args) {
   if (!detector) return fail(kExitBadInput, detector.error().message());
   auto pipeline = Pipeline::Create(*sim);
   if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
+  const DemoGeometry geometry{table_top, sim->world.can_size_m, sim->character.height_m};
+  auto visitor = LoadVisitorDef(data / "visitor.toml", geometry);
+  if (!visitor) return fail(kExitBadInput, visitor.error().message());
+  DemoWorld demo_world(*visitor, geometry);
 
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
   std::optional<KobitoWindow> window;
@@ -81,12 +88,18 @@ int RunDemo(const DemoArgs& args) {
 
   tr::Tracker tracker(*def);
   std::vector<KobitoDraw> draws(size_t(pipeline->world().kobito_count()));
+  std::vector<Pose> T_table_kobitos(draws.size());
   tr::Frame frame;
   std::vector<tr::TagDetection> found;
   const auto frames = std::int64_t(std::llround(args.seconds * scene->motion.fps));
   const auto start = std::chrono::steady_clock::now();
   double poses_ms = 0, draw_ms = 0;
   for (std::int64_t i = 0; i < frames; ++i) {
+    const sim::World& world = pipeline->world();
+    // The demo world moves the can (the visitor, the pointer) before the camera sees it.
+    for (int k = 0; k < world.kobito_count(); ++k)
+      T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
+    (*source)->SetCanPose(demo_world.Update(double(i) / scene->motion.fps, T_table_kobitos));
     auto status = (*source)->Next(frame);
     if (!status) return fail(kExitFailure, status.error().message());
     if (*status != tr::SourceStatus::kFrame) continue;
@@ -104,7 +117,6 @@ int RunDemo(const DemoArgs& args) {
     pipeline->Step(out, log.is_open() ? &log : nullptr);
     const auto t1 = std::chrono::steady_clock::now();
     poses_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
-    const sim::World& world = pipeline->world();
     if (window && out.camera_known) {
       for (int k = 0; k < world.kobito_count(); ++k)
         draws[size_t(k)] = {world.kobito(k).T_table_body, &pipeline->poses().pose(k), k};
@@ -127,6 +139,11 @@ int RunDemo(const DemoArgs& args) {
   }
   if (!args.screenshot.empty()) {
     if (auto saved = window->SaveScreenshot(args.screenshot); !saved)
+      return fail(kExitFailure, saved.error().message());
+  }
+  if (!args.frame.empty()) {
+    const tr::GrayImage& image = frame.image;
+    if (auto saved = tr::SavePng(args.frame, image.width, image.height, 1, image.pixels); !saved)
       return fail(kExitFailure, saved.error().message());
   }
   const sim::World& world = pipeline->world();
@@ -158,6 +175,8 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "Write the state log (JSON Lines)");
   cmd->add_option("--record", args->record,
                   "Record the tag detections as a tag track (for kobito replay)");
+  cmd->add_option("--frame", args->frame,
+                  "Write the last camera frame (the synthetic camera's, without CG) as PNG");
   cmd->add_flag("--headless", args->headless,
                 "No visible window (a --screenshot is drawn off screen)");
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });

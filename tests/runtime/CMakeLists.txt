@@ -1,5 +1,5 @@
 kobito_test(runtime_tests LABEL integration
-  SOURCES state_log_test.cpp cli_test.cpp
+  SOURCES state_log_test.cpp cli_test.cpp demo_world_test.cpp
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(runtime_tests kobito)
@@ -17,3 +17,11 @@ add_test(NAME ReplayCli.CommittedTrackMatchesItsGoldenStateLog
                  -DGOLDEN=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.state.sha256
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cmake)
 set_tests_properties(ReplayCli.CommittedTrackMatchesItsGoldenStateLog PROPERTIES LABELS integration)
+
+# Issue 5's acceptance of `kobito demo`: runs it for 10 s and checks its screenshot against its
+# state log and its camera frame. Needs a display (scripts/test provides Xvfb).
+kobito_test(demo_tests LABEL render
+  SOURCES demo_acceptance_test.cpp
+  LIBS kobito::runtime kobito_opencv)
+target_compile_definitions(demo_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(demo_tests kobito)
