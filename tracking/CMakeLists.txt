@@ -16,6 +16,7 @@ kobito_module(tracking SOURCES
   src/tag_pattern.cpp
   src/camera_math.cpp
   src/cv_util.cpp
+  src/image.cpp
   src/synthetic_scene.cpp
   src/detector.cpp
   src/object_pose.cpp

@@ -1,5 +1,5 @@
 kobito_test(runtime_tests LABEL integration
-  SOURCES state_log_test.cpp cli_test.cpp
+  SOURCES state_log_test.cpp cli_test.cpp demo_world_test.cpp
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(runtime_tests kobito)
@@ -30,3 +30,11 @@ kobito_test(propdrive_hardware_tests LABEL hardware SOURCES prop_drive_hardware_
   LIBS kobito::propdrive)
 kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
   CORPUS ${PROJECT_SOURCE_DIR}/tests/data/propdrive/frame_corpus)
+
+# Issue 5's acceptance of `kobito demo`: runs it for 10 s and checks its screenshot against its
+# state log and its camera frame. Needs a display (scripts/test provides Xvfb).
+kobito_test(demo_tests LABEL render
+  SOURCES demo_acceptance_test.cpp
+  LIBS kobito::runtime kobito_opencv)
+target_compile_definitions(demo_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(demo_tests kobito)
