@@ -6,6 +6,7 @@ find_package(fmt REQUIRED)
 kobito_module(config SOURCES
   src/reader.cpp
   src/data_dir.cpp
+  src/installation_def.cpp
   src/world_def.cpp
   src/character_def.cpp
   src/scenario_def.cpp

@@ -11,6 +11,9 @@ kobito_module(runtime SOURCES
   src/sim_stats.cpp
   src/kobito_poses.cpp
   src/pipeline.cpp
+  src/logger.cpp
+  src/frame_timing.cpp
+  src/partial_file.cpp
   src/sim_data.cpp)
 target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::window CLI11::CLI11)
 

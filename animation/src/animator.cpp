@@ -30,7 +30,10 @@ int CharacterAnimation::FindSet(std::string_view name) const {
 
 Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& data_dir,
                                                   std::string_view character) {
-  const std::filesystem::path file = data_dir / "keyframes" / fmt::format("{}.toml", character);
+  return LoadCharacterAnimation(data_dir / "keyframes" / fmt::format("{}.toml", character));
+}
+
+Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& file) {
   auto doc = LoadToml(file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();

@@ -3,7 +3,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 
 #include "commands.hpp"
 #include "kobito/animation/animator.hpp"
@@ -12,6 +11,7 @@
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/kobito_poses.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/runtime/sim_stats.hpp"
 #include "kobito/runtime/state_log.hpp"
@@ -49,13 +49,12 @@ int RunSim(const SimArgs& args) {
     fmt::print(stderr, "kobito sim: {}\n", run.error().message());
     return kExitBadInput;
   }
-  // Written beside the target and renamed at the end: an existing log is never half-overwritten.
-  const std::filesystem::path out = args.out, tmp = args.out + ".partial";
-  std::ofstream log(tmp, std::ios::binary | std::ios::trunc);
-  if (!log) {
-    fmt::print(stderr, "kobito sim: {}: cannot write the state log\n", args.out);
+  auto file = PartialFile::Create(args.out, "the state log");
+  if (!file) {
+    fmt::print(stderr, "kobito sim: {}\n", file.error().message());
     return kExitBadInput;
   }
+  std::ostream& log = file->stream();
   const double seconds = args.seconds > 0 ? args.seconds : (*scenario)->seconds;
   const auto ticks = std::int64_t(std::llround(seconds * world_def->tick_hz));
   log << StateLogHeader(args.scenario, run->world(), args.seed) << '\n';
@@ -70,12 +69,10 @@ int RunSim(const SimArgs& args) {
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  log.close();
-  if (!log) {
-    fmt::print(stderr, "kobito sim: {}: writing the state log failed\n", tmp.string());
+  if (auto committed = file->Commit(); !committed) {
+    fmt::print(stderr, "kobito sim: {}\n", committed.error().message());
     return kExitFailure;
   }
-  std::filesystem::rename(tmp, out);
 
   const sim::World& w = run->world();
   fmt::print("scenario {} ({}): {:.1f} s simulated, {} ticks of {} steps, {} Kobitos, {} cans\n",
@@ -99,7 +96,7 @@ int RunSim(const SimArgs& args) {
   if (w.resets().kobitos + w.resets().cans > 0)
     fmt::print("  resets after numerical blow-ups or falls off the table: {} Kobitos, {} cans\n",
                w.resets().kobitos, w.resets().cans);
-  fmt::print("state log: {}\n", out.string());
+  fmt::print("state log: {}\n", args.out);
   return kExitOk;
 }
 

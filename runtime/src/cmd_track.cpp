@@ -8,11 +8,13 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
+#include <optional>
 
 #include "commands.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/frame_timing.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/pose_log.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -38,12 +40,6 @@ struct TrackArgs {
 // Ctrl-C ends a live run like the end of the source: the pose log is completed and renamed.
 volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void OnInterrupt(int) { g_interrupted = 1; }
-
-StampNs SteadyNowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 // Per-second figures for the console.
 struct Second {
@@ -122,12 +118,11 @@ int RunTrack(const TrackArgs& args) {
     if (!created) return fail(kExitBadInput, created.error().message());
     writer = std::move(*created);
   }
-  // The pose log is written beside its target and renamed when complete.
-  const std::string partial = args.out + ".partial";
-  std::ofstream log;
+  std::optional<PartialFile> log;
   if (!args.out.empty()) {
-    log.open(partial, std::ios::binary | std::ios::trunc);
-    if (!log) return fail(kExitBadInput, fmt::format("{}: cannot write the pose log", args.out));
+    auto created = PartialFile::Create(args.out, "the pose log");
+    if (!created) return fail(kExitBadInput, created.error().message());
+    log.emplace(std::move(*created));
   }
 
   auto detector = tr::TagDetector::Create(def->detector);
@@ -144,8 +139,9 @@ int RunTrack(const TrackArgs& args) {
 
   auto emit = [&](const tr::TrackOutput& out, const std::optional<tr::SceneTruth>& truth) {
     if (!first_stamp) first_stamp = out.stamp_ns;
-    if (log.is_open())
-      log << tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth) << '\n';
+    if (log)
+      log->stream() << tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth)
+                    << '\n';
     if (truth && out.T_table_can_measured)
       truth_err_mm.push_back(1000 *
                              glm::length(out.T_table_can_measured->p - truth->T_table_can.p));
@@ -199,12 +195,9 @@ int RunTrack(const TrackArgs& args) {
         truth_err_mm.size(), truth_err_mm[truth_err_mm.size() / 2],
         truth_err_mm[std::min(truth_err_mm.size() - 1, truth_err_mm.size() * 95 / 100)]);
   }
-  if (log.is_open()) {
-    log.close();
-    std::error_code ec;
-    std::filesystem::rename(partial, args.out, ec);
-    if (!log || ec)
-      return fail(kExitFailure, fmt::format("{}: cannot finish the pose log", args.out));
+  if (log) {
+    if (auto committed = log->Commit(); !committed)
+      return fail(kExitFailure, committed.error().message());
   }
   return kExitOk;
 }

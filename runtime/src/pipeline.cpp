@@ -23,7 +23,8 @@ Pipeline::Pipeline(const SimData& data, sim::ScenarioRun run)
       poses_(data.animation),
       can_target_(run_.world().can(0).T_table_can) {}
 
-void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log) {
+void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
+                    FrameTiming* timing) {
   if (!first_stamp_ns_) first_stamp_ns_ = out.stamp_ns;
   if (out.can) max_can_err_px_ = std::max(max_can_err_px_, out.can->err_px);
   sim::World& world = run_.mutable_world();
@@ -36,11 +37,36 @@ void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log) {
     const double f = double(k + 1) / double(ticks);
     world.SetCanTarget(0,
                        {glm::mix(from.p, can_target_.p, f), glm::slerp(from.q, can_target_.q, f)});
+    const StampNs t0 = timing ? SteadyNowNs() : 0;
     world.Tick();
+    const StampNs t1 = timing ? SteadyNowNs() : 0;
     poses_.Update(world);
     stats_.Observe(world);
+    const StampNs t2 = timing ? SteadyNowNs() : 0;
     if (state_log) *state_log << StateLogLine(world, poses_) << '\n';
+    if (timing) {
+      timing->Add(Stage::kSim, t1 - t0);
+      timing->Add(Stage::kAnimation, t2 - t1);
+      if (state_log) timing->Add(Stage::kLog, SteadyNowNs() - t2);
+    }
   }
+}
+
+void ResetReporter::Observe(const sim::World& world, Logger& log, StampNs now_ns) {
+  const sim::ResetCounts& now = world.resets();
+  if (now.kobitos == reported_.kobitos && now.cans == reported_.cans) return;
+  if (throttle_.Ready(now_ns)) Flush(world, log);
+}
+
+void ResetReporter::Flush(const sim::World& world, Logger& log) {
+  const sim::ResetCounts& now = world.resets();
+  if (now.kobitos == reported_.kobitos && now.cans == reported_.cans) return;
+  log.Warn(
+      "reset after a numerical blow-up or a fall off the table: {} Kobitos, {} cans at "
+      "{:.2f} s (in all {} Kobitos, {} cans)",
+      now.kobitos - reported_.kobitos, now.cans - reported_.cans, world.time_s(), now.kobitos,
+      now.cans);
+  reported_ = now;
 }
 
 }  // namespace kobito::runtime

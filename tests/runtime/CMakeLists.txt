@@ -1,5 +1,6 @@
 kobito_test(runtime_tests LABEL integration
-  SOURCES state_log_test.cpp cli_test.cpp
+  SOURCES state_log_test.cpp cli_test.cpp logger_test.cpp
+          frame_timing_test.cpp partial_file_test.cpp
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(runtime_tests kobito)
@@ -17,3 +18,4 @@ add_test(NAME ReplayCli.CommittedTrackMatchesItsGoldenStateLog
                  -DGOLDEN=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.state.sha256
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cmake)
 set_tests_properties(ReplayCli.CommittedTrackMatchesItsGoldenStateLog PROPERTIES LABELS integration)
+

@@ -1,6 +1,7 @@
 #include "kobito/tracking/tracker.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "kobito/tracking/projection.hpp"
@@ -124,10 +125,15 @@ DetectionPlan Tracker::Plan() const {
 }
 
 const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,
-                              std::vector<TagDetection>& detections) {
+                              std::vector<TagDetection>& detections, std::int64_t* detect_ns) {
   const DetectionPlan plan = tracker.Plan();
+  const auto start = std::chrono::steady_clock::now();
   detections = plan.full_frame ? detector.Detect(frame.image)
                                : detector.DetectInRegions(frame.image, plan.regions);
+  if (detect_ns)
+    *detect_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                     std::chrono::steady_clock::now() - start)
+                     .count();
   return tracker.Update(frame.stamp_ns, frame.index, detections, plan.full_frame);
 }
 

@@ -47,8 +47,11 @@ struct CharacterAnimation {
   int FindSet(std::string_view name) const;
 };
 
-// Loads <data_dir>/keyframes/<character>.toml: its space, model and keyframe sets. Every action
-// of kActionNames must be mapped. Errors name the file, line and field.
+// Loads a character's animation file (keyframes/<character>.toml of a data folder): its space,
+// model and keyframe sets. Every action of kActionNames must be mapped. Errors name the file,
+// line and field.
+Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& file);
+// The same for <data_dir>/keyframes/<character>.toml.
 Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& data_dir,
                                                   std::string_view character);
 

@@ -8,7 +8,9 @@
 #include <optional>
 #include <ostream>
 
+#include "kobito/runtime/frame_timing.hpp"
 #include "kobito/runtime/kobito_poses.hpp"
+#include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/runtime/sim_stats.hpp"
 #include "kobito/sim/scenario.hpp"
@@ -24,7 +26,9 @@ class Pipeline {
   // Ticks the world from the last frame's time to this frame's stamp (tick_hz, counted from the
   // first frame's stamp), moving the can from its last target to the tracked pose over those
   // ticks; animates the Kobitos and appends each tick's state-log line to `state_log` if given.
-  void Step(const tracking::TrackOutput& out, std::ostream* state_log);
+  // With `timing`, adds the time spent to its kSim, kAnimation and (with a state log) kLog.
+  void Step(const tracking::TrackOutput& out, std::ostream* state_log,
+            FrameTiming* timing = nullptr);
 
   const sim::World& world() const { return run_.world(); }
   const KobitoPoses& poses() const { return poses_; }
@@ -40,6 +44,20 @@ class Pipeline {
   Pose can_target_;
   std::optional<StampNs> first_stamp_ns_;
   double max_can_err_px_ = 0.0;
+};
+
+// Logs the world's resets after numerical blow-ups (shared/DESIGN.md, "Errors") at most once a
+// second: resets since the last line are gathered and reported together.
+class ResetReporter {
+ public:
+  // After a Step: counts new resets and logs them if the last line is a second old.
+  void Observe(const sim::World& world, Logger& log, StampNs now_ns);
+  // Logs resets not yet reported (at the end of a run).
+  void Flush(const sim::World& world, Logger& log);
+
+ private:
+  sim::ResetCounts reported_;
+  Throttle throttle_;
 };
 
 }  // namespace kobito::runtime

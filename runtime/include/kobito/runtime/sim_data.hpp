@@ -1,5 +1,5 @@
-// The data a simulation runs on, loaded from a data folder (config/default by default): the world,
-// the Kobito, the scenarios and the Kobito's animation. Shared by `kobito sim` and `kobito demo`.
+// The data a simulation runs on: the world, the Kobito, the scenarios and the Kobito's animation.
+// Shared by `kobito sim` (a data folder) and the installation's commands (installation.toml).
 #pragma once
 
 #include <filesystem>
@@ -7,6 +7,7 @@
 #include "kobito/animation/animator.hpp"
 #include "kobito/config/character_def.hpp"
 #include "kobito/config/error.hpp"
+#include "kobito/config/installation_def.hpp"
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/world_def.hpp"
 
@@ -19,7 +20,10 @@ struct SimData {
   animation::CharacterAnimation animation;
 };
 
-// world.toml, kobito.toml, scenarios.toml and keyframes/ of `dir`; the first error, located.
+// The world, kobito, scenarios and animation files of `files` (an empty `animation`: the
+// folder's keyframes/<kobito name>.toml); the first error, located.
+Result<SimData> LoadSimData(const DataFiles& files);
+// world.toml, kobito.toml, scenarios.toml and keyframes/<kobito>.toml of `dir`.
 Result<SimData> LoadSimData(const std::filesystem::path& dir);
 
 }  // namespace kobito::runtime

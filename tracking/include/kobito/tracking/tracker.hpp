@@ -65,8 +65,10 @@ class Tracker {
 };
 
 // One live frame: detect where the tracker plans to (the regions or the full frame), then update.
-// `detections` receives what was detected, for recording.
+// `detections` receives what was detected, for recording; `detect_ns`, if given, the time the
+// detection took (steady_clock ns; the rest of the call is the tracker's).
 const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,
-                              std::vector<TagDetection>& detections);
+                              std::vector<TagDetection>& detections,
+                              std::int64_t* detect_ns = nullptr);
 
 }  // namespace kobito::tracking

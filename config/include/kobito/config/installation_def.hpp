@@ -1,0 +1,56 @@
+// The installation config (config/default/installation.toml, docs/installation.md): every data
+// file, the camera device, the log. `kobito run`, `kobito demo` and `kobito replay` read it.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <glm/vec2.hpp>
+#include <optional>
+#include <string>
+
+#include "kobito/config/error.hpp"
+
+namespace kobito {
+
+enum class LogLevel { kDebug, kInfo, kWarn, kError };
+
+// The data files, as absolute or working-folder-relative paths (resolved on load).
+struct DataFiles {
+  std::filesystem::path folder{};
+  std::filesystem::path world{}, kobito{}, animation{}, scenarios{}, tracking{}, synthetic{},
+      window{};
+};
+
+struct CameraDeviceDef {
+  std::string device;  // V4L2 device path, e.g. /dev/video0
+  glm::ivec2 size_px{1280, 720};
+  double fps = 30.0;       // asked of the camera
+  std::string size_where;  // "file:line: camera.size_px", for a size the camera model lacks
+};
+
+struct LogDef {
+  std::filesystem::path file;                // folder / file name, resolved
+  std::int64_t max_file_bytes = 10'000'000;  // a file is rotated before it grows past this
+  int keep_files = 5;                        // rotated files kept (FILE.1 .. FILE.keep_files)
+  LogLevel level = LogLevel::kInfo;
+  double timing_every_s = 60.0;
+};
+
+struct InstallationDef {
+  std::filesystem::path file;  // the config this was read from
+  DataFiles data;
+  CameraDeviceDef camera;
+  LogDef log;
+  // [calibration] file: a site calibration, read by the calibration loader; absent: none.
+  std::optional<std::filesystem::path> calibration_file;
+};
+
+// The embedded default: installation.toml of DefaultDataDir().
+std::filesystem::path DefaultInstallationFile();
+
+// Reads an installation config; errors name file:line: field (unknown fields are errors). Paths
+// are resolved against the folder of the file naming them ("~/" against $HOME); they are not
+// opened here, so a missing data file is reported by its own loader, naming it.
+Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file);
+
+}  // namespace kobito

@@ -1,0 +1,41 @@
+// Output files that are never seen half-written: a PartialFile writes TARGET.partial beside the
+// target and Commit() renames it over the target, so a failed or interrupted run leaves the
+// user's old file as it was (shared/DESIGN.md, "Errors"). Errors name the path.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+
+#include "kobito/config/error.hpp"
+
+namespace kobito::runtime {
+
+class PartialFile {
+ public:
+  // Opens TARGET.partial for writing; `what` names the content in errors ("the state log").
+  static Result<PartialFile> Create(const std::filesystem::path& target, std::string_view what);
+  // An uncommitted file's .partial is removed.
+  ~PartialFile();
+  PartialFile(PartialFile&&) noexcept;
+  PartialFile& operator=(PartialFile&&) = delete;
+
+  std::ostream& stream() { return out_; }
+  const std::filesystem::path& target() const { return target_; }
+  // Flushes, closes and renames the .partial over the target.
+  Result<void> Commit();
+
+ private:
+  PartialFile(std::filesystem::path target, std::string what);
+  std::filesystem::path target_, partial_;
+  std::string what_;
+  std::ofstream out_;
+  bool open_ = false;  // not yet committed (nor moved from)
+};
+
+// Writes `text` to `target` through a PartialFile.
+Result<void> WriteFileAtomically(const std::filesystem::path& target, std::string_view text,
+                                 std::string_view what);
+
+}  // namespace kobito::runtime
