@@ -3,6 +3,7 @@ find_package(CLI11 REQUIRED)
 # Subcommands and the wiring between modules; each cmd_*.cpp adds one `kobito` subcommand.
 kobito_module(runtime SOURCES
   src/cmd_demo.cpp
+  src/cmd_run.cpp
   src/cmd_replay.cpp
   src/cmd_sim.cpp
   src/cmd_keyframes.cpp
@@ -11,6 +12,9 @@ kobito_module(runtime SOURCES
   src/sim_stats.cpp
   src/kobito_poses.cpp
   src/pipeline.cpp
+  src/live_loop.cpp
+  src/replay.cpp
+  src/installation.cpp
   src/logger.cpp
   src/frame_timing.cpp
   src/partial_file.cpp

@@ -1,21 +1,19 @@
 // `kobito demo`: the whole installation on the embedded default scene, without a camera. The
-// synthetic camera's frames go through the real pipeline: detection -> poses -> prop state ->
-// simulation (the tracked can is a kinematic body) -> animation -> the Kobito Window, which draws
-// the CG over the very frame the poses came from.
+// synthetic camera's frames go through the installation's loop (live_loop.hpp): detection ->
+// poses -> prop state -> simulation (the tracked can is a kinematic body) -> animation -> the
+// Kobito Window, which draws the CG over the very frame the poses came from.
 #include <fmt/format.h>
 
-#include <chrono>
-#include <fstream>
 #include <optional>
 
 #include "commands.hpp"
-#include "kobito/config/data_dir.hpp"
+#include "kobito/runtime/installation.hpp"
 #include "kobito/runtime/kobito_window.hpp"
+#include "kobito/runtime/live_loop.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
-#include "kobito/runtime/sim_data.hpp"
 #include "kobito/runtime/state_log.hpp"
 #include "kobito/tracking/frame_source.hpp"
-#include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
@@ -30,6 +28,7 @@ struct DemoArgs {
   std::string screenshot;
   std::string out;     // state log
   std::string record;  // tag track
+  std::string config;  // installation.toml; empty: the embedded default
   bool headless = false;
 };
 
@@ -38,93 +37,75 @@ int RunDemo(const DemoArgs& args) {
     fmt::print(stderr, "kobito demo: {}\n", what);
     return code;
   };
-  const std::filesystem::path data = DefaultDataDir();
-  auto sim = LoadSimData(data);
-  if (!sim) return fail(kExitBadInput, sim.error().message());
-  const std::filesystem::path tracking_toml = data / "tracking" / "tracking.toml";
-  auto def = tr::LoadTrackingDef(tracking_toml, sim->world.can_size_m);
-  if (!def) return fail(kExitBadInput, def.error().message());
-  auto scene = tr::LoadSyntheticSceneDef(tracking_toml.parent_path() / "synthetic.toml");
+  auto inst = LoadInstallation(args.config);
+  if (!inst) return fail(kExitBadInput, inst.error().message());
+  const tr::TrackingDef& def = inst->tracking;
+  auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
   if (!scene) return fail(kExitBadInput, scene.error().message());
-  const glm::dvec2 table_top{sim->world.table_size_m.x, sim->world.table_size_m.z};
-  auto source = tr::OpenSyntheticSource(*def, *scene, table_top, 0);
+  auto log = OpenLog(inst->def);
+  if (!log) return fail(kExitBadInput, log.error().message());
+
+  // The demo world: what the synthetic camera films, moved once per frame before the camera
+  // renders it (LiveLoopParts::before_frame).
+  tr::SceneTruth demo_world;
+  auto source = tr::OpenSyntheticSource(def, *scene, inst->table_top_m(), 0,
+                                        [&demo_world](std::int64_t) { return demo_world; });
   if (!source) return fail(kExitBadInput, source.error().message());
-  auto detector = tr::TagDetector::Create(def->detector);
+  auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
-  auto pipeline = Pipeline::Create(*sim);
+  auto pipeline = Pipeline::Create(inst->sim);
   if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
 
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
   std::optional<KobitoWindow> window;
   if (!args.headless || !args.screenshot.empty()) {
-    auto settings = LoadWindowSettings(data / "window.toml");
+    auto settings = LoadWindowSettings(inst->def.data.window);
     if (!settings) return fail(kExitBadInput, settings.error().message());
     auto created =
-        KobitoWindow::Create(*settings, def->camera, sim->animation.model, table_top,
+        KobitoWindow::Create(*settings, def.camera, inst->sim.animation.model, inst->table_top_m(),
                              args.headless ? Presentation::kHidden : Presentation::kVisible);
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
   }
   std::optional<tr::TagTrackWriter> recorder;
   if (!args.record.empty()) {
-    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(*def));
+    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(def));
     if (!created) return fail(kExitBadInput, created.error().message());
     recorder = std::move(*created);
   }
-  std::ofstream log;
-  const std::string partial = args.out + ".partial";
+  std::optional<PartialFile> state_log;
   if (!args.out.empty()) {
-    log.open(partial, std::ios::binary | std::ios::trunc);
-    if (!log) return fail(kExitBadInput, fmt::format("{}: cannot write the state log", args.out));
-    log << StateLogHeader("demo", pipeline->world(), 0) << '\n';
+    auto created = PartialFile::Create(args.out, "the state log");
+    if (!created) return fail(kExitBadInput, created.error().message());
+    state_log.emplace(std::move(*created));
+    state_log->stream() << StateLogHeader("demo", pipeline->world(), 0) << '\n';
   }
 
-  tr::Tracker tracker(*def);
-  std::vector<KobitoDraw> draws(size_t(pipeline->world().kobito_count()));
-  tr::Frame frame;
-  std::vector<tr::TagDetection> found;
+  tr::Tracker tracker(def);
   const auto frames = std::int64_t(std::llround(args.seconds * scene->motion.fps));
-  const auto start = std::chrono::steady_clock::now();
-  double poses_ms = 0, draw_ms = 0;
-  for (std::int64_t i = 0; i < frames; ++i) {
-    auto status = (*source)->Next(frame);
-    if (!status) return fail(kExitFailure, status.error().message());
-    if (*status != tr::SourceStatus::kFrame) continue;
-    const auto t0 = std::chrono::steady_clock::now();
-    const tr::TrackOutput& out = tr::TrackFrame(*detector, tracker, frame, found);
-    if (recorder) {
-      auto appended = recorder->Append({.frame = frame.index,
-                                        .stamp_ns = frame.stamp_ns,
-                                        .width_px = frame.image.width,
-                                        .height_px = frame.image.height,
-                                        .full_frame = out.full_frame,
-                                        .detections = found});
-      if (!appended) return fail(kExitFailure, appended.error().message());
-    }
-    pipeline->Step(out, log.is_open() ? &log : nullptr);
-    const auto t1 = std::chrono::steady_clock::now();
-    poses_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
-    const sim::World& world = pipeline->world();
-    if (window && out.camera_known) {
-      for (int k = 0; k < world.kobito_count(); ++k)
-        draws[size_t(k)] = {world.kobito(k).T_table_body, &pipeline->poses().pose(k), k};
-      window->Draw({.frame = View(frame.image),
-                    .T_camera_table = tr::Inverse(out.T_table_camera),
-                    .T_table_can = out.prop.T_table_can,
-                    .can_edge_m = sim->world.can_size_m,
-                    .can_present = out.prop.tracked,
-                    .kobitos = draws});
-      draw_ms +=
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
-      if (!args.headless && window->PollEvents()) break;
-    }
+  LiveLoop loop({.source_name = "synthetic camera",
+                 .real_time = !args.headless,
+                 .max_frames = frames,
+                 .timing_every_s = inst->def.log.timing_every_s},
+                {.source = source->get(),
+                 .detector = &*detector,
+                 .tracker = &tracker,
+                 .pipeline = &*pipeline,
+                 .log = &*log,
+                 .can_edge_m = inst->sim.world.can_size_m,
+                 .window = window ? &*window : nullptr,
+                 .window_shown = window && !args.headless,
+                 .recorder = recorder ? &*recorder : nullptr,
+                 .state_log = state_log ? &state_log->stream() : nullptr,
+                 .before_frame = [&](std::int64_t frame) {
+                   demo_world = tr::ScriptedTruth(scene->motion, def.can_edge_m, frame);
+                 }});
+  auto ran = loop.Run();
+  if (state_log) {
+    if (auto committed = state_log->Commit(); !committed)
+      return fail(kExitFailure, committed.error().message());
   }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (log.is_open()) {
-    log.close();
-    std::filesystem::rename(partial, args.out);
-  }
+  if (!ran) return fail(kExitFailure, ran.error().message());
   if (!args.screenshot.empty()) {
     if (auto saved = window->SaveScreenshot(args.screenshot); !saved)
       return fail(kExitFailure, saved.error().message());
@@ -133,8 +114,8 @@ int RunDemo(const DemoArgs& args) {
   fmt::print(
       "demo: {} frames, {:.1f} s simulated in {:.1f} s; per frame {:.2f} ms to poses, {:.2f} ms to "
       "draw\n",
-      frames, world.time_s(), wall_s, poses_ms / double(std::max<std::int64_t>(frames, 1)),
-      draw_ms / double(std::max<std::int64_t>(frames, 1)));
+      ran->frames, world.time_s(), ran->wall_s, loop.timing().MeanMs(Stage::kPosesReady),
+      loop.timing().MeanMs(Stage::kDraw));
   for (int k = 0; k < world.kobito_count(); ++k) {
     const KobitoStats& s = pipeline->stats().kobitos()[size_t(k)];
     fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}\n", k, s.distance_m,
@@ -159,7 +140,8 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--record", args->record,
                   "Record the tag detections as a tag track (for kobito replay)");
   cmd->add_flag("--headless", args->headless,
-                "No visible window (a --screenshot is drawn off screen)");
+                "No visible window (a --screenshot is drawn off screen); runs as fast as it can");
+  AddConfigOption(*cmd, args->config);
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });
 }
 

@@ -1,16 +1,18 @@
-// `kobito replay TRACK --out DIR`: a recorded tag track through poses -> sim -> animation,
-// headless, writing the state log and summary.json. The state log is byte for byte what the live
-// run (kobito demo --record) wrote, and two replays give identical state logs.
+// `kobito replay TRACK --out DIR [--headless] [--frames-every N]`: a recorded tag track through
+// poses -> sim -> animation (replay.hpp), writing the state log and summary.json; the Kobito
+// Window shows it at the recorded speed when there is a display, and every N-th frame can be kept
+// as PNG. The state log is byte for byte what the live run (kobito demo --record) wrote, and two
+// replays give identical state logs.
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <chrono>
-#include <fstream>
-#include <vector>
+#include <cstdlib>
+#include <optional>
 
 #include "commands.hpp"
-#include "kobito/config/data_dir.hpp"
+#include "kobito/runtime/installation.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/replay.hpp"
 #include "kobito/runtime/state_log.hpp"
 #include "kobito/tracking/tag_track.hpp"
 
@@ -22,16 +24,17 @@ namespace tr = kobito::tracking;
 struct ReplayArgs {
   std::string track;
   std::string out_dir;
+  std::string config;
+  bool headless = false;
+  int frames_every = 0;
 };
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[size_t(q * double(v.size() - 1) + 0.5)];
+std::string Percentiles(const TimingStats& t, Stage s) {
+  return fmt::format("{{\"p50\": {:.3f}, \"p90\": {:.3f}, \"p99\": {:.3f}}}",
+                     t.PercentileMs(s, 0.5), t.PercentileMs(s, 0.9), t.PercentileMs(s, 0.99));
 }
 
-std::string Summary(const Pipeline& p, const tr::TagTrack& track,
-                    const std::vector<double>& frame_ms) {
+std::string Summary(const Pipeline& p, const tr::TagTrack& track, const ReplayResult& r) {
   const sim::World& w = p.world();
   const double duration_s =
       track.frames.empty()
@@ -45,15 +48,28 @@ std::string Summary(const Pipeline& p, const tr::TagTrack& track,
         "\"pushes\": {}}}",
         i ? "," : "", i, s.distance_m, s.falls, s.standups, s.pushes);
   }
+  // Per-stage times of the stages that ran; "frame_ms" is a frame's time to its poses.
+  std::string stages;
+  for (int s = 0; s < kStageCount; ++s) {
+    if (r.timing.count(Stage(s)) == 0) continue;
+    stages += fmt::format("{}\n    \"{}\": {}", stages.empty() ? "" : ",", StageName(Stage(s)),
+                          Percentiles(r.timing, Stage(s)));
+  }
   return fmt::format(
       "{{\n  \"frames\": {},\n  \"duration_s\": {:.3f},\n  \"ticks\": {},\n  \"kobitos\": [{}\n  "
       "],\n"
       "  \"resets\": {{\"kobitos\": {}, \"cans\": {}}},\n  \"can_travel_m\": {:.4f},\n  "
       "\"max_can_reprojection_error_px\": {:.3f},\n"
-      "  \"frame_ms\": {{\"p50\": {:.3f}, \"p90\": {:.3f}, \"p99\": {:.3f}}}\n}}\n",
-      track.frames.size(), duration_s, w.tick(), kobitos, w.resets().kobitos, w.resets().cans,
-      p.stats().can_travel_m(), p.max_can_err_px(), Percentile(frame_ms, 0.5),
-      Percentile(frame_ms, 0.9), Percentile(frame_ms, 0.99));
+      "  \"frame_ms\": {},\n  \"stage_ms\": {{{}\n  }}\n}}\n",
+      r.frames, duration_s, w.tick(), kobitos, w.resets().kobitos, w.resets().cans,
+      p.stats().can_travel_m(), p.max_can_err_px(), Percentiles(r.timing, Stage::kPosesReady),
+      stages);
+}
+
+bool HaveDisplay() {
+  for (const char* var : {"DISPLAY", "WAYLAND_DISPLAY"})
+    if (const char* v = std::getenv(var); v && *v) return true;
+  return false;
 }
 
 int RunReplay(const ReplayArgs& args) {
@@ -61,51 +77,74 @@ int RunReplay(const ReplayArgs& args) {
     fmt::print(stderr, "kobito replay: {}\n", what);
     return code;
   };
-  const std::filesystem::path data = DefaultDataDir();
-  auto sim = LoadSimData(data);
-  if (!sim) return fail(kExitBadInput, sim.error().message());
-  auto def = tr::LoadTrackingDef(data / "tracking" / "tracking.toml", sim->world.can_size_m);
-  if (!def) return fail(kExitBadInput, def.error().message());
+  auto inst = LoadInstallation(args.config);
+  if (!inst) return fail(kExitBadInput, inst.error().message());
   auto track = tr::ReadTagTrack(args.track);
   if (!track) return fail(kExitBadInput, track.error().message());
   if (track->warning) fmt::print(stderr, "kobito replay: warning: {}\n", *track->warning);
-  auto recorded = tr::WithRecordedModels(*def, track->header);
+  auto recorded = tr::WithRecordedModels(inst->tracking, track->header);
   if (!recorded) return fail(kExitBadInput, recorded.error().message());
-  auto pipeline = Pipeline::Create(*sim);
+  auto pipeline = Pipeline::Create(inst->sim);
   if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
 
-  const std::filesystem::path dir = args.out_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  const std::filesystem::path log_path = dir / "state.jsonl", partial = dir / "state.jsonl.partial";
-  std::ofstream log(partial, std::ios::binary | std::ios::trunc);
-  if (!log)
-    return fail(kExitBadInput, fmt::format("{}: cannot write the state log", log_path.string()));
-  log << StateLogHeader("demo", pipeline->world(), 0) << '\n';
-
-  tr::Tracker tracker(*recorded);
-  std::vector<double> frame_ms;
-  frame_ms.reserve(track->frames.size());
-  const auto start = std::chrono::steady_clock::now();
-  for (const tr::TagTrackFrame& f : track->frames) {
-    const auto t0 = std::chrono::steady_clock::now();
-    pipeline->Step(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), &log);
-    frame_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  const bool shown = !args.headless && HaveDisplay();
+  if (!args.headless && !shown)
+    fmt::print(stderr, "kobito replay: no display ($DISPLAY is not set); replaying headless\n");
+  std::optional<KobitoWindow> window;
+  std::optional<tr::SceneRenderer> background;
+  if (shown || args.frames_every > 0) {
+    auto settings = LoadWindowSettings(inst->def.data.window);
+    if (!settings) return fail(kExitBadInput, settings.error().message());
+    auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
+    if (!scene) return fail(kExitBadInput, scene.error().message());
+    auto renderer = tr::SceneRenderer::Create(*recorded, scene->look, inst->table_top_m());
+    if (!renderer) return fail(kExitBadInput, renderer.error().message());
+    background.emplace(std::move(*renderer));
+    auto created = KobitoWindow::Create(*settings, recorded->camera, inst->sim.animation.model,
+                                        inst->table_top_m(),
+                                        shown ? Presentation::kVisible : Presentation::kHidden);
+    if (!created) return fail(kExitFailure, created.error().message());
+    window = std::move(*created);
   }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  log.close();
-  if (!log)
-    return fail(kExitFailure, fmt::format("{}: writing the state log failed", partial.string()));
-  std::filesystem::rename(partial, log_path);
+
+  const std::filesystem::path dir = args.out_dir, frames_dir = dir / "frames";
+  std::error_code ec;
+  std::filesystem::create_directories(args.frames_every > 0 ? frames_dir : dir, ec);
+  if (ec)
+    return fail(kExitBadInput,
+                fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
+  auto state_log = PartialFile::Create(dir / "state.jsonl", "the state log");
+  if (!state_log) return fail(kExitBadInput, state_log.error().message());
+  state_log->stream() << StateLogHeader("demo", pipeline->world(), 0) << '\n';
+
+  Logger log;  // console only: a replay's results are its files
+  auto replayed = ReplayTrack(*track, *recorded, *pipeline,
+                              {.state_log = &state_log->stream(),
+                               .log = &log,
+                               .can_edge_m = inst->sim.world.can_size_m,
+                               .window = window ? &*window : nullptr,
+                               .window_shown = shown,
+                               .background = background ? &*background : nullptr,
+                               .frames_every = args.frames_every,
+                               .frames_dir = frames_dir});
+  if (!replayed) return fail(kExitFailure, replayed.error().message());
+  if (auto committed = state_log->Commit(); !committed)
+    return fail(kExitFailure, committed.error().message());
   const std::filesystem::path summary = dir / "summary.json";
-  std::ofstream(dir / "summary.json.partial") << Summary(*pipeline, *track, frame_ms);
-  std::filesystem::rename(dir / "summary.json.partial", summary);
+  if (auto written =
+          WriteFileAtomically(summary, Summary(*pipeline, *track, *replayed), "the summary");
+      !written)
+    return fail(kExitFailure, written.error().message());
+
+  const double sim_s = pipeline->world().time_s();
   fmt::print("replay: {} frames, {:.1f} s simulated in {:.2f} s ({:.0f}x real time)\n",
-             track->frames.size(), pipeline->world().time_s(), wall_s,
-             pipeline->world().time_s() / std::max(wall_s, 1e-9));
-  fmt::print("state log: {}\nsummary: {}\n", log_path.string(), summary.string());
+             replayed->frames, sim_s, replayed->wall_s, sim_s / std::max(replayed->wall_s, 1e-9));
+  if (replayed->frames < std::int64_t(track->frames.size()))
+    fmt::print("  stopped when the window was closed, after {} of {} frames\n", replayed->frames,
+               track->frames.size());
+  fmt::print("state log: {}\nsummary: {}\n", state_log->target().string(), summary.string());
+  if (args.frames_every > 0)
+    fmt::print("frames: {} PNG in {}\n", replayed->pngs, frames_dir.string());
   return kExitOk;
 }
 
@@ -113,11 +152,20 @@ int RunReplay(const ReplayArgs& args) {
 
 void AddReplayCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<ReplayArgs>();
-  CLI::App* cmd =
-      app.add_subcommand("replay", "Replay a tag track headless through sim and animation");
+  CLI::App* cmd = app.add_subcommand(
+      "replay",
+      "Replay a tag track through sim and animation; shown in the Kobito Window if there is a "
+      "display");
   cmd->add_option("track", args->track, "Tag track (kobito demo --record, kobito track --record)")
       ->required();
   cmd->add_option("--out", args->out_dir, "Folder for state.jsonl and summary.json")->required();
+  cmd->add_flag("--headless", args->headless,
+                "No window: replay as fast as possible (the window plays at the recorded speed)");
+  cmd->add_option("--frames-every", args->frames_every,
+                  "Also write every N-th frame as PNG into OUT/frames/ (drawn off screen when "
+                  "--headless)")
+      ->check(CLI::PositiveNumber);
+  AddConfigOption(*cmd, args->config);
   cmd->callback([args, &exit_code] { exit_code = RunReplay(*args); });
 }
 

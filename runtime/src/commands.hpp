@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace kobito::runtime {
 
@@ -13,8 +14,15 @@ inline constexpr int kExitBadInput = 2;  // bad arguments, data files or config:
 
 void AddSimCommand(CLI::App& app, int& exit_code);
 void AddDemoCommand(CLI::App& app, int& exit_code);
+void AddRunCommand(CLI::App& app, int& exit_code);
 void AddReplayCommand(CLI::App& app, int& exit_code);
 void AddKeyframesCommand(CLI::App& app, int& exit_code);
 void AddTrackCommand(CLI::App& app, int& exit_code);
+
+// --config FILE of demo, run and replay: the installation config (docs/installation.md).
+inline void AddConfigOption(CLI::App& cmd, std::string& config) {
+  cmd.add_option("--config", config,
+                 "Installation config (default: the embedded config/default/installation.toml)");
+}
 
 }  // namespace kobito::runtime

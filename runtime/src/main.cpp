@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = kobito::runtime::kExitOk;
   kobito::runtime::AddDemoCommand(app, exit_code);
+  kobito::runtime::AddRunCommand(app, exit_code);
   kobito::runtime::AddReplayCommand(app, exit_code);
   kobito::runtime::AddSimCommand(app, exit_code);
   kobito::runtime::AddKeyframesCommand(app, exit_code);

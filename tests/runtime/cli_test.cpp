@@ -77,15 +77,82 @@ TEST(Cli, CorruptTagTrackIsABadInputNamingTheRecord) {
     f.seekp(50000);  // inside a record in the middle of the track
     f.put('\x5a').put('\x5a').put('\x5a');
   }
-  Output r = RunKobito("replay " + track.string() + " --out " + Temp("corrupt_out").string());
+  Output r =
+      RunKobito("replay " + track.string() + " --headless --out " + Temp("corrupt_out").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_NE(r.text.find("record"), std::string::npos) << r.text;
 }
 
 TEST(Cli, ReplayWithoutAnOutputFolderIsABadInput) {
-  Output r = RunKobito("replay " + std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt");
+  Output r =
+      RunKobito("replay " + std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt --headless");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.text.find("--out is required"), std::string::npos) << r.text;
+}
+
+// A copy of the default data folder (installation.toml and everything it names) to break.
+std::filesystem::path CopyOfData(const std::string& name) {
+  const auto dir = Temp(name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::copy(kobito::DefaultDataDir(), dir, std::filesystem::copy_options::recursive);
+  return dir;
+}
+
+void Edit(const std::filesystem::path& file, const std::string& from, const std::string& to) {
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  std::ofstream(file) << text;
+}
+
+const std::string kTrack = std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt";
+
+TEST(Cli, RunWithoutItsCameraNamesTheDeviceAndFails) {
+  Output r = RunKobito("run --headless --device /dev/kobito_no_such_camera");
+  EXPECT_EQ(r.exit_code, 1) << r.text;
+  EXPECT_NE(r.text.find("/dev/kobito_no_such_camera: cannot open the camera: No such file"),
+            std::string::npos)
+      << r.text;
+}
+
+TEST(Cli, RunWithACameraSizeTheModelLacksIsABadInput) {
+  const auto data = CopyOfData("size_data");
+  Edit(data / "installation.toml", "size_px = [1280, 720]", "size_px = [1920, 1080]");
+  Output r = RunKobito("run --headless --config " + (data / "installation.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(std::regex_search(
+      r.text,
+      std::regex(R"(installation\.toml:\d+: camera\.size_px: 1920x1080, but the camera model)")))
+      << r.text;
+}
+
+TEST(Cli, InvalidInstallationConfigNamesFileLineAndField) {
+  const auto data = CopyOfData("bad_config");
+  Edit(data / "installation.toml", "level = \"info\"", "level = \"chatty\"");
+  Output r = RunKobito("replay " + kTrack + " --headless --config " +
+                       (data / "installation.toml").string() + " --out " +
+                       Temp("bad_config_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(std::regex_search(r.text, std::regex(R"(installation\.toml:\d+: log\.level: )")))
+      << r.text;
+}
+
+TEST(Cli, UnreadableInstallationConfigIsNamed) {
+  Output r = RunKobito("demo --headless --seconds 1 --config /nonexistent/installation.toml");
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_NE(r.text.find("/nonexistent/installation.toml"), std::string::npos) << r.text;
+}
+
+TEST(Cli, MissingModelFileIsNamed) {
+  const auto data = CopyOfData("no_model");
+  std::filesystem::remove(data / "models" / "kobito.gltf");
+  Output r =
+      RunKobito("replay " + kTrack + " --headless --config " +
+                (data / "installation.toml").string() + " --out " + Temp("no_model_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_NE(r.text.find("kobito.gltf"), std::string::npos) << r.text;
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ if(NOT last MATCHES "\"kobitos\":\\[{\"id\":0,.*\"set\":\"[a-z_0-9]+\",\"k\":\\[
   message(FATAL_ERROR "last state line lacks three animated Kobitos: ${last}")
 endif()
 # Replaying what the demo recorded reproduces its state log byte for byte.
-execute_process(COMMAND ${KOBITO} replay ${OUT}/demo.ktt --out ${OUT}/replay RESULT_VARIABLE rc OUTPUT_VARIABLE out
+execute_process(COMMAND ${KOBITO} replay ${OUT}/demo.ktt --headless --out ${OUT}/replay RESULT_VARIABLE rc OUTPUT_VARIABLE out
                 ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "kobito replay exited ${rc}:\n${out}\n${err}")

@@ -1,11 +1,11 @@
 # `kobito replay` of the committed track tests/data/replay/demo_10s.ktt (recorded with
 # `kobito demo --seconds 10 --record`): two replays give the same bytes, the state log matches its
 # golden hash, summary.json its figures. After a deliberate change to sim, animation or tracking,
-# regenerate: kobito replay tests/data/replay/demo_10s.ktt --out /tmp/r && sha256sum /tmp/r/state.jsonl
+# regenerate: kobito replay tests/data/replay/demo_10s.ktt --headless --out /tmp/r && sha256sum /tmp/r/state.jsonl
 # Variables: KOBITO, TRACK, GOLDEN (file with the expected SHA-256), OUT.
 file(REMOVE_RECURSE ${OUT})
 foreach(run a b)
-  execute_process(COMMAND ${KOBITO} replay ${TRACK} --out ${OUT}/${run} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+  execute_process(COMMAND ${KOBITO} replay ${TRACK} --headless --out ${OUT}/${run} RESULT_VARIABLE rc OUTPUT_VARIABLE out
                   ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "kobito replay exited ${rc}:\n${out}\n${err}")

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <deque>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <set>
 
 namespace kobito::tracking {
@@ -38,6 +39,7 @@ struct FakeCamera {
   int opens = 0, closes = 0;
   std::vector<StampNs> open_times;
   StampNs now = 1'000'000'000;
+  std::optional<v4l2_fract> time_per_frame;  // as set with VIDIOC_S_PARM
 
   // Fills a queued buffer with a frame of grey `value` (YUYV) or `jpeg` and marks it ready.
   bool Produce(std::uint8_t value, const std::vector<std::uint8_t>& jpeg = {}) {
@@ -93,6 +95,9 @@ class FakeDevice final : public V4l2Device {
       }
       case VIDIOC_S_CTRL:
         return -EINVAL;  // a camera without these controls
+      case VIDIOC_S_PARM:
+        cam_.time_per_frame = static_cast<v4l2_streamparm*>(arg)->parm.capture.timeperframe;
+        return 0;
       case VIDIOC_REQBUFS: {
         auto* r = static_cast<v4l2_requestbuffers*>(arg);
         cam_.buffers.assign(r->count, std::vector<std::uint8_t>(kW * kH * 2 + 4096));
@@ -169,6 +174,17 @@ TEST(V4l2Source, FallsBackToMjpegAndDecodesIt) {
   ASSERT_EQ(*(*source)->Next(f), SourceStatus::kFrame);
   ASSERT_EQ(f.image.width, kW);
   EXPECT_NEAR(f.image.at(10, 10), 77, 2);
+}
+
+TEST(V4l2Source, AsksForTheFrameRateOnlyWhenGiven) {
+  FakeCamera cam;
+  ASSERT_TRUE(Open(cam));
+  EXPECT_FALSE(cam.time_per_frame);  // the camera's own rate
+  FakeCamera asked;
+  ASSERT_TRUE(Open(asked, {.fps = 25.0}));
+  ASSERT_TRUE(asked.time_per_frame);
+  EXPECT_EQ(asked.time_per_frame->numerator, 1000u);
+  EXPECT_EQ(asked.time_per_frame->denominator, 25000u);
 }
 
 TEST(V4l2Source, NoUsableFormatIsAClearError) {

@@ -15,15 +15,15 @@ namespace {
 
 class SyntheticSource final : public FrameSource {
  public:
-  SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene, double can_edge_m,
-                  StampNs start_ns)
+  SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene, StampNs start_ns,
+                  SceneScript script)
       : renderer_(std::move(renderer)),
         scene_(scene),
-        can_edge_m_(can_edge_m),
-        start_ns_(start_ns) {}
+        start_ns_(start_ns),
+        script_(std::move(script)) {}
 
   Result<SourceStatus> Next(Frame& out) override {
-    truth_ = ScriptedTruth(scene_.motion, can_edge_m_, index_);
+    truth_ = script_(index_);
     out.image = renderer_.Render(*truth_, std::uint64_t(index_) * 7919u + scene_.seed);
     out.index = index_;
     out.stamp_ns = start_ns_ + StampNs(std::llround(double(index_) * 1e9 / scene_.motion.fps));
@@ -35,8 +35,8 @@ class SyntheticSource final : public FrameSource {
  private:
   SceneRenderer renderer_;
   SyntheticSceneDef scene_;
-  double can_edge_m_;
   StampNs start_ns_;
+  SceneScript script_;
   std::int64_t index_ = 0;
   std::optional<SceneTruth> truth_;
 };
@@ -119,11 +119,16 @@ class ImageSequenceSource final : public FrameSource {
 
 Result<std::unique_ptr<FrameSource>> OpenSyntheticSource(const TrackingDef& def,
                                                          const SyntheticSceneDef& scene,
-                                                         glm::dvec2 table_size_m,
-                                                         StampNs start_ns) {
+                                                         glm::dvec2 table_size_m, StampNs start_ns,
+                                                         SceneScript script) {
   auto renderer = SceneRenderer::Create(def, scene.look, table_size_m);
   if (!renderer) return std::unexpected(renderer.error());
-  return std::make_unique<SyntheticSource>(std::move(*renderer), scene, def.can_edge_m, start_ns);
+  if (!script)
+    script = [motion = scene.motion, edge_m = def.can_edge_m](std::int64_t i) {
+      return ScriptedTruth(motion, edge_m, i);
+    };
+  return std::make_unique<SyntheticSource>(std::move(*renderer), scene, start_ns,
+                                           std::move(script));
 }
 
 Result<std::unique_ptr<FrameSource>> OpenFileSource(const std::filesystem::path& path,

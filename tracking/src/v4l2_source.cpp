@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
@@ -162,6 +163,13 @@ class V4l2Source final : public FrameSource {
     if (!pixel_format_)
       return Fail(path_, fmt::format("the camera offers neither YUYV nor MJPEG at {}x{}",
                                      camera_.width_px, camera_.height_px));
+    if (settings_.fps > 0) {
+      // Best effort: a camera that cannot keep the rate keeps its own.
+      v4l2_streamparm parm{};
+      parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+      parm.parm.capture.timeperframe = {1000, std::uint32_t(std::lround(settings_.fps * 1000))};
+      dev_->Ioctl(fd_, VIDIOC_S_PARM, &parm);
+    }
     // Lock what the camera lets us lock; a camera without a control simply keeps it.
     for (auto [id, value] : {std::pair{V4L2_CID_EXPOSURE_AUTO, int(V4L2_EXPOSURE_MANUAL)},
                              {V4L2_CID_FOCUS_AUTO, 0},

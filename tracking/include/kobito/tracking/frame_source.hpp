@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -30,10 +31,15 @@ class FrameSource {
   virtual std::optional<SceneTruth> truth() const { return std::nullopt; }
 };
 
-// The scripted synthetic scene; frame i is stamped i / fps seconds after `start_ns`.
+// What the synthetic camera films at frame i (the camera's and the can's poses).
+using SceneScript = std::function<SceneTruth(std::int64_t frame)>;
+
+// The synthetic scene; frame i is stamped i / fps seconds after `start_ns`. The poses come from
+// `script`, by default the scene's scripted motion (ScriptedTruth).
 Result<std::unique_ptr<FrameSource>> OpenSyntheticSource(const TrackingDef& def,
                                                          const SyntheticSceneDef& scene,
-                                                         glm::dvec2 table_size_m, StampNs start_ns);
+                                                         glm::dvec2 table_size_m, StampNs start_ns,
+                                                         SceneScript script = {});
 
 // A video file (OpenCV VideoCapture; stamps from the file's timestamps) or, for a directory, its
 // image files in name order at `fps`. Frames are converted to grey; their size must be the

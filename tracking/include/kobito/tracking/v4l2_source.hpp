@@ -15,6 +15,7 @@ namespace kobito::tracking {
 
 struct V4l2Settings {
   int buffers = 4;             // mmap buffers requested (2-4 keeps latency low)
+  double fps = 0;              // frame rate asked of the camera (0: its default); it may give less
   int poll_timeout_ms = 100;   // one Next() waits at most this long for a frame
   double stall_s = 1.0;        // no frame for this long: the camera is reopened
   double reopen_min_s = 0.25;  // back-off between reopen attempts, doubling up to max

@@ -1,0 +1,95 @@
+// The installation's main loop, one for `kobito demo` (the synthetic camera) and `kobito run` (a
+// V4L2 camera), shared/DESIGN.md "One frame, end to end". Per frame:
+//   1. before_frame: the demo moves its world (what the synthetic camera films)
+//   2. the source delivers a frame, stamped with its exposure
+//   3. TrackFrame: tag detection where the tracker plans, object poses, the prop state
+//   4. the tag track record (--record)
+//   5. Pipeline::Step: the world ticks up to the frame's stamp, every Kobito is animated
+//   6. the Kobito Window draws the CG over that very frame
+// filling a FrameTiming (stage times, latencies) for every frame. A camera that stops delivering
+// is reported (once, naming it) and waited for while the window stays responsive; the source
+// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop like the end of the run.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "kobito/runtime/frame_timing.hpp"
+#include "kobito/runtime/kobito_window.hpp"
+#include "kobito/runtime/logger.hpp"
+#include "kobito/runtime/pipeline.hpp"
+#include "kobito/tracking/frame_source.hpp"
+#include "kobito/tracking/tag_track.hpp"
+#include "kobito/tracking/tracker.hpp"
+
+namespace kobito::runtime {
+
+struct LiveLoopSettings {
+  std::string source_name;  // names the source in the log: "/dev/video0", "synthetic camera"
+  // The source's stamps are steady_clock exposure times (a camera); else frame-in is the moment
+  // a frame is delivered (FrameTiming::in_ns).
+  bool stamps_are_exposures = false;
+  // Do not run ahead of the frames' stamps: a synthetic camera shown in a window plays in real
+  // time.
+  bool real_time = false;
+  std::int64_t max_frames = 0;  // stop after this many frames (0: no limit)
+  double max_seconds = 0;       // stop after this long, wall clock (0: no limit)
+  double lost_after_s = 1.0;    // no frame for this long: the source is reported lost
+  double timing_every_s = 60;   // log the timing percentiles this often (0: at the end only)
+};
+
+// What the loop works with, owned by the caller.
+struct LiveLoopParts {
+  tracking::FrameSource* source = nullptr;
+  tracking::TagDetector* detector = nullptr;
+  tracking::Tracker* tracker = nullptr;
+  Pipeline* pipeline = nullptr;
+  Logger* log = nullptr;
+  double can_edge_m = 0.08;
+  KobitoWindow* window = nullptr;                // null: nothing is drawn
+  bool window_shown = false;                     // its events are polled; closing it ends the loop
+  tracking::TagTrackWriter* recorder = nullptr;  // records every frame's detections
+  std::ostream* state_log = nullptr;             // the state log's tick lines
+  // Called before each attempt to take frame `frame` (0, 1, ...) from the source: the demo moves
+  // its world here (the synthetic can, a visitor, a dragged can) before the camera films it.
+  std::function<void(std::int64_t frame)> before_frame = {};
+};
+
+enum class LoopEnd { kFrames, kTime, kSourceEnded, kWindowClosed, kInterrupted };
+
+struct LiveLoopResult {
+  std::int64_t frames = 0;  // delivered by the source and processed
+  double wall_s = 0;
+  LoopEnd end = LoopEnd::kFrames;
+};
+
+class LiveLoop {
+ public:
+  LiveLoop(LiveLoopSettings settings, LiveLoopParts parts);
+
+  // Runs to the first end. Fails when the source cannot go on or the recording cannot be
+  // written (the error names it); a lost camera is not an error.
+  Result<LiveLoopResult> Run();
+
+  const FrameTiming& last_timing() const { return timing_; }  // the last frame's
+  const TimingStats& timing() const { return total_; }        // every frame's
+
+ private:
+  LiveLoopSettings settings_;
+  LiveLoopParts parts_;
+  FrameTiming timing_;
+  TimingStats total_, interval_;
+  ResetReporter resets_;
+  std::vector<KobitoDraw> draws_;
+};
+
+// Draws `image` with the pipeline's Kobitos and the tracked can over it; before the camera's
+// pose is known, the image alone. `draws` is scratch space, sized on first use.
+DrawStats DrawTracked(KobitoWindow& window, const tracking::GrayImage& image,
+                      const tracking::TrackOutput& out, const Pipeline& pipeline, double can_edge_m,
+                      std::vector<KobitoDraw>& draws);
+
+}  // namespace kobito::runtime

@@ -1,0 +1,140 @@
+// `kobito run --config FILE`: the installation on its V4L2 camera, through the same loop as
+// `kobito demo` (live_loop.hpp), until the window is closed, Escape, Ctrl-C or SIGTERM. A camera
+// missing at the start is an error naming it; one lost later is logged and reopened while the
+// window stays up.
+#include <fmt/format.h>
+
+#include <optional>
+
+#include "commands.hpp"
+#include "kobito/runtime/installation.hpp"
+#include "kobito/runtime/kobito_window.hpp"
+#include "kobito/runtime/live_loop.hpp"
+#include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/state_log.hpp"
+#include "kobito/tracking/tag_track.hpp"
+#include "kobito/tracking/tracker.hpp"
+#include "kobito/tracking/v4l2_source.hpp"
+
+namespace kobito::runtime {
+namespace {
+
+namespace tr = kobito::tracking;
+
+struct RunArgs {
+  std::string config;
+  std::string device;  // overrides camera.device
+  double seconds = 0;  // 0: until stopped
+  std::string out;     // state log
+  std::string record;  // tag track
+  bool headless = false;
+};
+
+int RunRun(const RunArgs& args) {
+  auto fail = [](int code, const std::string& what) {
+    fmt::print(stderr, "kobito run: {}\n", what);
+    return code;
+  };
+  auto inst = LoadInstallation(args.config);
+  if (!inst) return fail(kExitBadInput, inst.error().message());
+  const tr::TrackingDef& def = inst->tracking;
+  const CameraDeviceDef& camera = inst->def.camera;
+  if (camera.size_px.x != def.camera.width_px || camera.size_px.y != def.camera.height_px)
+    return fail(
+        kExitBadInput,
+        fmt::format("{}: {}x{}, but the camera model of {} is {}x{} (its intrinsics hold "
+                    "for that size only)",
+                    camera.size_where, camera.size_px.x, camera.size_px.y,
+                    inst->def.data.tracking.string(), def.camera.width_px, def.camera.height_px));
+  auto log = OpenLog(inst->def);
+  if (!log) return fail(kExitBadInput, log.error().message());
+
+  // The camera first: without it nothing else is worth opening (a fullscreen window least).
+  const std::string device = args.device.empty() ? camera.device : args.device;
+  auto source = tr::OpenV4l2Source(device, def.camera, {.fps = camera.fps}, tr::SystemV4l2Device());
+  if (!source) {
+    log->Error("{}", source.error().message());
+    return kExitFailure;
+  }
+  log->Info("camera {}: {}x{}, {} frames/s asked", device, camera.size_px.x, camera.size_px.y,
+            camera.fps);
+  auto detector = tr::TagDetector::Create(def.detector);
+  if (!detector) return fail(kExitBadInput, detector.error().message());
+  auto pipeline = Pipeline::Create(inst->sim);
+  if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
+  std::optional<KobitoWindow> window;
+  if (!args.headless) {
+    auto settings = LoadWindowSettings(inst->def.data.window);
+    if (!settings) return fail(kExitBadInput, settings.error().message());
+    auto created = KobitoWindow::Create(*settings, def.camera, inst->sim.animation.model,
+                                        inst->table_top_m(), Presentation::kVisible);
+    if (!created) {
+      log->Error("{}", created.error().message());
+      return kExitFailure;
+    }
+    window = std::move(*created);
+  }
+  std::optional<tr::TagTrackWriter> recorder;
+  if (!args.record.empty()) {
+    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(def));
+    if (!created) return fail(kExitBadInput, created.error().message());
+    recorder = std::move(*created);
+  }
+  std::optional<PartialFile> state_log;
+  if (!args.out.empty()) {
+    auto created = PartialFile::Create(args.out, "the state log");
+    if (!created) return fail(kExitBadInput, created.error().message());
+    state_log.emplace(std::move(*created));
+    state_log->stream() << StateLogHeader("demo", pipeline->world(), 0) << '\n';
+  }
+
+  tr::Tracker tracker(def);
+  LiveLoop loop({.source_name = device,
+                 .stamps_are_exposures = true,
+                 .max_seconds = args.seconds,
+                 .timing_every_s = inst->def.log.timing_every_s},
+                {.source = source->get(),
+                 .detector = &*detector,
+                 .tracker = &tracker,
+                 .pipeline = &*pipeline,
+                 .log = &*log,
+                 .can_edge_m = inst->sim.world.can_size_m,
+                 .window = window ? &*window : nullptr,
+                 .window_shown = window.has_value(),
+                 .recorder = recorder ? &*recorder : nullptr,
+                 .state_log = state_log ? &state_log->stream() : nullptr});
+  auto ran = loop.Run();
+  if (state_log) {
+    if (auto committed = state_log->Commit(); !committed) {
+      log->Error("{}", committed.error().message());
+      return kExitFailure;
+    }
+  }
+  if (!ran) {
+    log->Error("{}", ran.error().message());
+    return kExitFailure;
+  }
+  log->Info("run: {} frames in {:.1f} s, {:.1f} s simulated", ran->frames, ran->wall_s,
+            pipeline->world().time_s());
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddRunCommand(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "The installation on its camera (V4L2), until the window is closed or Ctrl-C");
+  AddConfigOption(*cmd, args->config);
+  cmd->add_option("--device", args->device,
+                  "V4L2 camera, e.g. /dev/video2 (default: the config's)");
+  cmd->add_option("--seconds", args->seconds, "Stop after this long (default: run until stopped)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", args->out, "Write the state log (JSON Lines)");
+  cmd->add_option("--record", args->record, "Record the tag detections as a tag track");
+  cmd->add_flag("--headless", args->headless, "No window (tracking, sim and animation only)");
+  cmd->callback([args, &exit_code] { exit_code = RunRun(*args); });
+}
+
+}  // namespace kobito::runtime

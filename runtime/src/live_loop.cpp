@@ -1,0 +1,174 @@
+#include "kobito/runtime/live_loop.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <thread>
+
+#include "kobito/tracking/projection.hpp"
+
+namespace kobito::runtime {
+namespace {
+
+namespace tr = kobito::tracking;
+
+// Ctrl-C and SIGTERM (systemd stopping the installation) end the loop between frames, so the
+// state log and the tag track are completed.
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void OnStop(int) { g_stop = 1; }
+
+// Installs OnStop for SIGINT and SIGTERM while alive, then restores what was there.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop = 0;
+    old_int_ = std::signal(SIGINT, OnStop);
+    old_term_ = std::signal(SIGTERM, OnStop);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+
+ private:
+  void (*old_int_)(int);
+  void (*old_term_)(int);
+};
+
+double Seconds(StampNs ns) { return double(ns) * 1e-9; }
+
+}  // namespace
+
+DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr::TrackOutput& out,
+                      const Pipeline& pipeline, double can_edge_m, std::vector<KobitoDraw>& draws) {
+  const sim::World& world = pipeline.world();
+  draws.resize(size_t(world.kobito_count()));
+  for (int k = 0; k < world.kobito_count(); ++k)
+    draws[size_t(k)] = {world.kobito(k).T_table_body, &pipeline.poses().pose(k), k};
+  const bool known = out.camera_known;
+  return window.Draw(
+      {.frame = View(image),
+       .T_camera_table = known ? tr::Inverse(out.T_table_camera) : Pose{},
+       .T_table_can = out.prop.T_table_can,
+       .can_edge_m = can_edge_m,
+       .can_present = known && out.prop.tracked,
+       .kobitos = known ? std::span<const KobitoDraw>(draws) : std::span<const KobitoDraw>()});
+}
+
+LiveLoop::LiveLoop(LiveLoopSettings settings, LiveLoopParts parts)
+    : settings_(std::move(settings)), parts_(std::move(parts)) {}
+
+Result<LiveLoopResult> LiveLoop::Run() {
+  Logger& log = *parts_.log;
+  const StopSignals stop_signals;
+  tr::Frame frame;
+  std::vector<tr::TagDetection> found;
+  LiveLoopResult result;
+  const StampNs start_ns = SteadyNowNs();
+  StampNs last_frame_ns = start_ns, last_timing_log_ns = start_ns;
+  std::optional<StampNs> first_stamp_ns;
+  bool lost = false;
+
+  auto ended = [&](StampNs now) -> std::optional<LoopEnd> {
+    if (g_stop) return LoopEnd::kInterrupted;
+    if (settings_.max_frames > 0 && result.frames >= settings_.max_frames) return LoopEnd::kFrames;
+    if (settings_.max_seconds > 0 && Seconds(now - start_ns) >= settings_.max_seconds)
+      return LoopEnd::kTime;
+    return std::nullopt;
+  };
+
+  for (;;) {
+    if (auto end = ended(SteadyNowNs())) {
+      result.end = *end;
+      break;
+    }
+    if (parts_.before_frame) parts_.before_frame(result.frames);
+    auto status = parts_.source->Next(frame);
+    if (!status) return std::unexpected(status.error());
+    if (*status == tr::SourceStatus::kEnd) {
+      result.end = LoopEnd::kSourceEnded;
+      break;
+    }
+    if (*status == tr::SourceStatus::kWaiting) {
+      const StampNs now = SteadyNowNs();
+      if (!lost && Seconds(now - last_frame_ns) >= settings_.lost_after_s) {
+        log.Warn("{}: no frames for {:.1f} s (unplugged or stalled?); retrying",
+                 settings_.source_name, Seconds(now - last_frame_ns));
+        lost = true;
+      }
+      if (parts_.window_shown && parts_.window->PollEvents()) {
+        result.end = LoopEnd::kWindowClosed;
+        break;
+      }
+      continue;
+    }
+
+    // Frame in.
+    StampNs now = SteadyNowNs();
+    if (lost) {
+      log.Info("{}: frames again after {:.1f} s", settings_.source_name,
+               Seconds(now - last_frame_ns));
+      lost = false;
+    }
+    if (!first_stamp_ns) first_stamp_ns = frame.stamp_ns;
+    if (settings_.real_time) {
+      const StampNs due = start_ns + (frame.stamp_ns - *first_stamp_ns);
+      if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
+      now = SteadyNowNs();
+    }
+    last_frame_ns = now;
+    ++result.frames;
+    const StampNs in_ns = settings_.stamps_are_exposures ? frame.stamp_ns : now;
+    timing_.Start(frame.index, frame.stamp_ns, in_ns);
+
+    // Detection and poses.
+    std::int64_t detect_ns = 0;
+    const tr::TrackOutput& out =
+        tr::TrackFrame(*parts_.detector, *parts_.tracker, frame, found, &detect_ns);
+    const StampNs tracked_ns = SteadyNowNs();
+    timing_[Stage::kDetect] = detect_ns;
+    timing_[Stage::kTrack] = tracked_ns - now - detect_ns;
+    if (parts_.recorder) {
+      auto appended = parts_.recorder->Append({.frame = frame.index,
+                                               .stamp_ns = frame.stamp_ns,
+                                               .width_px = frame.image.width,
+                                               .height_px = frame.image.height,
+                                               .full_frame = out.full_frame,
+                                               .detections = found});
+      if (!appended) return std::unexpected(appended.error());
+      timing_.Add(Stage::kLog, SteadyNowNs() - tracked_ns);
+    }
+
+    // Simulation and animation up to the frame's stamp.
+    parts_.pipeline->Step(out, parts_.state_log, &timing_);
+    const StampNs poses_ns = SteadyNowNs();
+    timing_[Stage::kPosesReady] = poses_ns - in_ns;
+    resets_.Observe(parts_.pipeline->world(), log, poses_ns);
+
+    // The CG over the very frame its poses came from.
+    if (parts_.window) {
+      DrawTracked(*parts_.window, frame.image, out, *parts_.pipeline, parts_.can_edge_m, draws_);
+      const StampNs drawn_ns = SteadyNowNs();
+      timing_[Stage::kDraw] = drawn_ns - poses_ns;
+      timing_[Stage::kFrameOut] = drawn_ns - in_ns;
+    }
+    total_.Add(timing_);
+    interval_.Add(timing_);
+    if (settings_.timing_every_s > 0 &&
+        Seconds(SteadyNowNs() - last_timing_log_ns) >= settings_.timing_every_s) {
+      log.Info("timing: {}", interval_.Line());
+      interval_.Clear();
+      last_timing_log_ns = SteadyNowNs();
+    }
+    if (parts_.window_shown && parts_.window->PollEvents()) {
+      result.end = LoopEnd::kWindowClosed;
+      break;
+    }
+  }
+  resets_.Flush(parts_.pipeline->world(), log);
+  result.wall_s = Seconds(SteadyNowNs() - start_ns);
+  if (result.frames > 0) log.Info("timing of the run: {}", total_.Line());
+  return result;
+}
+
+}  // namespace kobito::runtime

@@ -1,0 +1,101 @@
+// The installation's loop on a camera that stops delivering for a while: it says so once, naming
+// the camera, keeps going, says when frames are back, and every frame is tracked, simulated and
+// timed.
+#include "kobito/runtime/live_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "kobito/runtime/installation.hpp"
+#include "temp_dir.hpp"
+
+namespace kobito::runtime {
+namespace {
+
+namespace tr = kobito::tracking;
+
+// Synthetic frames with a gap: `before` frames, then `waits` calls that find no frame (2 ms
+// each, like a camera's poll timing out), then `after` frames, then the end.
+class GappyCamera final : public tr::FrameSource {
+ public:
+  GappyCamera(std::unique_ptr<tr::FrameSource> frames, int before, int waits, int after)
+      : frames_(std::move(frames)), before_(before), waits_(waits), after_(after) {}
+  Result<tr::SourceStatus> Next(tr::Frame& out) override {
+    if (delivered_ == before_ && waits_ > 0) {
+      --waits_;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      return tr::SourceStatus::kWaiting;
+    }
+    if (delivered_ == before_ + after_) return tr::SourceStatus::kEnd;
+    ++delivered_;
+    return frames_->Next(out);
+  }
+
+ private:
+  std::unique_ptr<tr::FrameSource> frames_;
+  int before_, waits_, after_, delivered_ = 0;
+};
+
+TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
+  auto inst = LoadInstallation({});
+  ASSERT_TRUE(inst) << inst.error().message();
+  auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
+  ASSERT_TRUE(scene);
+  auto synthetic = tr::OpenSyntheticSource(inst->tracking, *scene, inst->table_top_m(), 0);
+  ASSERT_TRUE(synthetic);
+  GappyCamera camera(std::move(*synthetic), 2, 30, 2);
+  auto detector = tr::TagDetector::Create(inst->tracking.detector);
+  ASSERT_TRUE(detector);
+  tr::Tracker tracker(inst->tracking);
+  auto pipeline = Pipeline::Create(inst->sim);
+  ASSERT_TRUE(pipeline);
+  const auto log_file = test_support::FreshDir("log") / "kobito.log";
+  auto log = Logger::Open({.file = log_file, .max_file_bytes = 1'000'000}, false);
+  ASSERT_TRUE(log);
+  std::ostringstream state_log;
+  std::vector<std::int64_t> asked;
+
+  LiveLoop loop({.source_name = "/dev/video7", .lost_after_s = 0.02, .timing_every_s = 0},
+                {.source = &camera,
+                 .detector = &*detector,
+                 .tracker = &tracker,
+                 .pipeline = &*pipeline,
+                 .log = &*log,
+                 .state_log = &state_log,
+                 .before_frame = [&](std::int64_t frame) { asked.push_back(frame); }});
+  auto ran = loop.Run();
+  ASSERT_TRUE(ran) << ran.error().message();
+  EXPECT_EQ(ran->frames, 4);
+  EXPECT_EQ(ran->end, LoopEnd::kSourceEnded);
+
+  std::ifstream in(log_file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string lost = "warn  /dev/video7: no frames for";
+  const auto at = text.find(lost);
+  EXPECT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(text.find("no frames", at + lost.size()), std::string::npos) << "once:\n" << text;
+  EXPECT_NE(text.find("info  /dev/video7: frames again after"), std::string::npos) << text;
+  EXPECT_NE(text.find("timing of the run: detect"), std::string::npos) << text;
+
+  // The demo world is moved before every attempt, in frame order.
+  ASSERT_FALSE(asked.empty());
+  EXPECT_EQ(asked.front(), 0);
+  EXPECT_EQ(asked.back(), 4);
+  EXPECT_TRUE(std::ranges::is_sorted(asked));
+  // Every frame was timed through poses; nothing was drawn.
+  for (Stage s : {Stage::kDetect, Stage::kTrack, Stage::kSim, Stage::kAnimation, Stage::kLog,
+                  Stage::kPosesReady})
+    EXPECT_EQ(loop.timing().count(s), 4) << StageName(s);
+  EXPECT_EQ(loop.timing().count(Stage::kDraw), 0);
+  EXPECT_EQ(loop.last_timing().frame, 3);
+  // Ticks at 60 Hz up to the last frame's stamp, 3/30 s.
+  const std::string lines = state_log.str();
+  EXPECT_EQ(std::ranges::count(lines, '\n'), 7);
+}
+
+}  // namespace
+}  // namespace kobito::runtime
