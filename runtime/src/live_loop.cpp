@@ -1,6 +1,5 @@
 #include "kobito/runtime/live_loop.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <thread>

@@ -25,7 +25,7 @@ struct ReplayOptions {
   bool window_shown = false;       // plays at the recorded speed; closing the window stops
   const tracking::SceneRenderer* background = nullptr;  // needed with a window
   int frames_every = 0;                                 // > 0: every N-th frame as PNG ...
-  std::filesystem::path frames_dir;                     // ... into this folder, NNNNNN.png
+  std::filesystem::path frames_dir = {};                // ... into this folder, NNNNNN.png
 };
 
 struct ReplayResult {
