@@ -3,6 +3,7 @@ find_package(CLI11 REQUIRED)
 # Subcommands and the wiring between modules; each cmd_*.cpp adds one `kobito` subcommand.
 kobito_module(runtime SOURCES
   src/cmd_demo.cpp
+  src/cmd_run.cpp
   src/cmd_replay.cpp
   src/cmd_sim.cpp
   src/cmd_keyframes.cpp
@@ -16,6 +17,12 @@ kobito_module(runtime SOURCES
   src/sim_stats.cpp
   src/kobito_poses.cpp
   src/pipeline.cpp
+  src/live_loop.cpp
+  src/replay.cpp
+  src/installation.cpp
+  src/logger.cpp
+  src/frame_timing.cpp
+  src/partial_file.cpp
   src/sim_data.cpp
   src/demo_world.cpp)
 target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window kobito::propdrive CLI11::CLI11)

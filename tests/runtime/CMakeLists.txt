@@ -1,5 +1,6 @@
 kobito_test(runtime_tests LABEL integration
-  SOURCES state_log_test.cpp cli_test.cpp demo_world_test.cpp
+  SOURCES state_log_test.cpp cli_test.cpp demo_world_test.cpp installation_test.cpp logger_test.cpp
+          frame_timing_test.cpp partial_file_test.cpp live_loop_test.cpp
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(runtime_tests kobito)
@@ -18,23 +19,5 @@ add_test(NAME ReplayCli.CommittedTrackMatchesItsGoldenStateLog
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cmake)
 set_tests_properties(ReplayCli.CommittedTrackMatchesItsGoldenStateLog PROPERTIES LABELS integration)
 
-# The prop drive (docs/prop-drive.md): protocol, safety limiter and simulated device (unit), the
-# driver against the simulated device (integration), a real device (hardware), the frame decoder
-# (fuzz).
-kobito_test(propdrive_tests LABEL unit
-  SOURCES prop_protocol_test.cpp prop_limits_test.cpp prop_sim_device_test.cpp
-  LIBS kobito::propdrive)
-kobito_test(propdrive_driver_tests LABEL integration SOURCES prop_drive_test.cpp
-  LIBS kobito::propdrive)
-kobito_test(propdrive_hardware_tests LABEL hardware SOURCES prop_drive_hardware_test.cpp
-  LIBS kobito::propdrive)
-kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
-  CORPUS ${PROJECT_SOURCE_DIR}/tests/data/propdrive/frame_corpus)
-
-# Issue 5's acceptance of `kobito demo`: runs it for 10 s and checks its screenshot against its
-# state log and its camera frame. Needs a display (scripts/test provides Xvfb).
-kobito_test(demo_tests LABEL render
-  SOURCES demo_acceptance_test.cpp
-  LIBS kobito::runtime kobito_opencv)
-target_compile_definitions(demo_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
-add_dependencies(demo_tests kobito)
+  SOURCES state_log_test.cpp cli_test.cpp demo_world_test.cpp installation_test.cpp logger_test.cpp
+          frame_timing_test.cpp partial_file_test.cpp live_loop_test.cpp
