@@ -106,6 +106,10 @@ int RunDemo(const DemoArgs& args) {
                  .recorder = recorder ? &*recorder : nullptr,
                  .state_log = state_log ? &state_log->stream() : nullptr,
                  .before_frame = [&](std::int64_t frame) {
+                   // A visitor at the window drags the can with the mouse (button held).
+                   if (window && !args.headless)
+                     demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable()
+                                                                 : std::nullopt);
                    const sim::World& world = pipeline->world();
                    for (int k = 0; k < world.kobito_count(); ++k)
                      T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;

@@ -19,5 +19,30 @@ add_test(NAME ReplayCli.CommittedTrackMatchesItsGoldenStateLog
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cmake)
 set_tests_properties(ReplayCli.CommittedTrackMatchesItsGoldenStateLog PROPERTIES LABELS integration)
 
-  SOURCES state_log_test.cpp cli_test.cpp demo_world_test.cpp installation_test.cpp logger_test.cpp
-          frame_timing_test.cpp partial_file_test.cpp live_loop_test.cpp
+# The prop drive (docs/prop-drive.md): protocol, safety limiter and simulated device (unit), the
+# driver against the simulated device (integration), a real device (hardware), the frame decoder
+# (fuzz).
+kobito_test(propdrive_tests LABEL unit
+  SOURCES prop_protocol_test.cpp prop_limits_test.cpp prop_sim_device_test.cpp
+  LIBS kobito::propdrive)
+kobito_test(propdrive_driver_tests LABEL integration SOURCES prop_drive_test.cpp
+  LIBS kobito::propdrive)
+kobito_test(propdrive_hardware_tests LABEL hardware SOURCES prop_drive_hardware_test.cpp
+  LIBS kobito::propdrive)
+kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
+  CORPUS ${PROJECT_SOURCE_DIR}/tests/data/propdrive/frame_corpus)
+
+# Issue 5's acceptance of `kobito demo`: runs it for 10 s and checks its screenshot against its
+# state log and its camera frame. Needs a display (scripts/test provides Xvfb).
+kobito_test(demo_tests LABEL render
+  SOURCES demo_acceptance_test.cpp
+  LIBS kobito::runtime kobito_opencv)
+target_compile_definitions(demo_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(demo_tests kobito)
+
+add_test(NAME ReplayCli.FramesEveryWritesCameraSizedPngs
+         COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
+                 ${CMAKE_COMMAND} -DKOBITO=$<TARGET_FILE:kobito> -DTRACK=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.ktt
+                 -DGOLDEN=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.state.sha256
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay_frames -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_frames_test.cmake)
+set_tests_properties(ReplayCli.FramesEveryWritesCameraSizedPngs PROPERTIES LABELS render)
