@@ -370,6 +370,21 @@ TEST_F(OverlayTest, DrawTime) {
   RecordProperty("overlay_on_over_off", std::to_string(on / off));
 }
 
+// Puts the cursor on window position (x, y) and lets the window see it. GLFW moves the cursor
+// only for a focused window, and a test running in parallel that opens a window takes the focus
+// (there is no window manager): so focus first, and retry.
+bool MoveCursor(KobitoWindow& window, GLFWwindow* glfw, double x, double y) {
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    glfwFocusWindow(glfw);
+    glfwSetCursorPos(glfw, x, y);
+    window.PollEvents();
+    double cx = 0, cy = 0;
+    glfwGetCursorPos(glfw, &cx, &cy);
+    if (std::abs(cx - x) <= 1 && std::abs(cy - y) <= 1) return true;
+  }
+  return false;
+}
+
 // A visible 640x480 window shows the 1280x720 image at half size between 60 px bars. The cursor
 // put where the table's origin is shown gives a pointer at the origin; in a bar, none.
 TEST(RenderPointer, CursorOverTheImageFindsTheTablePoint) {
@@ -395,8 +410,7 @@ TEST(RenderPointer, CursorOverTheImageFindsTheTablePoint) {
   for (const glm::dvec3& p :
        {glm::dvec3(0.0), glm::dvec3(0.2, 0.0, 0.25), glm::dvec3(-0.3, 0, 0)}) {
     const cv::Point2d px = ProjectCv(shot.truth, {p})[0];
-    glfwSetCursorPos(glfw, (px.x + 0.5) * 0.5, 60 + (px.y + 0.5) * 0.5);
-    window->PollEvents();
+    ASSERT_TRUE(MoveCursor(*window, glfw, (px.x + 0.5) * 0.5, 60 + (px.y + 0.5) * 0.5));
     const auto on_table = window->PointerOnTable();
     ASSERT_TRUE(on_table) << "cursor at " << px << " (image px)";
     // The X server puts the cursor on a whole window pixel (two image pixels): the table point
@@ -413,8 +427,7 @@ TEST(RenderPointer, CursorOverTheImageFindsTheTablePoint) {
     EXPECT_LT(glm::distance(*on_table, p), 0.005);
     EXPECT_FALSE(window->PointerHeld());
   }
-  glfwSetCursorPos(glfw, 320, 30);  // the top bar
-  window->PollEvents();
+  ASSERT_TRUE(MoveCursor(*window, glfw, 320, 30));  // the top bar
   EXPECT_FALSE(window->PointerOnTable());
 }
 
