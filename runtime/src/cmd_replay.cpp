@@ -137,7 +137,7 @@ int RunReplay(const ReplayArgs& args) {
     return fail(kExitFailure, written.error().message());
 
   const double sim_s = pipeline->world().time_s();
-  fmt::print("replay: {} frames, {:.1f} s simulated in {:.2f} s ({:.0f}x real time)\n",
+  fmt::print("replay: {} frames, {:.1f} s simulated in {:.2f} s ({:.1f}x real time)\n",
              replayed->frames, sim_s, replayed->wall_s, sim_s / std::max(replayed->wall_s, 1e-9));
   if (replayed->frames < std::int64_t(track->frames.size()))
     fmt::print("  stopped when the window was closed, after {} of {} frames\n", replayed->frames,
