@@ -74,6 +74,7 @@ int RunDemo(const DemoArgs& args) {
                              args.headless ? Presentation::kHidden : Presentation::kVisible);
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
+    window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
   std::optional<tr::TagTrackWriter> recorder;
   if (!args.record.empty()) {

@@ -105,6 +105,7 @@ int RunReplay(const ReplayArgs& args) {
                                         shown ? Presentation::kVisible : Presentation::kHidden);
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
+    window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
 
   const std::filesystem::path dir = args.out_dir, frames_dir = dir / "frames";

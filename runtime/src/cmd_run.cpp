@@ -74,6 +74,7 @@ int RunRun(const RunArgs& args) {
       return kExitFailure;
     }
     window = std::move(*created);
+    window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
   std::optional<tr::TagTrackWriter> recorder;
   if (!args.record.empty()) {

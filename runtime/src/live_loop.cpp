@@ -39,19 +39,38 @@ double Seconds(StampNs ns) { return double(ns) * 1e-9; }
 }  // namespace
 
 DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr::TrackOutput& out,
-                      const Pipeline& pipeline, double can_edge_m, std::vector<KobitoDraw>& draws) {
+                      const Pipeline& pipeline, double can_edge_m,
+                      std::span<const tr::TagDetection> detections, const FrameTiming& timing,
+                      DrawScratch& scratch) {
   const sim::World& world = pipeline.world();
-  draws.resize(size_t(world.kobito_count()));
-  for (int k = 0; k < world.kobito_count(); ++k)
-    draws[size_t(k)] = {world.kobito(k).T_table_body, &pipeline.poses().pose(k), k};
+  const auto n = size_t(world.kobito_count());
+  scratch.draws.resize(n);
+  scratch.labels.resize(n);
+  for (int k = 0; k < world.kobito_count(); ++k) {
+    const sim::KobitoView& kobito = world.kobito(k);
+    const animation::Animator& animator = pipeline.poses().animator(k);
+    scratch.draws[size_t(k)] = {kobito.T_table_body, &pipeline.poses().pose(k), k};
+    scratch.labels[size_t(k)] = {sim::Name(kobito.ai.posture), sim::Name(kobito.ai.action),
+                                 animator.set_name(), animator.k()};
+  }
+  scratch.tags.clear();
+  for (const tr::TagDetection& d : detections) scratch.tags.push_back({d.id, d.corners_px});
+  scratch.timing.clear();
+  for (int s = 0; s < kStageCount; ++s)
+    if (timing.ns[size_t(s)] != FrameTiming::kNone)
+      scratch.timing.push_back({StageName(Stage(s)), double(timing.ns[size_t(s)]) * 1e-6});
   const bool known = out.camera_known;
-  return window.Draw(
-      {.frame = View(image),
-       .T_camera_table = known ? tr::Inverse(out.T_table_camera) : Pose{},
-       .T_table_can = out.prop.T_table_can,
-       .can_edge_m = can_edge_m,
-       .can_present = known && out.prop.tracked,
-       .kobitos = known ? std::span<const KobitoDraw>(draws) : std::span<const KobitoDraw>()});
+  const auto kobitos = known ? std::span<const KobitoDraw>(scratch.draws)
+                             : std::span<const KobitoDraw>();
+  return window.Draw({.frame = View(image),
+                      .T_camera_table = known ? tr::Inverse(out.T_table_camera) : Pose{},
+                      .T_table_can = out.prop.T_table_can,
+                      .can_edge_m = can_edge_m,
+                      .can_present = known && out.prop.tracked,
+                      .kobitos = kobitos,
+                      .overlay = {.tags = scratch.tags,
+                                  .labels = scratch.labels,
+                                  .timing = scratch.timing}});
 }
 
 LiveLoop::LiveLoop(LiveLoopSettings settings, LiveLoopParts parts)
@@ -146,7 +165,8 @@ Result<LiveLoopResult> LiveLoop::Run() {
 
     // The CG over the very frame its poses came from.
     if (parts_.window) {
-      DrawTracked(*parts_.window, frame.image, out, *parts_.pipeline, parts_.can_edge_m, draws_);
+      DrawTracked(*parts_.window, frame.image, out, *parts_.pipeline, parts_.can_edge_m, found,
+                  timing_, draw_);
       const StampNs drawn_ns = SteadyNowNs();
       timing_[Stage::kDraw] = drawn_ns - poses_ns;
       timing_[Stage::kFrameOut] = drawn_ns - in_ns;

@@ -18,7 +18,7 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
   tr::Tracker tracker(def);
   FrameTiming timing;
   ResetReporter resets;
-  std::vector<KobitoDraw> draws;
+  DrawScratch scratch;
   tr::GrayImage background;
   const StampNs start_ns = SteadyNowNs();
   for (const tr::TagTrackFrame& f : track.frames) {
@@ -38,7 +38,8 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
       background = options.background->Render({out.T_table_camera, out.prop.T_table_can},
                                               std::uint64_t(f.frame));
       const StampNs drawn_from_ns = SteadyNowNs();
-      DrawTracked(*options.window, background, out, pipeline, options.can_edge_m, draws);
+      DrawTracked(*options.window, background, out, pipeline, options.can_edge_m, f.detections,
+                  timing, scratch);
       const StampNs drawn_ns = SteadyNowNs();
       timing[Stage::kDraw] = drawn_ns - drawn_from_ns;
       timing[Stage::kFrameOut] = timing[Stage::kPosesReady] + timing[Stage::kDraw];

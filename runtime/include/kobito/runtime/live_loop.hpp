@@ -58,6 +58,15 @@ struct LiveLoopParts {
   std::function<void(std::int64_t frame)> before_frame = {};
 };
 
+// What DrawTracked fills per frame for the window and its debug overlay; sized on first use, so
+// steady-state frames do not allocate.
+struct DrawScratch {
+  std::vector<KobitoDraw> draws;
+  std::vector<TagOutline> tags;
+  std::vector<KobitoLabel> labels;
+  std::vector<StageTime> timing;
+};
+
 enum class LoopEnd { kFrames, kTime, kSourceEnded, kWindowClosed, kInterrupted };
 
 struct LiveLoopResult {
@@ -85,13 +94,15 @@ class LiveLoop {
   FrameTiming timing_;
   TimingStats total_, interval_;
   ResetReporter resets_;
-  std::vector<KobitoDraw> draws_;
+  DrawScratch draw_;
 };
 
 // Draws `image` with the pipeline's Kobitos and the tracked can over it; before the camera's
-// pose is known, the image alone. `draws` is scratch space, sized on first use.
+// pose is known, the image alone. The overlay gets this frame's `detections`, each Kobito's
+// posture, action and keyframe-space point, and `timing` (the stages measured so far).
 DrawStats DrawTracked(KobitoWindow& window, const tracking::GrayImage& image,
                       const tracking::TrackOutput& out, const Pipeline& pipeline, double can_edge_m,
-                      std::vector<KobitoDraw>& draws);
+                      std::span<const tracking::TagDetection> detections,
+                      const FrameTiming& timing, DrawScratch& scratch);
 
 }  // namespace kobito::runtime
