@@ -9,7 +9,8 @@ kobito_module(config SOURCES
   src/world_def.cpp
   src/character_def.cpp
   src/scenario_def.cpp
-  src/tilt.cpp)
+  src/tilt.cpp
+  src/stage_transform.cpp)
 target_link_libraries(kobito_config PUBLIC PkgConfig::GLM fmt::fmt)
 target_include_directories(kobito_config PRIVATE ${TOMLPP_INCLUDE_DIR})
 target_compile_definitions(kobito_config PRIVATE KOBITO_DEFAULT_DATA_DIR="${KOBITO_DEFAULT_DATA_DIR}")

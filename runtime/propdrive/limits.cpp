@@ -4,7 +4,6 @@
 #include <cassert>
 #include <cmath>
 #include <glm/geometric.hpp>
-#include <glm/mat2x2.hpp>
 #include <glm/vector_relational.hpp>
 
 #include "common.hpp"
@@ -47,38 +46,6 @@ Result<Workspace> WorkspaceFromTable(const glm::dvec3& table_size_m, double marg
                 fmt::format("a margin of {} m leaves nothing of a {} x {} m table top", margin_m,
                             table_size_m.x, table_size_m.z));
   return Workspace{.min_xz_m = -half + margin_m, .max_xz_m = half - margin_m};
-}
-
-StageTransform StageTransform::Similarity(double angle_rad, double scale, glm::dvec2 t_m,
-                                          bool mirrored) {
-  const double c = std::cos(angle_rad) * scale, s = std::sin(angle_rad) * scale;
-  glm::dmat2 rotation(c, s, -s, c);  // columns: images of stage x and stage y
-  const glm::dmat2 flip(1.0, 0.0, 0.0, mirrored ? -1.0 : 1.0);
-  return {rotation * flip, t_m};
-}
-
-Result<void> StageTransform::Check() const {
-  const double det = glm::determinant(A);
-  if (!(Finite(A[0]) && Finite(A[1]) && Finite(t)))
-    return Fail("stage transform", "has a NaN or infinite entry");
-  if (!(std::abs(det) >= 1e-3 && std::abs(det) <= 1e3))
-    return Fail("stage transform", fmt::format("|det A| = {} is outside 1e-3..1e3", det));
-  return {};
-}
-
-glm::dvec2 StageTransform::ToStage(glm::dvec2 p_table_xz_m) const {
-  return glm::inverse(A) * (p_table_xz_m - t);
-}
-
-glm::dvec2 StageTransform::VelocityToStage(glm::dvec2 v_table) const {
-  return glm::inverse(A) * v_table;
-}
-
-double StageTransform::Stretch() const {
-  // Largest eigenvalue of A^T A, in closed form for 2 x 2.
-  const glm::dmat2 m = glm::transpose(A) * A;
-  const double tr = m[0][0] + m[1][1], det = glm::determinant(m);
-  return std::sqrt(tr / 2 + std::sqrt(std::max(0.0, tr * tr / 4 - det)));
 }
 
 SafetyLimiter::SafetyLimiter(const SafetyLimits& limits) : limits_(limits) {

@@ -6,13 +6,13 @@
 #pragma once
 
 #include <cstdint>
-#include <glm/mat2x2.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <limits>
 #include <optional>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/stage_transform.hpp"
 #include "kobito/runtime/prop_drive_protocol.hpp"
 
 namespace kobito::runtime {
@@ -30,27 +30,8 @@ struct Workspace {
 // `margin_m` on every side; fails when the margin leaves nothing.
 Result<Workspace> WorkspaceFromTable(const glm::dvec3& table_size_m, double margin_m);
 
-// T_table_stage: maps the stage's horizontal frame (x, y; metres) onto the table top (table x, z):
-// p_table = A * p_stage + t. It comes from the actuator calibration; identity until there is one.
-struct StageTransform {
-  glm::dmat2 A{1.0};
-  glm::dvec2 t{0.0};
-
-  // Rotation by `angle_rad` (stage x towards table z), uniform `scale`, mirrored (stage y flipped
-  // first, as for a stage mounted upside down) if asked, then offset by `t_m`.
-  static StageTransform Similarity(double angle_rad, double scale, glm::dvec2 t_m,
-                                   bool mirrored = false);
-  // Fails unless A and t are finite and A keeps areas within 1e-3..1e3 (|det A|).
-  Result<void> Check() const;
-
-  glm::dvec2 ToTable(glm::dvec2 p_stage_m) const { return A * p_stage_m + t; }
-  glm::dvec2 ToStage(glm::dvec2 p_table_xz_m) const;
-  glm::dvec2 VelocityToTable(glm::dvec2 v_stage) const { return A * v_stage; }
-  glm::dvec2 VelocityToStage(glm::dvec2 v_table) const;
-  // The most a unit length on the stage stretches on the table (largest singular value of A):
-  // a stage speed of s moves the magnet at most s * Stretch() over the table.
-  double Stretch() const;
-};
+// T_table_stage (kobito/config/stage_transform.hpp), shared with the actuator calibration.
+using kobito::StageTransform;
 
 struct SafetyLimits {
   Workspace workspace;
