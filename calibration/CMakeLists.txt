@@ -7,6 +7,7 @@ kobito_module(calibration SOURCES
   src/camera_calibration.cpp
   src/capture_guide.cpp
   src/synthetic_board.cpp
-  src/camera_calibration_def.cpp)
+  src/camera_calibration_def.cpp
+  src/actuator_calibration.cpp)
 target_link_libraries(kobito_calibration PUBLIC kobito::config kobito::tracking
                       PRIVATE kobito::tracking_cv kobito_opencv)

@@ -1,0 +1,69 @@
+// Actuator calibration (docs/prop-drive.md, "Calibration"): the stage under the table carries the
+// can on its magnet to a grid of points; the tracker sees where the can went; the fit here finds
+// the stage->table transform T_table_stage from those pairs, rejecting points where the can did
+// not follow the magnet, and the result goes into the site calibration file's [actuator] section.
+#pragma once
+
+#include <filesystem>
+#include <glm/vec2.hpp>
+#include <span>
+#include <vector>
+
+#include "kobito/config/error.hpp"
+#include "kobito/config/stage_transform.hpp"
+#include "kobito/config/types.hpp"
+
+namespace kobito::calibration {
+
+// One grid point: where the stage was and where the can was seen on the table top.
+struct StagePoint {
+  glm::dvec2 stage_m{0.0};     // stage frame x, y
+  glm::dvec2 table_xz_m{0.0};  // table frame x, z
+};
+
+struct StageFitOptions {
+  bool mirrored = false;     // also try a mirrored mount (stage upside down); the better fit wins
+  bool scale = false;        // fit a uniform scale too (else the stage's metres are taken as true)
+  double outlier_m = 0.005;  // a point off the fit by more than this did not follow the magnet
+  int min_points = 4;        // inliers needed for a fit
+};
+
+struct StageFit {
+  StageTransform T_table_stage;
+  double angle_rad = 0.0;  // stage x towards table z
+  double scale = 1.0;
+  bool mirrored = false;
+  std::vector<double> residual_m;  // per point (outliers too), against the final fit
+  std::vector<bool> inlier;        // per point
+  int inliers = 0;
+  double rms_m = 0.0;  // over the inliers
+};
+
+// Least squares (Umeyama in 2D) over the points, then drops the worst point while it is off by
+// more than options.outlier_m, refitting each time. Fails with fewer than options.min_points
+// points (left), or when the stage points do not span an area.
+Result<StageFit> FitStageTransform(std::span<const StagePoint> points,
+                                   const StageFitOptions& options);
+
+// config/default/calibration/actuator_calibration.toml.
+struct ActuatorCalibrationDef {
+  int grid_x = 3, grid_y = 3;     // grid points along stage x and y
+  double grid_margin_m = 0.05;    // the grid keeps this far inside the drive's workspace
+  double settle_s = 0.3;          // wait after the stage came to rest, for the can to settle
+  double move_timeout_s = 10;     // the stage must reach a point within this
+  int frames = 3;                 // camera frames averaged per point
+  int max_missed_frames = 30;     // frames without the can before the point is given up
+  double max_rms_m = 0.002;       // a worse fit is refused
+  double stage_height_m = -0.02;  // the stage's plane on table y (not measured: the installer's)
+  StageFitOptions fit;
+};
+
+Result<ActuatorCalibrationDef> LoadActuatorCalibrationDef(const std::filesystem::path& file);
+
+// Writes `[actuator]` with p = [x, y, z] and q = [w, x, y, z] of T_table_stage into the TOML file
+// `file`: an existing file keeps everything but its old [actuator] section; a missing one gets
+// just the section. Written beside as .partial, then renamed.
+Result<void> SaveActuatorSection(const std::filesystem::path& file, const Pose& T_table_stage,
+                                 std::string_view comment);
+
+}  // namespace kobito::calibration
