@@ -10,6 +10,7 @@ kobito_module(runtime SOURCES
   src/cmd_tags.cpp
   src/cmd_calibrate.cpp
   src/cmd_calibrate_camera.cpp
+  src/cmd_calibrate_actuator.cpp
   src/state_log.cpp
   src/sim_stats.cpp
   src/kobito_poses.cpp

@@ -128,7 +128,9 @@ Result<ActuatorCalibrationDef> LoadActuatorCalibrationDef(const std::filesystem:
     grid.Error("points", "must be two whole numbers [x, y]");
   else
     d.grid_x = int(points[0]), d.grid_y = int(points[1]);
-  d.grid_margin_m = grid.Number("margin_m", NonNegative());
+  d.grid_half_size_m = grid.Vec2("half_size_m");
+  if (!(d.grid_half_size_m.x > 0 && d.grid_half_size_m.y > 0))
+    grid.Error("half_size_m", "must be positive");
   TableReader motion = doc->root().Table("motion");
   d.settle_s = motion.Number("settle_s", NonNegative());
   d.move_timeout_s = motion.Number("move_timeout_s", Positive());

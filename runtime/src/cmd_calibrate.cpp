@@ -8,6 +8,7 @@ void AddCalibrateCommand(CLI::App& app, int& exit_code) {
   CLI::App* calibrate = app.add_subcommand("calibrate", "calibrate the installation on site");
   calibrate->require_subcommand(1);
   AddCalibrateCameraCommand(*calibrate, exit_code);
+  AddCalibrateActuatorCommand(*calibrate, exit_code);
 }
 
 }  // namespace kobito::runtime

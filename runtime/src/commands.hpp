@@ -22,5 +22,6 @@ void AddTagsCommand(CLI::App& app, int& exit_code);
 // its subcommand to the group (cmd_calibrate_<name>.cpp).
 void AddCalibrateCommand(CLI::App& app, int& exit_code);
 void AddCalibrateCameraCommand(CLI::App& calibrate, int& exit_code);
+void AddCalibrateActuatorCommand(CLI::App& calibrate, int& exit_code);
 
 }  // namespace kobito::runtime

@@ -47,8 +47,8 @@ Result<StageFit> FitStageTransform(std::span<const StagePoint> points,
 
 // config/default/calibration/actuator_calibration.toml.
 struct ActuatorCalibrationDef {
-  int grid_x = 3, grid_y = 3;     // grid points along stage x and y
-  double grid_margin_m = 0.05;    // the grid keeps this far inside the drive's workspace
+  int grid_x = 3, grid_y = 3;              // grid points along stage x and y
+  glm::dvec2 grid_half_size_m{0.2, 0.25};  // about the workspace centre (clipped to it)
   double settle_s = 0.3;          // wait after the stage came to rest, for the can to settle
   double move_timeout_s = 10;     // the stage must reach a point within this
   int frames = 3;                 // camera frames averaged per point
