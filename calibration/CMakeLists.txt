@@ -13,6 +13,7 @@ kobito_module(calibration SOURCES
   src/camera_calibration_def.cpp
   src/layout_calibration.cpp
   src/synthetic_capture.cpp
-  src/site_calibration.cpp)
+  src/site_calibration.cpp
+  src/actuator_calibration.cpp)
 target_link_libraries(kobito_calibration PUBLIC kobito::config kobito::tracking
                       PRIVATE kobito::tracking_cv kobito_opencv Ceres::ceres)

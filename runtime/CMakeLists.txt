@@ -13,6 +13,7 @@ kobito_module(runtime SOURCES
   src/cmd_calibrate_camera.cpp
   src/cmd_calibrate_layout.cpp
   src/cmd_calibrate_check.cpp
+  src/cmd_calibrate_actuator.cpp
   src/state_log.cpp
   src/sim_stats.cpp
   src/kobito_poses.cpp
