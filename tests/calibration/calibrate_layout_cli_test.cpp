@@ -23,7 +23,7 @@ namespace {
 using test_support::Output;
 using test_support::RunKobito;
 
-class CalibrateCli : public testing::Test {
+class CalibrateLayoutCli : public testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
