@@ -109,9 +109,8 @@ TEST(SiteCalibration, IntrinsicsFromOpenCvYaml) {
   ASSERT_FALSE(rational);
   EXPECT_EQ(rational.error().message(),
             (f.dir() / "cam.yaml").string() +
-                ": distortion_coefficients: 8 coefficients with non-zero ones beyond k3 (rational "
-                "or thin-prism model); the tracker uses k1, k2, p1, p2, k3 only: calibrate without "
-                "them");
+                ": distortion_coefficients: coefficient 6 is 0.2 but this runtime's model has only "
+                "k1, k2, p1, p2, k3 (calibrate without the rational or thin-prism model)");
 }
 
 TEST(SiteCalibration, InlineIntrinsics) {
