@@ -92,31 +92,31 @@ int RunDemo(const DemoArgs& args) {
 
   tr::Tracker tracker(def);
   const auto frames = std::int64_t(std::llround(args.seconds * scene->motion.fps));
-  LiveLoop loop({.source_name = "synthetic camera",
-                 .real_time = !args.headless,
-                 .max_frames = frames,
-                 .timing_every_s = inst->def.log.timing_every_s},
-                {.source = source->get(),
-                 .detector = &*detector,
-                 .tracker = &tracker,
-                 .pipeline = &*pipeline,
-                 .log = &*log,
-                 .can_edge_m = inst->sim.world.can_size_m,
-                 .window = window ? &*window : nullptr,
-                 .window_shown = window && !args.headless,
-                 .recorder = recorder ? &*recorder : nullptr,
-                 .state_log = state_log ? &state_log->stream() : nullptr,
-                 .before_frame = [&](std::int64_t frame) {
-                   // A visitor at the window drags the can with the mouse (button held).
-                   if (window && !args.headless)
-                     demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable()
-                                                                 : std::nullopt);
-                   const sim::World& world = pipeline->world();
-                   for (int k = 0; k < world.kobito_count(); ++k)
-                     T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
-                   (*source)->SetCanPose(demo_world.Update(double(frame) / scene->motion.fps,
-                                                           T_table_kobitos));
-                 }});
+  LiveLoop loop(
+      {.source_name = "synthetic camera",
+       .real_time = !args.headless,
+       .max_frames = frames,
+       .timing_every_s = inst->def.log.timing_every_s},
+      {.source = source->get(),
+       .detector = &*detector,
+       .tracker = &tracker,
+       .pipeline = &*pipeline,
+       .log = &*log,
+       .can_edge_m = inst->sim.world.can_size_m,
+       .window = window ? &*window : nullptr,
+       .window_shown = window && !args.headless,
+       .recorder = recorder ? &*recorder : nullptr,
+       .state_log = state_log ? &state_log->stream() : nullptr,
+       .before_frame = [&](std::int64_t frame) {
+         // A visitor at the window drags the can with the mouse (button held).
+         if (window && !args.headless)
+           demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable() : std::nullopt);
+         const sim::World& world = pipeline->world();
+         for (int k = 0; k < world.kobito_count(); ++k)
+           T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
+         (*source)->SetCanPose(
+             demo_world.Update(double(frame) / scene->motion.fps, T_table_kobitos));
+       }});
   auto ran = loop.Run();
   if (state_log) {
     if (auto committed = state_log->Commit(); !committed)

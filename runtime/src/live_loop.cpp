@@ -60,17 +60,16 @@ DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr
     if (timing.ns[size_t(s)] != FrameTiming::kNone)
       scratch.timing.push_back({StageName(Stage(s)), double(timing.ns[size_t(s)]) * 1e-6});
   const bool known = out.camera_known;
-  const auto kobitos = known ? std::span<const KobitoDraw>(scratch.draws)
-                             : std::span<const KobitoDraw>();
-  return window.Draw({.frame = View(image),
-                      .T_camera_table = known ? tr::Inverse(out.T_table_camera) : Pose{},
-                      .T_table_can = out.prop.T_table_can,
-                      .can_edge_m = can_edge_m,
-                      .can_present = known && out.prop.tracked,
-                      .kobitos = kobitos,
-                      .overlay = {.tags = scratch.tags,
-                                  .labels = scratch.labels,
-                                  .timing = scratch.timing}});
+  const auto kobitos =
+      known ? std::span<const KobitoDraw>(scratch.draws) : std::span<const KobitoDraw>();
+  return window.Draw(
+      {.frame = View(image),
+       .T_camera_table = known ? tr::Inverse(out.T_table_camera) : Pose{},
+       .T_table_can = out.prop.T_table_can,
+       .can_edge_m = can_edge_m,
+       .can_present = known && out.prop.tracked,
+       .kobitos = kobitos,
+       .overlay = {.tags = scratch.tags, .labels = scratch.labels, .timing = scratch.timing}});
 }
 
 LiveLoop::LiveLoop(LiveLoopSettings settings, LiveLoopParts parts)

@@ -13,9 +13,9 @@
 #include <regex>
 
 #include "../run_kobito.hpp"
-#include "layout_fixture.hpp"
 #include "kobito/calibration/synthetic_capture.hpp"
 #include "kobito/tracking/tag_track.hpp"
+#include "layout_fixture.hpp"
 
 namespace kobito::calibration {
 namespace {

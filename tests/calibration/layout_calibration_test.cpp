@@ -10,8 +10,8 @@
 #include <fstream>
 #include <glm/gtx/quaternion.hpp>
 
-#include "layout_fixture.hpp"
 #include "kobito/calibration/synthetic_capture.hpp"
+#include "layout_fixture.hpp"
 
 namespace kobito::calibration {
 namespace {

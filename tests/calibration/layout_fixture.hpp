@@ -1,4 +1,5 @@
-// Shared by the layout calibration tests: the default settings, perturbed layouts, layout comparison.
+// Shared by the layout calibration tests: the default settings, perturbed layouts, layout
+// comparison.
 #pragma once
 
 #include <gtest/gtest.h>

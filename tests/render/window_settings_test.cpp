@@ -73,9 +73,9 @@ TEST(WindowSettings, LightBelowTableIsRejected) {
 }
 
 TEST(WindowSettings, OverlayColourOutOfRangeNamesTheField) {
-  const auto path =
-      WriteTemp("overlay_window.toml", Replace(DefaultText(), "tag_colour = [1.0, 0.85, 0.0]",
-                                               "tag_colour = [1.0, 85, 0.0]"));
+  const auto path = WriteTemp(
+      "overlay_window.toml",
+      Replace(DefaultText(), "tag_colour = [1.0, 0.85, 0.0]", "tag_colour = [1.0, 85, 0.0]"));
   auto s = LoadWindowSettings(path);
   ASSERT_FALSE(s);
   const std::string msg = s.error().message();

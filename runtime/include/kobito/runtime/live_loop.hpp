@@ -83,8 +83,8 @@ class LiveLoop {
   // written (the error names it); a lost camera is not an error.
   Result<LiveLoopResult> Run();
 
-  const FrameTiming& last_timing() const { return timing_; }  // the last frame's
-  const TimingStats& timing() const { return total_; }        // every frame's
+  const FrameTiming& last_timing() const { return timing_; }    // the last frame's
+  const TimingStats& timing() const { return total_; }          // every frame's
   const tracking::Frame& last_frame() const { return frame_; }  // the last frame taken
 
  private:
@@ -102,7 +102,7 @@ class LiveLoop {
 // posture, action and keyframe-space point, and `timing` (the stages measured so far).
 DrawStats DrawTracked(KobitoWindow& window, const tracking::GrayImage& image,
                       const tracking::TrackOutput& out, const Pipeline& pipeline, double can_edge_m,
-                      std::span<const tracking::TagDetection> detections,
-                      const FrameTiming& timing, DrawScratch& scratch);
+                      std::span<const tracking::TagDetection> detections, const FrameTiming& timing,
+                      DrawScratch& scratch);
 
 }  // namespace kobito::runtime
