@@ -15,7 +15,6 @@
 #include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
-#include "kobito/runtime/state_log.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -76,19 +75,10 @@ int RunDemo(const DemoArgs& args) {
     window = std::move(*created);
     window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
-  std::optional<tr::TagTrackWriter> recorder;
-  if (!args.record.empty()) {
-    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(def));
-    if (!created) return fail(kExitBadInput, created.error().message());
-    recorder = std::move(*created);
-  }
-  std::optional<PartialFile> state_log;
-  if (!args.out.empty()) {
-    auto created = PartialFile::Create(args.out, "the state log");
-    if (!created) return fail(kExitBadInput, created.error().message());
-    state_log.emplace(std::move(*created));
-    state_log->stream() << StateLogHeader("demo", pipeline->world(), 0) << '\n';
-  }
+  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
+  if (!outputs) return fail(kExitBadInput, outputs.error().message());
+  std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
+  std::optional<PartialFile>& state_log = outputs->state_log;
 
   tr::Tracker tracker(def);
   const auto frames = std::int64_t(std::llround(args.seconds * scene->motion.fps));

@@ -4,6 +4,7 @@
 #include <csignal>
 #include <thread>
 
+#include "kobito/runtime/state_log.hpp"
 #include "kobito/tracking/projection.hpp"
 
 namespace kobito::runtime {
@@ -37,6 +38,24 @@ class StopSignals {
 double Seconds(StampNs ns) { return double(ns) * 1e-9; }
 
 }  // namespace
+
+Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
+                                    const std::string& state_log_file, const tr::TrackingDef& def,
+                                    const sim::World& world) {
+  LoopOutputs outputs;
+  if (!record_file.empty()) {
+    auto created = tr::TagTrackWriter::Create(record_file, tr::HeaderFor(def));
+    if (!created) return std::unexpected(created.error());
+    outputs.recorder = std::move(*created);
+  }
+  if (!state_log_file.empty()) {
+    auto created = PartialFile::Create(state_log_file, "the state log");
+    if (!created) return std::unexpected(created.error());
+    outputs.state_log.emplace(std::move(*created));
+    outputs.state_log->stream() << StateLogHeader("demo", world, 0) << '\n';
+  }
+  return outputs;
+}
 
 DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr::TrackOutput& out,
                       const Pipeline& pipeline, double can_edge_m,

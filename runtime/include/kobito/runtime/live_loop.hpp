@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "kobito/runtime/frame_timing.hpp"
 #include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/logger.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -57,6 +59,17 @@ struct LiveLoopParts {
   // its world here (the synthetic can, a visitor, a dragged can) before the camera films it.
   std::function<void(std::int64_t frame)> before_frame = {};
 };
+
+// The loop's optional outputs, written while it runs: the tag track (--record) and the state log
+// (--out, committed by the caller when the run ends).
+struct LoopOutputs {
+  std::optional<tracking::TagTrackWriter> recorder;
+  std::optional<PartialFile> state_log;
+};
+// Opens the outputs asked for (an empty path: not written); the state log gets its header line.
+Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
+                                    const std::string& state_log_file,
+                                    const tracking::TrackingDef& def, const sim::World& world);
 
 // What DrawTracked fills per frame for the window and its debug overlay; sized on first use, so
 // steady-state frames do not allocate.
