@@ -14,6 +14,7 @@ kobito_module(calibration SOURCES
   src/layout_calibration.cpp
   src/synthetic_capture.cpp
   src/site_calibration.cpp
-  src/actuator_calibration.cpp)
+  src/actuator_calibration.cpp
+  src/display_calibration.cpp)
 target_link_libraries(kobito_calibration PUBLIC kobito::config kobito::tracking
                       PRIVATE kobito::tracking_cv kobito_opencv Ceres::ceres)

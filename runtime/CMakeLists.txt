@@ -14,6 +14,8 @@ kobito_module(runtime SOURCES
   src/cmd_calibrate_layout.cpp
   src/cmd_calibrate_check.cpp
   src/cmd_calibrate_actuator.cpp
+  src/cmd_calibrate_display.cpp
+  src/display_calibration.cpp
   src/state_log.cpp
   src/sim_stats.cpp
   src/kobito_poses.cpp

@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 #include <sstream>
 
+#include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/reader.hpp"
 
 namespace kobito::calibration {
@@ -150,42 +151,11 @@ Result<ActuatorCalibrationDef> LoadActuatorCalibrationDef(const std::filesystem:
 
 Result<void> SaveActuatorSection(const std::filesystem::path& file, const Pose& T,
                                  std::string_view comment) {
-  // Text, not a TOML round trip: the rest of the file keeps its comments and layout.
-  std::string kept;
-  std::error_code ec;
-  if (std::filesystem::exists(file, ec)) {
-    std::ifstream in(file);
-    if (!in) return Fail(file.string(), "cannot read the calibration file");
-    std::string line;
-    bool in_actuator = false;
-    while (std::getline(in, line)) {
-      const size_t start = line.find_first_not_of(" \t");
-      const std::string_view head =
-          start == std::string::npos ? std::string_view{} : std::string_view(line).substr(start);
-      if (head.starts_with('[')) {
-        const size_t close = head.find(']');
-        std::string name(head.substr(1, close == std::string::npos ? 0 : close - 1));
-        name.erase(std::remove_if(name.begin(), name.end(), [](char c) { return c == ' '; }),
-                   name.end());
-        in_actuator = name == "actuator" || name.starts_with("actuator.");
-      }
-      if (!in_actuator) kept += line + '\n';
-    }
-    while (kept.ends_with("\n\n")) kept.pop_back();
-    if (!kept.empty()) kept += '\n';
-  }
-  const std::string section = fmt::format(
-      "[actuator]\n# {}\np = [{:.6f}, {:.6f}, {:.6f}]\nq = [{:.9f}, {:.9f}, {:.9f}, {:.9f}]\n",
-      comment, T.p.x, T.p.y, T.p.z, T.q.w, T.q.x, T.q.y, T.q.z);
-  const std::filesystem::path partial = file.string() + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out << kept << section;
-    if (!out.flush()) return Fail(file.string(), "cannot write the calibration file");
-  }
-  std::filesystem::rename(partial, file, ec);
-  if (ec) return Fail(file.string(), fmt::format("cannot replace the file: {}", ec.message()));
-  return {};
+  return SaveSiteSection(
+      file, "actuator",
+      fmt::format(
+          "[actuator]\n# {}\np = [{:.6f}, {:.6f}, {:.6f}]\nq = [{:.9f}, {:.9f}, {:.9f}, {:.9f}]\n",
+          comment, T.p.x, T.p.y, T.p.z, T.q.w, T.q.x, T.q.y, T.q.z));
 }
 
 }  // namespace kobito::calibration

@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 #include "kobito/config/reader.hpp"
 
@@ -194,6 +195,41 @@ Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def) {
   applied.table = site.table;
   if (auto ok = tracking::CheckLayouts(applied, site.file.string()); !ok) return ok;
   def = std::move(applied);
+  return {};
+}
+
+Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
+                             std::string_view section) {
+  std::string kept;
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec)) {
+    std::ifstream in(file);
+    if (!in) return Fail(file.string(), "cannot read the calibration file");
+    std::string line;
+    bool in_section = false;
+    while (std::getline(in, line)) {
+      const size_t start = line.find_first_not_of(" \t");
+      const std::string_view head =
+          start == std::string::npos ? std::string_view{} : std::string_view(line).substr(start);
+      if (head.starts_with('[')) {
+        const size_t close = head.find(']');
+        std::string table(head.substr(1, close == std::string::npos ? 0 : close - 1));
+        std::erase(table, ' ');
+        in_section = table == name || table.starts_with(std::string(name) + ".");
+      }
+      if (!in_section) kept += line + '\n';
+    }
+    while (kept.ends_with("\n\n")) kept.pop_back();
+    if (!kept.empty()) kept += '\n';
+  }
+  const std::filesystem::path partial = file.string() + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out << kept << section;
+    if (!out.flush()) return Fail(file.string(), "cannot write the calibration file");
+  }
+  std::filesystem::rename(partial, file, ec);
+  if (ec) return Fail(file.string(), fmt::format("cannot replace the file: {}", ec.message()));
   return {};
 }
 

@@ -11,6 +11,7 @@ void AddCalibrateCommand(CLI::App& app, int& exit_code) {
   AddCalibrateLayoutCommand(*calibrate, exit_code);
   AddCalibrateCheckCommand(*calibrate, exit_code);
   AddCalibrateActuatorCommand(*calibrate, exit_code);
+  AddCalibrateDisplayCommand(*calibrate, exit_code);
 }
 
 }  // namespace kobito::runtime

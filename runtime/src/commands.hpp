@@ -27,6 +27,7 @@ void AddCalibrateCameraCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateLayoutCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateCheckCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateActuatorCommand(CLI::App& calibrate, int& exit_code);
+void AddCalibrateDisplayCommand(CLI::App& calibrate, int& exit_code);
 
 // --config FILE of demo, run and replay: the installation config (docs/installation.md).
 inline void AddConfigOption(CLI::App& cmd, std::string& config) {

@@ -15,6 +15,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include "lens_warp.hpp"
 #include "overlay.hpp"
@@ -33,6 +34,17 @@ bool g_glfw_started = false;
 
 void OnGlfwError(int code, const char* text) {
   g_glfw_error = fmt::format("{} (GLFW 0x{:x})", text, code);
+}
+
+Result<void> StartGlfw() {
+  glfwSetErrorCallback(OnGlfwError);
+  g_glfw_error = "no message from GLFW";
+  if (!g_glfw_started) {
+    if (!glfwInit()) return Fail("Kobito Window", "cannot start GLFW: " + g_glfw_error);
+    g_glfw_started = true;
+    std::atexit(glfwTerminate);
+  }
+  return {};
 }
 
 bool AnyOn(const OverlayToggles& t) { return !(t == OverlayToggles{}); }
@@ -102,14 +114,15 @@ struct KobitoWindow::Impl {
   glm::dmat4 projection{1.0};
   double kernel_uv = 0;
 
-  gl::Program depth, kobito, catcher, composite;
+  gl::Program depth, kobito, catcher, composite, present;
   struct {
     GLint depth_clip, kobito_clip, kobito_normal, kobito_colour, kobito_light, kobito_ambient;
     GLint catcher_clip, catcher_shadow, catcher_map, catcher_kernel, catcher_darkness, catcher_bias;
     GLint composite_output, composite_buffer, composite_cg;
+    GLint present_uv, present_height, present_image;
   } u{};
 
-  gl::VertexArray mesh_vao, catcher_vao, warp_vao;
+  gl::VertexArray mesh_vao, catcher_vao, warp_vao, present_vao;
   gl::Buffer mesh_vbo, mesh_ibo, catcher_vbo, warp_vbo, warp_ibo;
   std::vector<IndexRange> joint_ranges;  // per joint; count 0: no geometry
   IndexRange cube;                       // unit cube for the can
@@ -117,6 +130,9 @@ struct KobitoWindow::Impl {
 
   gl::Texture shadow_map, cg_colour, cg_depth, output_colour;
   gl::Framebuffer shadow_fbo, cg_fbo, output_fbo;
+  gl::Texture screen_colour;  // ReadBackScreen's off-screen framebuffer, made on first use
+  gl::Framebuffer screen_fbo;
+  glm::ivec2 screen_size_px{0};
   std::vector<std::uint8_t> background_bgra;  // scratch: the frame as B, G, R, A
 
   std::vector<glm::dmat4> T_body_joint;  // scratch, joint count
@@ -140,11 +156,11 @@ struct KobitoWindow::Impl {
     // GL objects go before their context.
     if (window) glfwMakeContextCurrent(window);
     overlay.reset();
-    depth = {}, kobito = {}, catcher = {}, composite = {};
-    mesh_vao = {}, catcher_vao = {}, warp_vao = {};
+    depth = {}, kobito = {}, catcher = {}, composite = {}, present = {};
+    mesh_vao = {}, catcher_vao = {}, warp_vao = {}, present_vao = {};
     mesh_vbo = {}, mesh_ibo = {}, catcher_vbo = {}, warp_vbo = {}, warp_ibo = {};
     shadow_map = {}, cg_colour = {}, cg_depth = {}, output_colour = {};
-    shadow_fbo = {}, cg_fbo = {}, output_fbo = {};
+    shadow_fbo = {}, cg_fbo = {}, output_fbo = {}, screen_colour = {}, screen_fbo = {};
     if (window) glfwDestroyWindow(window);
   }
 
@@ -159,6 +175,8 @@ struct KobitoWindow::Impl {
   void UploadBackground(const FrameView& frame);
   template <class DrawJoint>
   void ForEachJoint(const SceneView& scene, DrawJoint&& draw_joint);
+  glm::ivec2 FramebufferSize() const;
+  void DrawScreen(GLuint framebuffer, glm::ivec2 size_px);
   void Present();
   std::optional<glm::dvec2> CursorPixel() const;
   void UpdatePointer();
@@ -194,18 +212,24 @@ void KobitoWindow::Impl::OnMouseButton(GLFWwindow* window, int button, int actio
   }
 }
 
-// The image pixel under the cursor, through the letterbox Present draws into.
+glm::ivec2 KobitoWindow::Impl::FramebufferSize() const {
+  glm::ivec2 size(0);
+  glfwGetFramebufferSize(window, &size.x, &size.y);
+  return size;
+}
+
+// The image pixel under the cursor, through the display mapping Present draws with.
 std::optional<glm::dvec2> KobitoWindow::Impl::CursorPixel() const {
   double x = 0, y = 0;
   glfwGetCursorPos(window, &x, &y);
-  int w = 0, h = 0, fb_w = 0, fb_h = 0;
+  int w = 0, h = 0;
   glfwGetWindowSize(window, &w, &h);
-  glfwGetFramebufferSize(window, &fb_w, &fb_h);
+  const glm::ivec2 fb = FramebufferSize();
   if (w <= 0 || h <= 0) return std::nullopt;
   const glm::ivec2 image(camera.width_px, camera.height_px);
   // Cursor positions are in screen coordinates, which differ from pixels on HiDPI displays.
-  return ImagePixelAt(FitImage(image, {fb_w, fb_h}), image,
-                      {x * fb_w / double(w), y * fb_h / double(h)});
+  return ImagePixelAt(ScreenFromImage(settings.display, image, fb), image,
+                      {x * fb.x / double(w), y * fb.y / double(h)});
 }
 
 // While the button is held the cursor is followed beyond the window (X grabs the pointer then).
@@ -227,7 +251,11 @@ Result<void> KobitoWindow::Impl::BuildPrograms() {
   if (!c) return std::unexpected(c.error());
   auto m = gl::BuildProgram("composite", shaders::kCompositeVertex, shaders::kCompositeFragment);
   if (!m) return std::unexpected(m.error());
+  auto p = gl::BuildProgram("present", shaders::kPresentVertex, shaders::kPresentFragment);
+  if (!p) return std::unexpected(p.error());
   depth = std::move(*d), kobito = std::move(*k), catcher = std::move(*c), composite = std::move(*m);
+  present = std::move(*p);
+  present_vao = gl::MakeVertexArray();
   u.depth_clip = glGetUniformLocation(depth.get(), "u_clip_from_object");
   u.kobito_clip = glGetUniformLocation(kobito.get(), "u_clip_from_object");
   u.kobito_normal = glGetUniformLocation(kobito.get(), "u_camera_from_object");
@@ -243,6 +271,9 @@ Result<void> KobitoWindow::Impl::BuildPrograms() {
   u.composite_output = glGetUniformLocation(composite.get(), "u_output_size");
   u.composite_buffer = glGetUniformLocation(composite.get(), "u_buffer_size");
   u.composite_cg = glGetUniformLocation(composite.get(), "u_cg");
+  u.present_uv = glGetUniformLocation(present.get(), "u_uv_from_screen");
+  u.present_height = glGetUniformLocation(present.get(), "u_screen_height");
+  u.present_image = glGetUniformLocation(present.get(), "u_image");
   return {};
 }
 
@@ -512,22 +543,48 @@ void KobitoWindow::Impl::DrawCgRows(const SceneView& scene, const glm::dmat4& T_
                  reinterpret_cast<void*>(per_row * size_t(first) * sizeof(uint32_t)));
 }
 
-void KobitoWindow::Impl::Present() {
-  int fb_w = 0, fb_h = 0;
-  glfwGetFramebufferSize(window, &fb_w, &fb_h);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-  glViewport(0, 0, fb_w, fb_h);
+// The output image through the display mapping into `framebuffer` (0: the window's).
+void KobitoWindow::Impl::DrawScreen(GLuint framebuffer, glm::ivec2 size_px) {
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
+  glViewport(0, 0, size_px.x, size_px.y);
+  const glm::ivec2 image(camera.width_px, camera.height_px);
+  const glm::dmat3 screen_from_image = ScreenFromImage(settings.display, image, size_px);
   glClearColor(0, 0, 0, 1);
   glClear(GL_COLOR_BUFFER_BIT);
-  // Fit, keeping the aspect ratio; the image's row 0 goes to the top of the window (GL rows
-  // count from the bottom).
-  const Letterbox box = FitImage({camera.width_px, camera.height_px}, {fb_w, fb_h});
-  const int top = fb_h - box.origin_px.y;
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, output_fbo.get());
-  glBlitFramebuffer(0, 0, camera.width_px, camera.height_px, box.origin_px.x, top,
-                    box.origin_px.x + box.size_px.x, top - box.size_px.y, GL_COLOR_BUFFER_BIT,
-                    GL_LINEAR);
+  if (!(std::abs(glm::determinant(screen_from_image)) > 0)) return;  // minimised
+  const glm::dmat3 uv_from_screen = glm::dmat3(1.0 / image.x, 0, 0, 0, 1.0 / image.y, 0, 0, 0, 1) *
+                                    glm::inverse(screen_from_image);
+  glUseProgram(present.get());
+  glUniformMatrix3fv(u.present_uv, 1, GL_FALSE, glm::value_ptr(glm::mat3(uv_from_screen)));
+  glUniform1f(u.present_height, static_cast<float>(size_px.y));
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, output_colour.get());
+  glUniform1i(u.present_image, 0);
+  glBindVertexArray(present_vao.get());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+void KobitoWindow::Impl::Present() {
+  DrawScreen(0, FramebufferSize());
   glfwSwapBuffers(window);
+}
+
+Result<std::vector<MonitorInfo>> ListMonitors() {
+  if (auto ok = StartGlfw(); !ok) return std::unexpected(ok.error());
+  int count = 0;
+  GLFWmonitor** monitors = glfwGetMonitors(&count);
+  GLFWmonitor* primary = glfwGetPrimaryMonitor();
+  std::vector<MonitorInfo> out;
+  for (int i = 0; i < count; ++i) {
+    const GLFWvidmode* mode = glfwGetVideoMode(monitors[i]);
+    const char* name = glfwGetMonitorName(monitors[i]);
+    out.push_back({.index = i,
+                   .name = name ? name : "",
+                   .mode_px = mode ? glm::ivec2(mode->width, mode->height) : glm::ivec2(0),
+                   .refresh_hz = mode ? mode->refreshRate : 0,
+                   .primary = monitors[i] == primary});
+  }
+  return out;
 }
 
 KobitoWindow::KobitoWindow(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -539,13 +596,7 @@ Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
                                           const tracking::CameraModel& camera,
                                           const animation::Model& model, glm::dvec2 table_size_m,
                                           Presentation presentation) {
-  glfwSetErrorCallback(OnGlfwError);
-  g_glfw_error = "no message from GLFW";
-  if (!g_glfw_started) {
-    if (!glfwInit()) return Fail("Kobito Window", "cannot start GLFW: " + g_glfw_error);
-    g_glfw_started = true;
-    std::atexit(glfwTerminate);
-  }
+  if (auto ok = StartGlfw(); !ok) return std::unexpected(ok.error());
   auto impl = std::make_unique<Impl>();
   impl->presentation = presentation;
   impl->settings = settings;
@@ -763,6 +814,34 @@ void KobitoWindow::ReadBack(ColorImage& out) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, m.output_fbo.get());
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, out.width_px, out.height_px, GL_BGR, GL_UNSIGNED_BYTE, out.bgr.data());
+}
+
+void KobitoWindow::ReadBackScreen(ColorImage& out) {
+  Impl& m = *impl_;
+  glfwMakeContextCurrent(m.window);
+  const glm::ivec2 size = m.FramebufferSize();
+  if (size != m.screen_size_px && size.x > 0 && size.y > 0) {
+    m.screen_colour = MakeTarget(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, size, GL_NEAREST);
+    m.screen_fbo = gl::MakeFramebuffer();
+    glBindFramebuffer(GL_FRAMEBUFFER, m.screen_fbo.get());
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
+                           m.screen_colour.get(), 0);
+    m.screen_size_px = size;
+  }
+  out.width_px = m.screen_size_px.x;
+  out.height_px = m.screen_size_px.y;
+  out.bgr.resize(size_t(out.width_px) * out.height_px * 3);
+  if (out.bgr.empty()) return;
+  m.DrawScreen(m.screen_fbo.get(), m.screen_size_px);
+  // GL rows count from the bottom; the image's from the top.
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.screen_fbo.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, out.width_px, out.height_px, GL_BGR, GL_UNSIGNED_BYTE, out.bgr.data());
+  const size_t row = size_t(out.width_px) * 3;
+  for (int y = 0; y < out.height_px / 2; ++y)
+    std::swap_ranges(out.bgr.begin() + std::ptrdiff_t(row * y),
+                     out.bgr.begin() + std::ptrdiff_t(row * (y + 1)),
+                     out.bgr.begin() + std::ptrdiff_t(row * (out.height_px - 1 - y)));
 }
 
 Result<void> KobitoWindow::SaveScreenshot(const std::filesystem::path& png_file) const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/matrix.hpp>
 
 #include "kobito/tracking/projection.hpp"
 
@@ -14,12 +15,61 @@ Letterbox FitImage(glm::ivec2 image_px, glm::ivec2 framebuffer_px) {
   return {(framebuffer_px - size) / 2, size};
 }
 
-std::optional<glm::dvec2> ImagePixelAt(const Letterbox& box, glm::ivec2 image_px,
+glm::dmat3 ScreenFromImage(const DisplayMapping& d, glm::ivec2 image_px,
+                           glm::ivec2 framebuffer_px) {
+  if (framebuffer_px.x <= 0 || framebuffer_px.y <= 0) return glm::dmat3(0.0);
+  const glm::dmat3 half(1, 0, 0, 0, 1, 0, 0.5, 0.5, 1);  // pixel centres -> edge positions
+  if (d.fill == DisplayMapping::Fill::kHomography) {
+    glm::dmat3 m = half * d.screen_from_image * glm::inverse(half);
+    // Positive w at the image's centre, so inside is where w > 0 (the shader tests that).
+    if ((m * glm::dvec3(glm::dvec2(image_px) / 2.0, 1.0)).z < 0) m = -m;
+    return m;
+  }
+  // The image turned clockwise, then mirrored, in a box of the turned size at the origin.
+  const glm::dvec2 img(image_px);
+  const bool quarter = d.rotation_deg == 90 || d.rotation_deg == 270;
+  const glm::dvec2 turned = quarter ? glm::dvec2(img.y, img.x) : img;
+  glm::dmat3 turn(1.0);  // columns: the image's x axis, y axis, origin
+  switch (d.rotation_deg) {
+    case 90:
+      turn = glm::dmat3(0, 1, 0, -1, 0, 0, img.y, 0, 1);
+      break;
+    case 180:
+      turn = glm::dmat3(-1, 0, 0, 0, -1, 0, img.x, img.y, 1);
+      break;
+    case 270:
+      turn = glm::dmat3(0, -1, 0, 1, 0, 0, 0, img.x, 1);
+      break;
+    default:
+      break;
+  }
+  const glm::dmat3 mirror(d.mirror_x ? -1 : 1, 0, 0, 0, d.mirror_y ? -1 : 1, 0,
+                          d.mirror_x ? turned.x : 0, d.mirror_y ? turned.y : 0, 1);
+  glm::dvec2 origin, size;
+  if (d.fill == DisplayMapping::Fill::kFit) {
+    // FitImage's whole pixels, as the letterbox has always been drawn.
+    const Letterbox box = FitImage(glm::ivec2(turned), framebuffer_px);
+    origin = box.origin_px, size = box.size_px;
+  } else {
+    const glm::dvec2 fb(framebuffer_px);
+    size = turned * std::max(fb.x / turned.x, fb.y / turned.y);
+    origin = (fb - size) / 2.0;
+  }
+  const glm::dmat3 place(size.x / turned.x, 0, 0, 0, size.y / turned.y, 0, origin.x, origin.y, 1);
+  return place * mirror * turn;
+}
+
+glm::dvec2 ScreenPosOf(const glm::dmat3& m, glm::dvec2 px) {
+  const glm::dvec3 p = m * glm::dvec3(px + 0.5, 1.0);
+  return glm::dvec2(p) / p.z;
+}
+
+std::optional<glm::dvec2> ImagePixelAt(const glm::dmat3& m, glm::ivec2 image_px,
                                        glm::dvec2 framebuffer_pos) {
-  if (box.size_px.x <= 0 || box.size_px.y <= 0) return std::nullopt;
-  // The blit maps the drawn rectangle linearly onto the image's pixel edges.
-  const glm::dvec2 image_pos = (framebuffer_pos - glm::dvec2(box.origin_px)) *
-                               glm::dvec2(image_px) / glm::dvec2(box.size_px);
+  if (!(std::abs(glm::determinant(m)) > 0)) return std::nullopt;
+  const glm::dvec3 p = glm::inverse(m) * glm::dvec3(framebuffer_pos, 1.0);
+  if (!(p.z > 0)) return std::nullopt;
+  const glm::dvec2 image_pos = glm::dvec2(p) / p.z;
   if (!(image_pos.x >= 0 && image_pos.y >= 0 && image_pos.x < image_px.x &&
         image_pos.y < image_px.y))
     return std::nullopt;

@@ -1,13 +1,15 @@
-// From a window position to the table: the letterbox that Present draws the image into, and the
-// undistorted ray through an image pixel met with the table plane. Internal to runtime/window;
-// pure math, so unit tests need no window.
+// From a window position to the table: the display mapping that Present draws the image through,
+// and the undistorted ray through an image pixel met with the table plane. Internal to
+// runtime/window; pure math, so unit tests need no window.
 #pragma once
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <optional>
 
 #include "kobito/config/types.hpp"
+#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 
 namespace kobito::runtime {
@@ -20,9 +22,17 @@ struct Letterbox {
 };
 Letterbox FitImage(glm::ivec2 image_px, glm::ivec2 framebuffer_px);
 
-// The image pixel (OpenCV: (0, 0) is the centre of the top-left pixel) shown at a framebuffer
-// position (continuous: (0, 0) is the framebuffer's top-left corner); none in the bars.
-std::optional<glm::dvec2> ImagePixelAt(const Letterbox& box, glm::ivec2 image_px,
+// The display mapping as one projective map from image positions to framebuffer positions, both
+// continuous from the top-left corner, y down ((0, 0) is the image's top-left pixel's corner).
+// kFit with no rotation is FitImage's letterbox. A framebuffer of no size gives the zero matrix.
+glm::dmat3 ScreenFromImage(const DisplayMapping& display, glm::ivec2 image_px,
+                           glm::ivec2 framebuffer_px);
+
+// Where the centre of image pixel `px` (OpenCV: (0, 0) is the top-left pixel's centre) is shown.
+glm::dvec2 ScreenPosOf(const glm::dmat3& screen_from_image, glm::dvec2 px);
+
+// The image pixel (OpenCV) shown at a framebuffer position; none outside the image.
+std::optional<glm::dvec2> ImagePixelAt(const glm::dmat3& screen_from_image, glm::ivec2 image_px,
                                        glm::dvec2 framebuffer_pos);
 
 // The ideal pinhole point (x/z, y/z) of the ray the camera images at `px`: the inverse of

@@ -91,4 +91,23 @@ out vec4 o_colour;
 void main() { o_colour = texture(u_cg, v_buffer_uv); }
 )";
 
+// The drawn image onto the framebuffer through the display mapping: one triangle covering the
+// framebuffer, each fragment looking up its image position (black outside the image).
+inline constexpr std::string_view kPresentVertex = R"(#version 330 core
+const vec2 k_corners[3] = vec2[3](vec2(-1.0, -1.0), vec2(3.0, -1.0), vec2(-1.0, 3.0));
+void main() { gl_Position = vec4(k_corners[gl_VertexID], 0.0, 1.0); }
+)";
+inline constexpr std::string_view kPresentFragment = R"(#version 330 core
+uniform mat3 u_uv_from_screen;  // framebuffer position (y down) to image uv (row 0 at v = 0)
+uniform float u_screen_height;
+uniform sampler2D u_image;
+out vec4 o_colour;
+void main() {
+  vec3 p = u_uv_from_screen * vec3(gl_FragCoord.x, u_screen_height - gl_FragCoord.y, 1.0);
+  vec2 uv = p.xy / p.z;
+  bool inside = p.z > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThan(uv, vec2(1.0)));
+  o_colour = inside ? vec4(texture(u_image, uv).rgb, 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
+}
+)";
+
 }  // namespace kobito::runtime::shaders

@@ -10,3 +10,12 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 kobito_test(render_tests LABEL render
   SOURCES render_scene.cpp render_test.cpp overlay_test.cpp
   LIBS kobito::window kobito_opencv PkgConfig::IMGUI glfw)
+
+# The display calibration (docs/calibration.md, "Display"): the mappings on the screen, the blink
+# test on a synthetic delayed loop, and `kobito calibrate display`. Needs a display.
+kobito_test(display_tests LABEL render
+  SOURCES render_scene.cpp display_mapping_test.cpp blink_test.cpp calibrate_display_cli_test.cpp
+  LIBS kobito::runtime kobito_opencv PkgConfig::IMGUI glfw)
+target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime/window)
+target_compile_definitions(display_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(display_tests kobito)

@@ -39,7 +39,7 @@ TEST(Letterbox, FitsTheImageBetweenBars) {
 TEST(Letterbox, FramebufferPositionsMapToImagePixels) {
   const glm::ivec2 image(1280, 720);
   auto at = [&](glm::ivec2 framebuffer, glm::dvec2 pos) {
-    return ImagePixelAt(FitImage(image, framebuffer), image, pos);
+    return ImagePixelAt(ScreenFromImage({}, image, framebuffer), image, pos);
   };
   // 640x480: half scale, 60 px bars above and below.
   auto p = at({640, 480}, {320, 240});  // the framebuffer's centre is the image's
@@ -68,7 +68,7 @@ TEST(Letterbox, FramebufferPositionsMapToImagePixels) {
   ASSERT_TRUE(p);
   EXPECT_NEAR(p->x, 100.0, 1e-9);
   EXPECT_NEAR(p->y, 200.0, 1e-9);
-  EXPECT_FALSE(ImagePixelAt({}, image, {1, 1}));  // a minimised window
+  EXPECT_FALSE(at({0, 0}, {1, 1}));  // a minimised window
 }
 
 struct Scene {
@@ -129,6 +129,49 @@ TEST(PointerRay, OpenCvPixelOfATablePointComesBackToIt) {
   std::printf("pointer ray: %d table points, worst round trip %.2g mm\n", tested, worst_m * 1e3);
   EXPECT_GT(tested, 200);
   EXPECT_LT(worst_m, 0.5e-3);
+  EXPECT_LT(worst_m, 1e-6);
+}
+
+// Through every display mapping, the screen position the window draws a table point's pixel at
+// comes back through the pointer's inverse to that table point.
+TEST(PointerRay, EveryDisplayMappingRoundTripsToTheTable) {
+  const Scene s = DefaultScene();
+  const glm::ivec2 image(s.camera.width_px, s.camera.height_px);
+  std::vector<DisplayMapping> mappings;
+  for (int deg : {0, 90, 180, 270}) {
+    for (auto fill : {DisplayMapping::Fill::kFit, DisplayMapping::Fill::kCrop}) {
+      for (int mirror = 0; mirror < 3; ++mirror)
+        mappings.push_back(
+            {.fill = fill, .rotation_deg = deg, .mirror_x = mirror == 1, .mirror_y = mirror == 2});
+    }
+  }
+  mappings.push_back(
+      {.fill = DisplayMapping::Fill::kHomography,
+       .screen_from_image = glm::dmat3(0.6, -0.03, 1e-4, 0.05, 0.7, 5e-5, 40, 60, 1)});
+  double worst_px = 0, worst_m = 0;
+  int tested = 0;
+  for (const DisplayMapping& m : mappings) {
+    const glm::dmat3 M = ScreenFromImage(m, image, {1000, 800});
+    for (double y = 40; y < image.y; y += 160) {
+      for (double x = 40; x < image.x; x += 160) {
+        const glm::dvec2 screen = ScreenPosOf(M, {x, y});
+        if (screen.x < 0 || screen.y < 0 || screen.x >= 1000 || screen.y >= 800) continue;  // cut
+        const auto px = ImagePixelAt(M, image, screen);
+        ASSERT_TRUE(px) << m.rotation_deg << " " << x << " " << y;
+        worst_px = std::max(worst_px, glm::distance(*px, glm::dvec2(x, y)));
+        const auto table = TableUnderPixel(s.camera, s.T_camera_table, *px);
+        const auto want = TableUnderPixel(s.camera, s.T_camera_table, {x, y});
+        if (!want) continue;
+        ASSERT_TRUE(table);
+        worst_m = std::max(worst_m, glm::distance(*table, *want));
+        ++tested;
+      }
+    }
+  }
+  std::printf("display mappings: %d points, worst %.2g px, %.2g mm\n", tested, worst_px,
+              worst_m * 1e3);
+  EXPECT_GT(tested, 500);
+  EXPECT_LT(worst_px, 1e-6);
   EXPECT_LT(worst_m, 1e-6);
 }
 

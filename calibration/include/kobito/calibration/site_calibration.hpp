@@ -10,6 +10,7 @@
 #include <glm/vec2.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kobito/config/error.hpp"
@@ -80,5 +81,13 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
 // The site's camera model and layouts replace those of `def` (left unchanged on failure: a layout
 // of another family than the detector's, a tag id in both layouts).
 Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def);
+
+// Writes `section` (its `[name]` header first) into the TOML file `file`: an existing file keeps
+// everything but its old [name] table and that table's subtables (its comments and layout
+// too: text, not a TOML round trip) and gets the section at its end; a missing one gets just
+// the section. Written beside as .partial, then renamed. Each calibration command saves its own
+// table through this.
+Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
+                             std::string_view section);
 
 }  // namespace kobito::calibration

@@ -4,8 +4,9 @@
 //
 // Registration: the CG is rendered through the ideal pinhole of the camera model and then warped
 // by the model's plumb-bob distortion, so it lands on the raw (distorted) camera frame, which is
-// copied pixel for pixel. The drawn image has the camera's size; the window shows it scaled to
-// fit (letterboxed) and --screenshot saves it at the camera's size.
+// copied pixel for pixel. The drawn image has the camera's size; the window shows it through the
+// display mapping (WindowSettings::display: letterboxed by default, or cropped, rotated, mirrored,
+// or through a homography), and --screenshot saves it at the camera's size.
 //
 // The debug overlay (Dear ImGui, off by default) draws into the same image, so a screenshot
 // shows it only while it is on; docs/kobito-window.md "Debug overlay" lists its keys and layers.
@@ -17,6 +18,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
@@ -35,6 +37,23 @@
 #include "kobito/tracking/tracking_def.hpp"
 
 namespace kobito::runtime {
+
+// How the drawn image is shown on the window's framebuffer: the display calibration
+// (docs/kobito-window.md "Display mapping"; ApplyDisplay in display_calibration.hpp fills it from
+// the site file). The default is the letterbox.
+struct DisplayMapping {
+  enum class Fill {
+    kFit,         // the whole image, scaled to fit, between black bars
+    kCrop,        // the framebuffer filled, the image's overflow cut off
+    kHomography,  // through screen_from_image
+  };
+  Fill fill = Fill::kFit;
+  int rotation_deg = 0;  // kFit, kCrop: 0, 90, 180 or 270, the image turned clockwise
+  bool mirror_x = false, mirror_y = false;  // kFit, kCrop: flipped left-right, upside down
+  // kHomography: image pixels to framebuffer pixels (both OpenCV: (0, 0) is the top-left pixel's
+  // centre); holds any rotation or mirroring itself.
+  glm::dmat3 screen_from_image{1.0};
+};
 
 // config/default/window.toml.
 struct WindowSettings {
@@ -61,10 +80,23 @@ struct WindowSettings {
   glm::dvec3 tag_colour{1.0, 0.85, 0.0};
   glm::dvec3 floor_shape_colour{0.0, 0.9, 0.9};  // CharacterDef::floor_contact
   glm::dvec3 can_shape_colour{1.0, 0.3, 0.9};    // CharacterDef::can_contact
+  // Not in window.toml: the site calibration's [display] (ApplyDisplay).
+  DisplayMapping display;
 };
 
 // Reads window.toml; errors name file:line and field (unknown fields are errors).
 Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file);
+
+// A connected monitor, as GLFW reports it; `index` is WindowSettings::monitor.
+struct MonitorInfo {
+  int index = 0;
+  std::string name;
+  glm::ivec2 mode_px{0};  // the current video mode
+  int refresh_hz = 0;
+  bool primary = false;
+};
+// Fails with GLFW's message when there is no display.
+Result<std::vector<MonitorInfo>> ListMonitors();
 
 // An 8-bit camera frame: row-major without padding, 1 channel (grey) or 3 (B, G, R as OpenCV).
 struct FrameView {
@@ -167,6 +199,9 @@ class KobitoWindow {
   DrawStats Draw(const SceneView& scene);
   // The last drawn image (blocks until the GPU is done). `out` is resized on first use only.
   void ReadBack(ColorImage& out) const;
+  // What the window's framebuffer shows of the last drawn image, through settings.display: the
+  // framebuffer's size, black outside the image. Also for hidden windows (drawn off screen).
+  void ReadBackScreen(ColorImage& out);
   // Writes the last drawn image as PNG (beside the target, then renamed over it).
   Result<void> SaveScreenshot(const std::filesystem::path& png_file) const;
   // Processes window events (the overlay's keys among them) and updates the pointer; true once
@@ -181,8 +216,8 @@ class KobitoWindow {
   void SetCollisionShapes(const CharacterDef& character);
 
   // As of the last PollEvents, with the T_camera_table of the last Draw: where the ray through
-  // the cursor (window pixels -> image pixels through the letterbox -> undistorted ray) meets the
-  // table plane y = 0, in the table frame (metres; not limited to the table top). None when the
+  // the cursor (window pixels -> image pixels through the display mapping -> undistorted ray) meets
+  // the table plane y = 0, in the table frame (metres; not limited to the table top). None when the
   // cursor is outside the image or the window (unless held), the ray misses the plane, or nothing
   // was drawn yet.
   std::optional<glm::dvec3> PointerOnTable() const;
