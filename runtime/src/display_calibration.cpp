@@ -84,8 +84,9 @@ Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_p
       if (!status) return std::unexpected(status.error());
       if (*status == tracking::SourceStatus::kEnd)
         return Fail("camera", "the camera stopped during the blink test");
-      if (*status == tracking::SourceStatus::kFrame) break;
+      // Events every frame: the window stays responsive and Escape ends the test.
       if (window.PollEvents()) return Fail("Kobito Window", "closed before the blink test ended");
+      if (*status == tracking::SourceStatus::kFrame) break;
     }
     stamps.push_back(frame.stamp_ns);
     return {};
