@@ -1,8 +1,9 @@
 // A real camera (label `hardware`, never in CI): $KOBITO_CAMERA or /dev/video0 at the default
-// camera model's size gives frames with rising stamps.
+// camera model's size gives frames with rising stamps, and names itself.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 
 #include "fixture.hpp"
@@ -27,6 +28,14 @@ TEST(V4l2Hardware, RealCameraDeliversFramesWithRisingStamps) {
   ASSERT_EQ(stamps.size(), 10u);
   EXPECT_TRUE(std::ranges::is_sorted(stamps));
   EXPECT_EQ(f.image.width, d.tracking.camera.width_px);
+}
+
+TEST(V4l2Hardware, RealCameraHasACardName) {
+  const char* env = std::getenv("KOBITO_CAMERA");
+  auto id = QueryV4l2Identity(env ? env : "/dev/video0", *SystemV4l2Device());
+  ASSERT_TRUE(id) << id.error().message();
+  EXPECT_FALSE(id->card.empty());
+  std::printf("card '%s', serial '%s'\n", id->card.c_str(), id->serial.c_str());
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 #include <vector>
@@ -51,6 +53,20 @@ class SystemDevice final : public V4l2Device {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(
                std::chrono::steady_clock::now().time_since_epoch())
         .count();
+  }
+  // /dev/videoN (or a /dev/v4l/by-id link to it) -> /sys/class/video4linux/videoN/device, the
+  // USB interface; the USB device above it has the serial.
+  std::string UsbSerial(const std::string& path) override {
+    std::error_code ec;
+    const std::filesystem::path node = std::filesystem::canonical(path, ec);
+    if (ec) return "";
+    const std::filesystem::path interface = std::filesystem::canonical(
+        std::filesystem::path("/sys/class/video4linux") / node.filename() / "device", ec);
+    if (ec) return "";
+    std::ifstream in(interface.parent_path() / "serial");
+    std::string serial;
+    std::getline(in, serial);
+    return serial;
   }
 };
 
@@ -260,6 +276,17 @@ class V4l2Source final : public FrameSource {
 }  // namespace
 
 std::unique_ptr<V4l2Device> SystemV4l2Device() { return std::make_unique<SystemDevice>(); }
+
+Result<V4l2Identity> QueryV4l2Identity(const std::string& path, V4l2Device& device) {
+  const int fd = device.Open(path);
+  if (fd < 0) return Fail(path, fmt::format("cannot open the camera: {}", std::strerror(-fd)));
+  v4l2_capability cap{};
+  const int r = device.Ioctl(fd, VIDIOC_QUERYCAP, &cap);
+  device.Close(fd);
+  if (r < 0) return Fail(path, "not a V4L2 device (VIDIOC_QUERYCAP failed)");
+  const auto* card = reinterpret_cast<const char*>(cap.card);
+  return V4l2Identity{std::string(card, strnlen(card, sizeof cap.card)), device.UsbSerial(path)};
+}
 
 Result<std::unique_ptr<FrameSource>> OpenV4l2Source(const std::string& path,
                                                     const CameraModel& camera,

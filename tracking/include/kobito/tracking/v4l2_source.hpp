@@ -34,9 +34,20 @@ class V4l2Device {
   virtual void Unmap(void* address, std::size_t length) = 0;
   virtual void Sleep(int ms) = 0;
   virtual StampNs Now() = 0;  // steady_clock ns
+  // The USB serial number of the camera at `path` (sysfs); "" when it has none or is not USB.
+  virtual std::string UsbSerial(const std::string& path) = 0;
 };
 
 std::unique_ptr<V4l2Device> SystemV4l2Device();
+
+// Which physical camera is at a device path: what tells one camera from another of the model.
+struct V4l2Identity {
+  std::string card;    // VIDIOC_QUERYCAP's card name, as `v4l2-ctl --info` prints it
+  std::string serial;  // USB serial number; "" when the camera has none
+};
+
+// Opens `path` briefly (without streaming) to ask it; an error names the path.
+Result<V4l2Identity> QueryV4l2Identity(const std::string& path, V4l2Device& device);
 
 // Opens `path` (e.g. /dev/video0) at the camera model's size. Failing to open it now is an error
 // (a camera absent at start is a configuration problem); losing it later is not.
