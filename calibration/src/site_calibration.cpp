@@ -70,7 +70,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
   TableReader camera = root.Table("camera");
   s.camera_identity.card = camera.String("card");
   s.camera_identity.serial = camera.String("serial");
-  const std::string identity_where = camera.Where("card");
+  s.camera_identity_where = camera.Where("card");
   const glm::dvec2 size = camera.Vec2("image_size_px");
   const std::string size_where = camera.Where("image_size_px");
   if (camera.ok() && !(size.x >= 16 && size.y >= 16 && size.x <= 16384 && size.y <= 16384 &&
@@ -157,21 +157,14 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
                             SizeText(expect.camera_size_px->x, expect.camera_size_px->y),
                             SizeText(size_px.x, size_px.y),
                             SizeText(expect.camera_size_px->x, expect.camera_size_px->y)));
-  if (s.camera_identity.card.empty()) {
+  if (s.camera_identity.card.empty())
     s.warnings.push_back(
         fmt::format("{}: no camera identity recorded: cannot tell whether this "
                     "calibration is of the camera in use",
-                    identity_where));
-  } else if (expect.camera) {
-    const bool other_card = expect.camera->card != s.camera_identity.card;
-    const bool other_serial = !s.camera_identity.serial.empty() && !expect.camera->serial.empty() &&
-                              expect.camera->serial != s.camera_identity.serial;
-    if (other_card || other_serial)
-      return Fail(identity_where,
-                  fmt::format("calibrated with camera {} but the camera in use is {}: the "
-                              "intrinsics do not apply; calibrate this camera (kobito calibrate "
-                              "camera) and update the file",
-                              IdentityText(s.camera_identity), IdentityText(*expect.camera)));
+                    s.camera_identity_where));
+  if (expect.camera) {
+    if (auto same = CheckCameraIdentity(s, *expect.camera); !same)
+      return std::unexpected(same.error());
   }
   const sys_days today = expect.today ? *expect.today : floor<days>(system_clock::now());
   const int age_days = int((today - s.date).count());
@@ -185,6 +178,21 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
                     "check the camera and layouts and recalibrate what moved",
                     date_where, age_days, s.max_age_days));
   return s;
+}
+
+Result<void> CheckCameraIdentity(const SiteCalibration& site, const CameraIdentity& live) {
+  const CameraIdentity& calibrated = site.camera_identity;
+  if (calibrated.card.empty()) return {};
+  const bool other_card = live.card != calibrated.card;
+  const bool other_serial =
+      !calibrated.serial.empty() && !live.serial.empty() && live.serial != calibrated.serial;
+  if (other_card || other_serial)
+    return Fail(site.camera_identity_where,
+                fmt::format("calibrated with camera {} but the camera in use is {}: the "
+                            "intrinsics do not apply; calibrate this camera (kobito calibrate "
+                            "camera) and update the file",
+                            IdentityText(calibrated), IdentityText(live)));
+  return {};
 }
 
 Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def) {

@@ -82,7 +82,10 @@ Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file) {
 
   if (root.Has("calibration")) {
     TableReader calibration = root.Table("calibration");
-    if (calibration.Has("file")) d.calibration_file = PathField(calibration, "file", here);
+    if (calibration.Has("file")) {
+      d.calibration_file = PathField(calibration, "file", here);
+      d.calibration_where = calibration.Where("file");
+    }
   }
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return d;

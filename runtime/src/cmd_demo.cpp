@@ -45,7 +45,7 @@ int RunDemo(const DemoArgs& args) {
   const tr::TrackingDef& def = inst->tracking;
   auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
   if (!scene) return fail(kExitBadInput, scene.error().message());
-  auto log = OpenLog(inst->def);
+  auto log = OpenLog(*inst);
   if (!log) return fail(kExitBadInput, log.error().message());
 
   auto source = tr::OpenSyntheticSource(def, *scene, inst->table_top_m(), 0);

@@ -46,18 +46,28 @@ int RunRun(const RunArgs& args) {
                     "for that size only)",
                     camera.size_where, camera.size_px.x, camera.size_px.y,
                     inst->def.data.tracking.string(), def.camera.width_px, def.camera.height_px));
-  auto log = OpenLog(inst->def);
+  auto log = OpenLog(*inst);
   if (!log) return fail(kExitBadInput, log.error().message());
 
-  // The camera first: without it nothing else is worth opening (a fullscreen window least).
+  // The camera first: without it nothing else is worth opening (a fullscreen window least),
+  // and it must be the camera the site file calibrated.
   const std::string device = args.device.empty() ? camera.device : args.device;
-  auto source = tr::OpenV4l2Source(device, def.camera, {.fps = camera.fps}, tr::SystemV4l2Device());
+  std::unique_ptr<tr::V4l2Device> v4l2 = tr::SystemV4l2Device();
+  auto identity = tr::QueryV4l2Identity(device, *v4l2);
+  if (!identity) {
+    log->Error("{}", identity.error().message());
+    return kExitFailure;
+  }
+  if (auto same = CheckLiveCamera(*inst, *identity); !same)
+    return fail(kExitBadInput, fmt::format("{}: {}", device, same.error().message()));
+  auto source = tr::OpenV4l2Source(device, def.camera, {.fps = camera.fps}, std::move(v4l2));
   if (!source) {
     log->Error("{}", source.error().message());
     return kExitFailure;
   }
-  log->Info("camera {}: {}x{}, {} frames/s asked", device, camera.size_px.x, camera.size_px.y,
-            camera.fps);
+  log->Info("camera {}: '{}'{}, {}x{}, {} frames/s asked", device, identity->card,
+            identity->serial.empty() ? "" : fmt::format(" (serial {})", identity->serial),
+            camera.size_px.x, camera.size_px.y, camera.fps);
   auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
   auto pipeline = Pipeline::Create(inst->sim);

@@ -1,6 +1,26 @@
 #include "kobito/runtime/installation.hpp"
 
+#include <fmt/format.h>
+
 namespace kobito::runtime {
+namespace {
+
+Result<calibration::SiteCalibration> LoadSite(const InstallationDef& def,
+                                              tracking::TrackingDef& tracking) {
+  const std::filesystem::path& file = *def.calibration_file;
+  // The site file's own errors name it; a file that is not there is named by the config's line.
+  if (!std::filesystem::is_regular_file(file))
+    return Fail(def.calibration_where, fmt::format("{}: no such file", file.string()));
+  calibration::SiteExpectations expect;  // the live camera's identity is kobito run's to check
+  expect.camera_size_px = def.camera.size_px;
+  auto site = calibration::LoadSiteCalibration(file, expect);
+  if (!site) return std::unexpected(site.error());
+  if (auto applied = calibration::ApplyTo(*site, tracking); !applied)
+    return std::unexpected(applied.error());
+  return site;
+}
+
+}  // namespace
 
 Result<Installation> LoadInstallation(const std::filesystem::path& config) {
   auto def = LoadInstallationDef(config.empty() ? DefaultInstallationFile() : config);
@@ -9,19 +29,32 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config) {
   if (!sim) return std::unexpected(sim.error());
   auto tracking = tracking::LoadTrackingDef(def->data.tracking, sim->world.can_size_m);
   if (!tracking) return std::unexpected(tracking.error());
-  return Installation{std::move(*def), std::move(*sim), std::move(*tracking)};
+  std::optional<calibration::SiteCalibration> site;
+  if (def->calibration_file) {
+    auto loaded = LoadSite(*def, *tracking);
+    if (!loaded) return std::unexpected(loaded.error());
+    site = std::move(*loaded);
+  }
+  return Installation{std::move(*def), std::move(*sim), std::move(*tracking), std::move(site)};
 }
 
-Result<Logger> OpenLog(const InstallationDef& def) {
+Result<Logger> OpenLog(const Installation& inst) {
+  const InstallationDef& def = inst.def;
   auto log = Logger::Open(def.log);
   if (!log) return std::unexpected(log.error());
   log->Info("log: {} (config {})", def.log.file.string(), def.file.string());
-  if (def.calibration_file)
-    log->Warn(
-        "calibration.file {}: site calibration files are not applied yet; the tracking "
-        "config's camera model and layouts are used",
-        def.calibration_file->string());
+  if (inst.site) {
+    const calibration::SiteCalibration& s = *inst.site;
+    log->Info("site calibration {}: {}, camera '{}', intrinsics {}", s.file.string(), s.site,
+              s.camera_identity.card, s.intrinsics_source);
+    for (const std::string& warning : s.warnings) log->Warn("{}", warning);
+  }
   return log;
+}
+
+Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Identity& live) {
+  if (!inst.site) return {};
+  return calibration::CheckCameraIdentity(*inst.site, {.card = live.card, .serial = live.serial});
 }
 
 }  // namespace kobito::runtime

@@ -155,4 +155,55 @@ TEST(Cli, MissingModelFileIsNamed) {
   EXPECT_NE(r.text.find("kobito.gltf"), std::string::npos) << r.text;
 }
 
+// The installation's site calibration file (docs/installation.md): read and checked before the
+// camera is opened, applied in the demo too, its warnings in the log once.
+std::filesystem::path CopyOfDataWithSite(const std::string& name) {
+  const auto data = CopyOfData(name);
+  Edit(data / "installation.toml", "# file = \"site_calibration.toml\"",
+       "file = \"site_calibration.toml\"");
+  Edit(data / "installation.toml", "folder = \"~/.local/state/kobito\"", "folder = \"logs\"");
+  return data;
+}
+
+TEST(Cli, RunWithASiteCalibratedAtAnotherSizeIsABadInputBeforeTheCamera) {
+  const auto data = CopyOfDataWithSite("site_size");
+  Edit(data / "installation.toml", "size_px = [1280, 720]", "size_px = [1920, 1080]");
+  Output r = RunKobito("run --headless --device /dev/kobito_no_such_camera --config " +
+                       (data / "installation.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(std::regex_search(
+      r.text, std::regex(R"(kobito run: .*site_calibration\.toml:\d+: camera\.image_size_px: )"
+                         R"(calibrated at 1280x720 but the camera in use delivers 1920x1080)")))
+      << r.text;
+}
+
+TEST(Cli, DemoWithAMissingSiteFileNamesTheConfigLine) {
+  const auto data = CopyOfDataWithSite("site_missing");
+  std::filesystem::remove(data / "site_calibration.toml");
+  Output r =
+      RunKobito("demo --headless --seconds 0.2 --config " + (data / "installation.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(std::regex_search(
+      r.text, std::regex(R"(installation\.toml:\d+: calibration\.file: .*site_calibration\.toml: )"
+                         R"(no such file)")))
+      << r.text;
+}
+
+TEST(Cli, DemoAppliesTheSiteFileAndLogsItsStalenessOnce) {
+  const auto data = CopyOfDataWithSite("site_stale");
+  Edit(data / "site_calibration.toml", "max_age_days = 0", "max_age_days = 30");
+  Output r =
+      RunKobito("demo --headless --seconds 0.5 --config " + (data / "installation.toml").string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  std::ifstream in(data / "logs" / "kobito.log");
+  const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("info  site calibration " + (data / "site_calibration.toml").string()),
+            std::string::npos)
+      << log;
+  const std::regex stale(R"(warn  .*site_calibration\.toml:\d+: date: stale: )");
+  EXPECT_EQ(
+      std::distance(std::sregex_iterator(log.begin(), log.end(), stale), std::sregex_iterator()), 1)
+      << log;
+}
+
 }  // namespace

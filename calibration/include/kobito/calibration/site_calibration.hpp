@@ -53,8 +53,9 @@ struct SiteCalibration {
   std::chrono::sys_days date;
   int max_age_days = 0;  // older is stale (a warning); 0: the age is not checked
   CameraIdentity camera_identity;
-  std::string intrinsics_source;  // the file the intrinsics were read from, or "inline"
-  tracking::CameraModel camera;   // its size is the file's image_size_px
+  std::string camera_identity_where;  // "file:line: camera.card", for the messages about it
+  std::string intrinsics_source;      // the file the intrinsics were read from, or "inline"
+  tracking::CameraModel camera;       // its size is the file's image_size_px
   std::filesystem::path can_layout_file, table_layout_file;
   tracking::TagLayout can, table;
   DisplayCalibration display;
@@ -76,6 +77,11 @@ struct SiteExpectations {
 // date in the future.
 Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
                                             const SiteExpectations& expect);
+
+// Whether the live camera is the one calibrated: another card name, or another serial where both
+// are known, is an error naming both identities and the file:line of [camera] card. A file that
+// records no identity passes (LoadSiteCalibration warned about it).
+Result<void> CheckCameraIdentity(const SiteCalibration& site, const CameraIdentity& live);
 
 // The site's camera model and layouts replace those of `def` (left unchanged on failure: a layout
 // of another family than the detector's, a tag id in both layouts).

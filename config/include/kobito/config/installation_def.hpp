@@ -43,6 +43,7 @@ struct InstallationDef {
   LogDef log;
   // [calibration] file: a site calibration, read by the calibration loader; absent: none.
   std::optional<std::filesystem::path> calibration_file;
+  std::string calibration_where;  // "file:line: calibration.file", for a file that is not there
 };
 
 // The embedded default: installation.toml of DefaultDataDir().

@@ -1,22 +1,28 @@
 // What `kobito demo`, `kobito run` and `kobito replay` load from an installation config
-// (installation.toml, docs/installation.md): the simulation's data and the tracking config, from
-// the same files everywhere.
+// (installation.toml, docs/installation.md): the simulation's data, the tracking config and the
+// site calibration, from the same files everywhere.
 #pragma once
 
 #include <filesystem>
 #include <glm/vec2.hpp>
+#include <optional>
 
+#include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/installation_def.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/v4l2_source.hpp"
 
 namespace kobito::runtime {
 
 struct Installation {
   InstallationDef def;
   SimData sim;
+  // The tracking config, with the site calibration's camera model and layouts when there is one.
   tracking::TrackingDef tracking;
+  // [calibration] file, validated for the installation's camera size and applied to `tracking`.
+  std::optional<calibration::SiteCalibration> site;
 
   glm::dvec2 table_top_m() const { return {sim.world.table_size_m.x, sim.world.table_size_m.z}; }
 };
@@ -25,7 +31,11 @@ struct Installation {
 // error names file:line: field.
 Result<Installation> LoadInstallation(const std::filesystem::path& config);
 
-// The config's log: console and the rotating file. The file's path is logged first.
-Result<Logger> OpenLog(const InstallationDef& def);
+// The config's log: console and the rotating file. The file's path is logged first, then the site
+// calibration in use and its warnings (stale, no camera identity recorded).
+Result<Logger> OpenLog(const Installation& inst);
+
+// Whether the live camera is the one the site file calibrated (no site file: any camera is).
+Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Identity& live);
 
 }  // namespace kobito::runtime
