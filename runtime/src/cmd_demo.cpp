@@ -66,14 +66,10 @@ int RunDemo(const DemoArgs& args) {
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
   std::optional<KobitoWindow> window;
   if (!args.headless || !args.screenshot.empty()) {
-    auto settings = LoadWindowSettings(inst->def.data.window);
-    if (!settings) return fail(kExitBadInput, settings.error().message());
-    auto created =
-        KobitoWindow::Create(*settings, def.camera, inst->sim.animation.model, inst->table_top_m(),
-                             args.headless ? Presentation::kHidden : Presentation::kVisible);
+    auto created = OpenInstallationWindow(
+        *inst, def.camera, args.headless ? Presentation::kHidden : Presentation::kVisible);
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
-    window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
   auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
   if (!outputs) return fail(kExitBadInput, outputs.error().message());

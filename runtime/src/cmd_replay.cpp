@@ -93,19 +93,15 @@ int RunReplay(const ReplayArgs& args) {
   std::optional<KobitoWindow> window;
   std::optional<tr::SceneRenderer> background;
   if (shown || args.frames_every > 0) {
-    auto settings = LoadWindowSettings(inst->def.data.window);
-    if (!settings) return fail(kExitBadInput, settings.error().message());
     auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
     if (!scene) return fail(kExitBadInput, scene.error().message());
     auto renderer = tr::SceneRenderer::Create(*recorded, scene->look, inst->table_top_m());
     if (!renderer) return fail(kExitBadInput, renderer.error().message());
     background.emplace(std::move(*renderer));
-    auto created = KobitoWindow::Create(*settings, recorded->camera, inst->sim.animation.model,
-                                        inst->table_top_m(),
-                                        shown ? Presentation::kVisible : Presentation::kHidden);
+    auto created = OpenInstallationWindow(*inst, recorded->camera,
+                                          shown ? Presentation::kVisible : Presentation::kHidden);
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
-    window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
 
   const std::filesystem::path dir = args.out_dir, frames_dir = dir / "frames";

@@ -74,16 +74,12 @@ int RunRun(const RunArgs& args) {
   if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
   std::optional<KobitoWindow> window;
   if (!args.headless) {
-    auto settings = LoadWindowSettings(inst->def.data.window);
-    if (!settings) return fail(kExitBadInput, settings.error().message());
-    auto created = KobitoWindow::Create(*settings, def.camera, inst->sim.animation.model,
-                                        inst->table_top_m(), Presentation::kVisible);
+    auto created = OpenInstallationWindow(*inst, def.camera, Presentation::kVisible);
     if (!created) {
       log->Error("{}", created.error().message());
       return kExitFailure;
     }
     window = std::move(*created);
-    window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
   auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
   if (!outputs) return fail(kExitBadInput, outputs.error().message());

@@ -35,7 +35,10 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config) {
     if (!loaded) return std::unexpected(loaded.error());
     site = std::move(*loaded);
   }
-  return Installation{std::move(*def), std::move(*sim), std::move(*tracking), std::move(site)};
+  auto window = LoadWindowSettings(def->data.window);
+  if (!window) return std::unexpected(window.error());
+  return Installation{std::move(*def), std::move(*sim), std::move(*tracking), std::move(site),
+                      std::move(*window)};
 }
 
 Result<Logger> OpenLog(const Installation& inst) {
@@ -50,6 +53,16 @@ Result<Logger> OpenLog(const Installation& inst) {
     for (const std::string& warning : s.warnings) log->Warn("{}", warning);
   }
   return log;
+}
+
+Result<KobitoWindow> OpenInstallationWindow(const Installation& inst,
+                                            const tracking::CameraModel& camera,
+                                            Presentation presentation) {
+  auto window = KobitoWindow::Create(inst.window, camera, inst.sim.animation.model,
+                                     inst.table_top_m(), presentation);
+  if (!window) return std::unexpected(window.error());
+  window->SetCollisionShapes(inst.sim.character);  // the debug overlay's hull layer
+  return window;
 }
 
 Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Identity& live) {

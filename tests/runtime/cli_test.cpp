@@ -155,6 +155,15 @@ TEST(Cli, MissingModelFileIsNamed) {
   EXPECT_NE(r.text.find("kobito.gltf"), std::string::npos) << r.text;
 }
 
+TEST(Cli, BadWindowSettingsAreABadInputEvenHeadless) {
+  const auto data = CopyOfData("bad_window");
+  Edit(data / "window.toml", "darkness = 0.5", "darkness = 1.5");
+  Output r =
+      RunKobito("demo --headless --seconds 0.2 --config " + (data / "installation.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(std::regex_search(r.text, std::regex(R"(window\.toml:\d+: .*darkness)"))) << r.text;
+}
+
 // The installation's site calibration file (docs/installation.md): read and checked before the
 // camera is opened, applied in the demo too, its warnings in the log once.
 std::filesystem::path CopyOfDataWithSite(const std::string& name) {

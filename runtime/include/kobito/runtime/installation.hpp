@@ -9,6 +9,7 @@
 
 #include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/installation_def.hpp"
+#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/tracking/tracking_def.hpp"
@@ -23,6 +24,7 @@ struct Installation {
   tracking::TrackingDef tracking;
   // [calibration] file, validated for the installation's camera size and applied to `tracking`.
   std::optional<calibration::SiteCalibration> site;
+  WindowSettings window;  // read here, so that a bad window.toml is refused like any data file
 
   glm::dvec2 table_top_m() const { return {sim.world.table_size_m.x, sim.world.table_size_m.z}; }
 };
@@ -34,6 +36,12 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config);
 // The config's log: console and the rotating file. The file's path is logged first, then the site
 // calibration in use and its warnings (stale, no camera identity recorded).
 Result<Logger> OpenLog(const Installation& inst);
+
+// The Kobito Window of the installation, filming through `camera` (the tracking's, or a tag
+// track's recorded one), with the debug overlay's collision hulls.
+Result<KobitoWindow> OpenInstallationWindow(const Installation& inst,
+                                            const tracking::CameraModel& camera,
+                                            Presentation presentation);
 
 // Whether the live camera is the one the site file calibrated (no site file: any camera is).
 Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Identity& live);
