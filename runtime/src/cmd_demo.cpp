@@ -45,7 +45,7 @@ int RunDemo(const DemoArgs& args) {
   const tr::TrackingDef& def = inst->tracking;
   auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
   if (!scene) return fail(kExitBadInput, scene.error().message());
-  auto log = OpenLog(inst->def);
+  auto log = OpenLog(*inst);
   if (!log) return fail(kExitBadInput, log.error().message());
 
   auto source = tr::OpenSyntheticSource(def, *scene, inst->table_top_m(), 0);
@@ -66,14 +66,10 @@ int RunDemo(const DemoArgs& args) {
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
   std::optional<KobitoWindow> window;
   if (!args.headless || !args.screenshot.empty()) {
-    auto settings = LoadWindowSettings(inst->def.data.window);
-    if (!settings) return fail(kExitBadInput, settings.error().message());
-    auto created =
-        KobitoWindow::Create(*settings, def.camera, inst->sim.animation.model, inst->table_top_m(),
-                             args.headless ? Presentation::kHidden : Presentation::kVisible);
+    auto created = OpenInstallationWindow(
+        *inst, def.camera, args.headless ? Presentation::kHidden : Presentation::kVisible);
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
-    window->SetCollisionShapes(inst->sim.character);  // the debug overlay's hull layer
   }
   auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
