@@ -136,6 +136,7 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   p.fall_pitch = Degrees(tr, "fall_pitch_deg");
   p.fall_roll = Degrees(tr, "fall_roll_deg", 90.0);
   p.balance_timeout_s = tr.Number("balance_timeout_s", Positive());
+  p.balance_fall_speed_m_s = tr.Number("balance_fall_speed_m_s", Positive());
   p.rest_speed_m_s = tr.Number("rest_speed_m_s", Positive());
   p.rest_rate_rad_s = tr.Number("rest_rate_rad_s", Positive());
   p.rest_time_s = tr.Number("rest_time_s", NonNegative());

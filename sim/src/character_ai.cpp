@@ -57,7 +57,7 @@ void UpdatePosture(const PostureTransitions& t, const BodyState& body, double dt
         Enter(ai, Posture::kBalance);
       break;
     case Posture::kBalance:
-      if (fallen || ai.posture_time_s > t.balance_timeout_s)
+      if (fallen || ai.posture_time_s > t.balance_timeout_s || speed > t.balance_fall_speed_m_s)
         Enter(ai, Posture::kSettle);
       else if (pitch < t.balance_exit_pitch && std::abs(w_body.x) < t.balance_exit_rate_rad_s)
         Enter(ai, Posture::kNormal);

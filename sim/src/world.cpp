@@ -50,7 +50,7 @@ struct KobitoBody {
   Behaviour behaviour;
   KobitoView view;
   bool on_table = false;  // from the last tick's contacts
-  Perception seen;        // this tick's, for the control laws
+  Perception seen = {};   // this tick's, for the control laws
 };
 
 struct CanBody {
@@ -310,8 +310,8 @@ void World::Tick() {
   Impl& w = *impl_;
   const double dt = w.def.substep_s();
   for (auto& k : w.kobitos) {
-    Decide(w.character, k.behaviour, w.StateOf(*k.body), w.PerceptionOf(k), w.def.tick_s(),
-           k.view.ai);
+    k.seen = w.PerceptionOf(k);
+    Decide(w.character, k.behaviour, w.StateOf(*k.body), k.seen, w.def.tick_s(), k.view.ai);
     const bool moving = k.view.ai.posture == Posture::kNormal && k.view.ai.action != Action::kIdle;
     k.body->setFriction(
         btScalar(moving ? w.character.friction_moving : w.character.friction_standing));

@@ -179,7 +179,7 @@ bool CanInView(const Pose& T_table_can) {
   return true;
 }
 
-// 50 s of the demo with the real sim: every Kobito is poked, falls and gets up; every put-down is
+// 60 s of the demo with the real sim: every Kobito is poked, falls and gets up; every put-down is
 // clear of the Kobitos; nobody is launched; the camera sees the can throughout.
 TEST(DemoWorld, VisitorPokesEachKobitoWhichFallsAndStandsUpAgain) {
   const auto run = RunDemo(60.0, /*camera=*/false);
@@ -200,17 +200,9 @@ TEST(DemoWorld, VisitorPokesEachKobitoWhichFallsAndStandsUpAgain) {
   for (size_t k = 0; k < got_up.size(); ++k)
     EXPECT_GT(got_up[k], 0) << "Kobito " << k << " was never poked over and got up again";
   EXPECT_EQ(fell, int(pokes.size())) << "every poke knocks the Kobito off balance";
-  // Resets (a Kobito that blew up or left the table, put back at its spawn) follow pokes only:
-  // the sim's balance posture can run a poked Kobito off the table (docs/demo.md). None comes
-  // from a put-down: a can lowered onto a Kobito would launch it.
-  for (size_t i = 1; i < run.size(); ++i) {
-    if (run[i].resets == run[i - 1].resets) continue;
-    const bool after_poke = std::ranges::any_of(pokes, [&](const auto& p) {
-      return run[p.first].t_s <= run[i].t_s && run[i].t_s < run[p.first].t_s + 2.5;
-    });
-    EXPECT_TRUE(after_poke) << "a Kobito was reset at " << run[i].t_s << " s, not after a poke";
-  }
-  std::printf("%lld Kobito resets\n", static_cast<long long>(run.back().resets));
+  // No poke runs a Kobito off the table or spins it up past the sim's limits: a reset (put back
+  // at its spawn pose) is what a visitor would see as a Kobito teleporting.
+  EXPECT_EQ(run.back().resets, 0) << "Kobitos reset after pokes";
   int put_downs = 0;
   double nearest_put_down = INFINITY;
   for (size_t i = 0; i < run.size(); ++i) {

@@ -46,6 +46,7 @@ struct PostureTransitions {
   double fall_pitch = 0.0;
   double fall_roll = 0.0;
   double balance_timeout_s = 0.0;
+  double balance_fall_speed_m_s = 0.0;
   double rest_speed_m_s = 0.0;
   double rest_rate_rad_s = 0.0;
   double rest_time_s = 0.0;
