@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "kobito/runtime/display_calibration.hpp"
+
 namespace kobito::runtime {
 namespace {
 
@@ -37,6 +39,9 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config) {
   }
   auto window = LoadWindowSettings(def->data.window);
   if (!window) return std::unexpected(window.error());
+  // The site's display calibration says how this site's screen shows the image; it overrides
+  // window.toml's monitor and fullscreen.
+  if (site) ApplyDisplay(site->display, *window);
   return Installation{std::move(*def), std::move(*sim), std::move(*tracking), std::move(site),
                       std::move(*window)};
 }
