@@ -25,7 +25,9 @@ kobito_module(runtime SOURCES
   src/frame_timing.cpp
   src/partial_file.cpp
   src/sim_data.cpp
-  src/demo_world.cpp)
+  src/demo_world.cpp
+  src/demo_drive.cpp
+  src/prop_loop.cpp)
 target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window kobito::propdrive CLI11::CLI11)
 
 add_executable(kobito src/main.cpp)

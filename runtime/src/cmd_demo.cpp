@@ -2,13 +2,15 @@
 // synthetic camera's frames go through the installation's loop (live_loop.hpp): detection ->
 // poses -> prop state -> simulation (the tracked can is a kinematic body) -> animation -> the
 // Kobito Window, which draws the CG over the very frame the poses came from. The camera sees the
-// can where the demo world (demo_world.hpp) has it: resting, or held by the scripted visitor who
-// pokes the Kobitos with it.
+// can where the demo world (demo_world.hpp) has it: held by the scripted visitor who pokes the
+// Kobitos with it, dragged with the mouse, or on the table, where the simulated prop drive's magnet
+// moves it after the Kobitos' pushes (demo_drive.hpp): the loop closes through the camera.
 #include <fmt/format.h>
 
 #include <optional>
 
 #include "commands.hpp"
+#include "kobito/runtime/demo_drive.hpp"
 #include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/installation.hpp"
 #include "kobito/runtime/kobito_window.hpp"
@@ -33,6 +35,7 @@ struct DemoArgs {
   std::string frame;   // the last camera frame, PNG
   std::string config;  // installation.toml; empty: the embedded default
   bool headless = false;
+  bool no_drive = false;  // the can rests where it is put (no simulated prop drive)
 };
 
 int RunDemo(const DemoArgs& args) {
@@ -61,6 +64,13 @@ int RunDemo(const DemoArgs& args) {
   // The demo world: where the can is that the synthetic camera films, moved once per frame
   // before the camera renders it (LiveLoopParts::before_frame).
   DemoWorld demo_world(*visitor, geometry);
+  std::unique_ptr<DemoDrive> drive;
+  if (!args.no_drive) {
+    auto created = DemoDrive::Create(PropDriveFile(inst->def.data.folder), inst->sim.world,
+                                     demo_world.T_table_can(), *pipeline, *log);
+    if (!created) return fail(kExitBadInput, created.error().message());
+    drive = std::move(*created);
+  }
   std::vector<Pose> T_table_kobitos(size_t(pipeline->world().kobito_count()));
 
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
@@ -82,31 +92,37 @@ int RunDemo(const DemoArgs& args) {
 
   tr::Tracker tracker(def);
   const auto frames = std::int64_t(std::llround(args.seconds * scene->motion.fps));
-  LiveLoop loop(
-      {.source_name = "synthetic camera",
-       .real_time = !args.headless,
-       .max_frames = frames,
-       .timing_every_s = inst->def.log.timing_every_s},
-      {.source = source->get(),
-       .detector = &*detector,
-       .tracker = &tracker,
-       .pipeline = &*pipeline,
-       .log = &*log,
-       .can_edge_m = inst->sim.world.can_size_m,
-       .window = window ? &*window : nullptr,
-       .window_shown = window && !args.headless,
-       .recorder = recorder ? &*recorder : nullptr,
-       .state_log = state_log ? &state_log->stream() : nullptr,
-       .before_frame = [&](std::int64_t frame) {
-         // A visitor at the window drags the can with the mouse (button held).
-         if (window && !args.headless)
-           demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable() : std::nullopt);
-         const sim::World& world = pipeline->world();
-         for (int k = 0; k < world.kobito_count(); ++k)
-           T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
-         (*source)->SetCanPose(
-             demo_world.Update(double(frame) / scene->motion.fps, T_table_kobitos));
-       }});
+  LiveLoop loop({.source_name = "synthetic camera",
+                 .real_time = !args.headless,
+                 .max_frames = frames,
+                 .timing_every_s = inst->def.log.timing_every_s},
+                {.source = source->get(),
+                 .detector = &*detector,
+                 .tracker = &tracker,
+                 .pipeline = &*pipeline,
+                 .log = &*log,
+                 .can_edge_m = inst->sim.world.can_size_m,
+                 .window = window ? &*window : nullptr,
+                 .window_shown = window && !args.headless,
+                 .recorder = recorder ? &*recorder : nullptr,
+                 .state_log = state_log ? &state_log->stream() : nullptr,
+                 .before_frame =
+                     [&](std::int64_t frame) {
+                       // A visitor at the window drags the can with the mouse (button held).
+                       if (window && !args.headless)
+                         demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable()
+                                                                     : std::nullopt);
+                       const sim::World& world = pipeline->world();
+                       for (int k = 0; k < world.kobito_count(); ++k)
+                         T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
+                       const double t_s = double(frame) / scene->motion.fps;
+                       (*source)->SetCanPose(drive ? drive->Film(demo_world, t_s, T_table_kobitos)
+                                                   : demo_world.Update(t_s, T_table_kobitos));
+                     },
+                 .after_step =
+                     [&](const tr::TrackOutput& out) {
+                       if (drive) drive->Command(out);
+                     }});
   auto ran = loop.Run();
   if (state_log) {
     if (auto committed = state_log->Commit(); !committed)
@@ -133,6 +149,9 @@ int RunDemo(const DemoArgs& args) {
     fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}\n", k, s.distance_m,
                s.falls, s.standups, s.pushes);
   }
+  if (drive)
+    fmt::print("  prop drive (simulated device): {}, {} yields to the visitor\n",
+               StateName(drive->drive().Status().state), world.drive(0).yields);
   if (world.resets().kobitos + world.resets().cans > 0)
     fmt::print("  resets after numerical blow-ups: {} Kobitos, {} cans\n", world.resets().kobitos,
                world.resets().cans);
@@ -155,6 +174,8 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
                   "Write the last camera frame (the synthetic camera's, without CG) as PNG");
   cmd->add_flag("--headless", args->headless,
                 "No visible window (a --screenshot is drawn off screen); runs as fast as it can");
+  cmd->add_flag("--no-drive", args->no_drive,
+                "Without the simulated prop drive: the can stays where it is put");
   AddConfigOption(*cmd, args->config);
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });
 }

@@ -1,7 +1,8 @@
 // `kobito run --config FILE`: the installation on its V4L2 camera, through the same loop as
 // `kobito demo` (live_loop.hpp), until the window is closed, Escape, Ctrl-C or SIGTERM. A camera
 // missing at the start is an error naming it; one lost later is logged and reopened while the
-// window stays up.
+// window stays up. The prop drive's stage moves the can after the Kobitos' pushes (prop_loop.hpp);
+// without it the run is visual-only.
 #include <fmt/format.h>
 
 #include <optional>
@@ -12,6 +13,7 @@
 #include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/prop_loop.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
@@ -28,6 +30,7 @@ struct RunArgs {
   std::string out;     // state log
   std::string record;  // tag track
   bool headless = false;
+  bool no_drive = false;  // visual-only: do not look for the prop drive
 };
 
 int RunRun(const RunArgs& args) {
@@ -80,6 +83,16 @@ int RunRun(const RunArgs& args) {
   std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
   std::optional<PartialFile>& state_log = outputs->state_log;
 
+  std::unique_ptr<PropLoop> prop;
+  if (!args.no_drive) {
+    // lead wires site->actuator: the site calibration's T_table_stage, once LoadInstallation has
+    // it.
+    auto started = StartLivePropLoop(PropDriveFile(inst->def.data.folder), inst->sim.world,
+                                     std::nullopt, *pipeline, *log);
+    if (!started) return fail(kExitBadInput, started.error().message());
+    prop = std::move(*started);
+  }
+
   tr::Tracker tracker(def);
   LiveLoop loop({.source_name = device,
                  .stamps_are_exposures = true,
@@ -94,7 +107,10 @@ int RunRun(const RunArgs& args) {
                  .window = window ? &*window : nullptr,
                  .window_shown = window.has_value(),
                  .recorder = recorder ? &*recorder : nullptr,
-                 .state_log = state_log ? &state_log->stream() : nullptr});
+                 .state_log = state_log ? &state_log->stream() : nullptr,
+                 .after_step = [&](const tr::TrackOutput& out) {
+                   if (prop) prop->Command(out, SteadyNowNs());
+                 }});
   auto ran = loop.Run();
   if (state_log) {
     if (auto committed = state_log->Commit(); !committed) {
@@ -125,6 +141,8 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "Write the state log (JSON Lines)");
   cmd->add_option("--record", args->record, "Record the tag detections as a tag track");
   cmd->add_flag("--headless", args->headless, "No window (tracking, sim and animation only)");
+  cmd->add_flag("--no-drive", args->no_drive,
+                "Visual-only: do not look for the prop drive (prop_drive.toml)");
   cmd->callback([args, &exit_code] { exit_code = RunRun(*args); });
 }
 

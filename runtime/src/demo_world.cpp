@@ -106,6 +106,10 @@ CanHolder DemoWorld::holder() const {
   return phase_ == VisitorPhase::kAway ? CanHolder::kTable : CanHolder::kVisitor;
 }
 
+void DemoWorld::MovedOnTable(const Pose& T_table_can) {
+  if (holder() == CanHolder::kTable) can_ = T_table_can;
+}
+
 double DemoWorld::Uniform(double lo, double hi) {
   return lo + (hi - lo) * double(rng_() >> 11) * 0x1.0p-53;
 }

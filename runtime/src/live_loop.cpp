@@ -177,6 +177,7 @@ Result<LiveLoopResult> LiveLoop::Run() {
 
     // Simulation and animation up to the frame's stamp.
     parts_.pipeline->Step(out, parts_.state_log, &timing_);
+    if (parts_.after_step) parts_.after_step(out);
     const StampNs poses_ns = SteadyNowNs();
     timing_[Stage::kPosesReady] = poses_ns - in_ns;
     resets_.Observe(parts_.pipeline->world(), log, poses_ns);

@@ -1,5 +1,7 @@
 #include "kobito/runtime/pipeline.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,13 +9,14 @@
 
 namespace kobito::runtime {
 
-Result<Pipeline> Pipeline::Create(const SimData& data) {
-  auto demo = data.scenarios.Find("demo");
-  if (!demo) return std::unexpected(demo.error());
-  auto run = sim::ScenarioRun::Create(data.world, data.character, data.scenarios, **demo, {});
+Result<Pipeline> Pipeline::Create(const SimData& data, std::string_view scenario) {
+  auto found = data.scenarios.Find(std::string(scenario));
+  if (!found) return std::unexpected(found.error());
+  auto run = sim::ScenarioRun::Create(data.world, data.character, data.scenarios, **found, {});
   if (!run) return std::unexpected(run.error());
   if (run->world().can_count() != 1 || run->world().can(0).mode != CanMode::kKinematic)
-    return Fail("scenarios.toml: demo", "needs exactly one kinematic can, the tracked one");
+    return Fail(fmt::format("scenarios.toml: {}", scenario),
+                "needs exactly one kinematic can, the tracked one");
   return Pipeline(data, std::move(*run));
 }
 
@@ -22,6 +25,11 @@ Pipeline::Pipeline(const SimData& data, sim::ScenarioRun run)
       run_(std::move(run)),
       poses_(data.animation),
       can_target_(run_.world().can(0).T_table_can) {}
+
+void Pipeline::EnableDrive() {
+  run_.mutable_world().EnableDrive(0);
+  drive_ = true;
+}
 
 void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
                     FrameTiming* timing) {
@@ -33,6 +41,13 @@ void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
   const auto ticks = std::max<std::int64_t>(0, until - world.tick());
   const Pose from = can_target_;
   if (out.prop.ever_seen) can_target_ = out.prop.T_table_can;
+  // The coupling decides on the frame before the ticks it covers, at its exposure.
+  if (drive_)
+    world.ObserveCan(0, {.t_s = t_s,
+                         .T_table_can = out.prop.T_table_can,
+                         .v_m_s = out.prop.v_m_s,
+                         .tracked = out.prop.tracked,
+                         .held = out.prop.held});
   for (std::int64_t k = 0; k < ticks; ++k) {
     const double f = double(k + 1) / double(ticks);
     world.SetCanTarget(0,

@@ -46,3 +46,8 @@ add_test(NAME ReplayCli.FramesEveryWritesCameraSizedPngs
                  -DGOLDEN=${PROJECT_SOURCE_DIR}/tests/data/replay/demo_10s.state.sha256
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay_frames -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_frames_test.cmake)
 set_tests_properties(ReplayCli.FramesEveryWritesCameraSizedPngs PROPERTIES LABELS render)
+
+# Issue 6's acceptance of the closed prop-drive loop: `kobito demo`'s wiring without a window
+# (the real can follows the virtual can, a visitor makes the drive yield, an untouched can stays),
+# and `kobito run`'s visual-only start.
+kobito_test(prop_loop_tests LABEL integration SOURCES prop_loop_test.cpp LIBS kobito::runtime)

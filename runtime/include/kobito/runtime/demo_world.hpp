@@ -83,6 +83,10 @@ class DemoWorld {
   // lifted by drag_lift_m, and the visitor lets go; on release (nullopt) the can rests there.
   void SetPointer(const std::optional<glm::dvec3>& held_at_table);
 
+  // While the can rests on the table something else may move it (the demo's prop drive): it rests
+  // at T_table_can now. Ignored while the visitor or the pointer has it.
+  void MovedOnTable(const Pose& T_table_can);
+
   // Advances to time t_s (the camera frame's time, non-decreasing) given every Kobito's body pose
   // (table frame, feet origin); returns the can's pose, table frame, centre of the cube.
   const Pose& Update(double t_s, std::span<const Pose> T_table_kobitos);

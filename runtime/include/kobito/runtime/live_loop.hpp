@@ -5,7 +5,8 @@
 //   3. TrackFrame: tag detection where the tracker plans, object poses, the prop state
 //   4. the tag track record (--record)
 //   5. Pipeline::Step: the world ticks up to the frame's stamp, every Kobito is animated
-//   6. the Kobito Window draws the CG over that very frame
+//   6. after_step: the prop drive takes the coupling's target (prop_loop.hpp)
+//   7. the Kobito Window draws the CG over that very frame
 // filling a FrameTiming (stage times, latencies) for every frame. A camera that stops delivering
 // is reported (once, naming it) and waited for while the window stays responsive; the source
 // reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop like the end of the run.
@@ -58,6 +59,8 @@ struct LiveLoopParts {
   // Called before each attempt to take frame `frame` (0, 1, ...) from the source: the demo moves
   // its world here (the synthetic can, a visitor, a dragged can) before the camera films it.
   std::function<void(std::int64_t frame)> before_frame = {};
+  // Called after Pipeline::Step with the frame's tracker output: the prop drive's turn.
+  std::function<void(const tracking::TrackOutput& out)> after_step = {};
 };
 
 // The loop's optional outputs, written while it runs: the tag track (--record) and the state log

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <ostream>
+#include <string_view>
 
 #include "kobito/runtime/frame_timing.hpp"
 #include "kobito/runtime/kobito_poses.hpp"
@@ -20,12 +21,19 @@ namespace kobito::runtime {
 
 class Pipeline {
  public:
-  // The "demo" scenario's Kobitos and its kinematic can. Keeps a reference to `data`.
-  static Result<Pipeline> Create(const SimData& data);
+  // The scenario's Kobitos and its kinematic can ("demo": the installation's). Keeps a reference
+  // to `data`.
+  static Result<Pipeline> Create(const SimData& data, std::string_view scenario = "demo");
+
+  // Couples the tracked can to a prop drive (docs/prop-coupling.md): from now on every Step shows
+  // the world the frame's tracked can before its ticks, and world().drive(0) is the drive's
+  // target after them (prop_loop.hpp). Without it the pipeline is what replay's golden expects.
+  void EnableDrive();
 
   // Ticks the world from the last frame's time to this frame's stamp (tick_hz, counted from the
   // first frame's stamp), moving the can from its last target to the tracked pose over those
-  // ticks; animates the Kobitos and appends each tick's state-log line to `state_log` if given.
+  // ticks (with the drive enabled, the world observes the tracked can first); animates the Kobitos
+  // and appends each tick's state-log line to `state_log` if given.
   // With `timing`, adds the time spent to its kSim, kAnimation and (with a state log) kLog.
   void Step(const tracking::TrackOutput& out, std::ostream* state_log,
             FrameTiming* timing = nullptr);
@@ -44,6 +52,7 @@ class Pipeline {
   Pose can_target_;
   std::optional<StampNs> first_stamp_ns_;
   double max_can_err_px_ = 0.0;
+  bool drive_ = false;
 };
 
 // Logs the world's resets after numerical blow-ups (shared/DESIGN.md, "Errors") at most once a

@@ -1,0 +1,66 @@
+#include "kobito/runtime/prop_loop.hpp"
+
+#include <algorithm>
+
+namespace kobito::runtime {
+
+PropLoop::PropLoop(Pipeline& pipeline, std::unique_ptr<PropDrive> drive)
+    : pipeline_(&pipeline), drive_(std::move(drive)) {
+  pipeline_->EnableDrive();
+}
+
+void PropLoop::Command(const tracking::TrackOutput& out, StampNs now_ns) {
+  const tracking::PropState& prop = out.prop;
+  if (!prop.tracked) {
+    drive_->ClearTarget();  // nothing to follow: brake, release the magnet
+    return;
+  }
+  // Yielded, the view is the tracked can and the magnet is off: the stage stays under the can
+  // and can take it again the moment the drive does.
+  const sim::DriveView& d = pipeline_->world().drive(0);
+  drive_->SetTarget(
+      {.p_xz_m = {d.T_table_can.p.x, d.T_table_can.p.z},
+       .magnet = d.has_target(),
+       .tracking_age_s = prop.unseen_s + std::max(0.0, double(now_ns - out.stamp_ns) * 1e-9)});
+}
+
+std::filesystem::path PropDriveFile(const std::filesystem::path& data_folder) {
+  return data_folder / "prop_drive.toml";
+}
+
+PropLog LoggerPropLog(Logger& log) {
+  return [&log](std::string_view line) { log.Info("prop drive: {}", line); };
+}
+
+Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path& prop_drive_file,
+                                                    const WorldDef& world,
+                                                    const std::optional<Pose>& T_table_stage,
+                                                    Pipeline& pipeline, Logger& log,
+                                                    const PropTransportOpener& open_transport) {
+  auto config = LoadPropDriveConfig(prop_drive_file);
+  if (!config) return std::unexpected(config.error());
+  auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
+  if (!workspace) return std::unexpected(workspace.error());
+  if (!T_table_stage) {
+    log.Info(
+        "prop drive: no stage-to-table transform (the site calibration's [actuator], from kobito "
+        "calibrate actuator); running visual-only");
+    return nullptr;
+  }
+  std::unique_ptr<PropTransport> transport;
+  if (config->drive.enabled) {
+    auto opened = open_transport();
+    if (!opened) {
+      log.Info("prop drive: {}; running visual-only", opened.error().message());
+      return nullptr;
+    }
+    transport = std::move(*opened);
+  }
+  auto drive =
+      PropDrive::Start(config->drive, *workspace, StageTransform::FromPose(*T_table_stage),
+                       std::move(transport), PropDrive::Threading::kOwnThread, LoggerPropLog(log));
+  if (!drive) return std::unexpected(drive.error());
+  return std::make_unique<PropLoop>(pipeline, std::move(*drive));
+}
+
+}  // namespace kobito::runtime

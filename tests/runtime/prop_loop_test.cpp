@@ -1,0 +1,316 @@
+// Issue 6's acceptance of the closed prop-drive loop in `kobito demo`, headless: the demo's wiring
+// (synthetic camera -> tracker -> pipeline with the coupling -> PropLoop -> driver -> simulated
+// device, whose magnet moves the can the camera films) through the installation's LiveLoop. A
+// Kobito pushes and the real can follows the virtual one; a visitor picks the can up and the drive
+// yields; nobody touches it and it stays put. And `kobito run`'s start without a transform or a
+// device: visual-only, said once.
+#include "kobito/runtime/prop_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <sstream>
+#include <thread>
+
+#include "kobito/runtime/demo_drive.hpp"
+#include "kobito/runtime/installation.hpp"
+#include "kobito/runtime/live_loop.hpp"
+#include "kobito/tracking/frame_source.hpp"
+#include "kobito/tracking/synthetic_scene.hpp"
+#include "temp_dir.hpp"
+
+namespace kobito::runtime {
+namespace {
+
+namespace tr = kobito::tracking;
+
+glm::dvec2 Xz(const glm::dvec3& p) { return {p.x, p.z}; }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+double Max(const std::vector<double>& v) {
+  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
+}
+
+// What one frame showed: the real can where the camera filmed it, what the tracker made of it,
+// and after the pipeline's step the coupling's virtual can and the device.
+struct FrameSample {
+  double t_s = 0;
+  glm::dvec2 real_m{0.0};  // the device's can at the frame's exposure
+  tr::PropState prop;
+  sim::DriveView drive;
+  SimStage stage;
+  glm::dvec2 magnet_m{0.0};  // the stage's magnet on the table top
+  CanHolder holder = CanHolder::kTable;
+};
+
+// `kobito demo`'s loop without a window, on `scenario`, with the visitor's first visit at
+// `first_visit_s`.
+class ClosedDemo {
+ public:
+  ClosedDemo(const char* scenario, double first_visit_s) {
+    auto inst = LoadInstallation({});
+    EXPECT_TRUE(inst) << inst.error().message();
+    inst_ = std::move(*inst);
+    auto scene = tr::LoadSyntheticSceneDef(inst_.def.data.synthetic);
+    EXPECT_TRUE(scene);
+    fps_ = scene->motion.fps;
+    auto source = tr::OpenSyntheticSource(inst_.tracking, *scene, inst_.table_top_m(), 0);
+    EXPECT_TRUE(source);
+    source_ = std::move(*source);
+    auto detector = tr::TagDetector::Create(inst_.tracking.detector);
+    EXPECT_TRUE(detector);
+    detector_.emplace(std::move(*detector));
+    auto pipeline = Pipeline::Create(inst_.sim, scenario);
+    EXPECT_TRUE(pipeline) << pipeline.error().message();
+    pipeline_.emplace(std::move(*pipeline));
+    const DemoGeometry geometry{inst_.table_top_m(), inst_.sim.world.can_size_m,
+                                inst_.sim.character.height_m};
+    auto visitor = LoadVisitorDef(inst_.def.data.visitor, geometry);
+    EXPECT_TRUE(visitor);
+    visitor->first_visit_s = first_visit_s;
+    demo_world_.emplace(*visitor, geometry);
+    auto drive = DemoDrive::Create(PropDriveFile(inst_.def.data.folder), inst_.sim.world,
+                                   demo_world_->T_table_can(), *pipeline_, log_);
+    EXPECT_TRUE(drive) << drive.error().message();
+    drive_ = std::move(*drive);
+  }
+
+  // Runs `seconds` of frames, collecting a FrameSample per frame.
+  std::vector<FrameSample> Run(double seconds) {
+    tr::Tracker tracker(inst_.tracking);
+    const sim::World& world = pipeline_->world();
+    std::vector<Pose> kobitos(size_t(world.kobito_count()));
+    std::vector<FrameSample> samples;
+    FrameSample next;
+    LiveLoop loop({.source_name = "synthetic camera",
+                   .max_frames = std::int64_t(std::llround(seconds * fps_)),
+                   .timing_every_s = 0},
+                  {.source = source_.get(),
+                   .detector = &*detector_,
+                   .tracker = &tracker,
+                   .pipeline = &*pipeline_,
+                   .log = &log_,
+                   .can_edge_m = inst_.sim.world.can_size_m,
+                   .before_frame =
+                       [&](std::int64_t frame) {
+                         for (int k = 0; k < world.kobito_count(); ++k)
+                           kobitos[size_t(k)] = world.kobito(k).T_table_body;
+                         next.t_s = double(frame) / fps_;
+                         source_->SetCanPose(drive_->Film(*demo_world_, next.t_s, kobitos));
+                         next.real_m = drive_->can().p_xz_m;
+                         next.holder = demo_world_->holder();
+                       },
+                   .after_step =
+                       [&](const tr::TrackOutput& out) {
+                         drive_->Command(out);
+                         next.prop = out.prop;
+                         next.drive = world.drive(0);
+                         next.stage = drive_->stage();
+                         next.magnet_m = drive_->magnet_xz_m();
+                         samples.push_back(next);
+                       }});
+    auto ran = loop.Run();
+    EXPECT_TRUE(ran) << ran.error().message();
+    return samples;
+  }
+
+  const Installation& inst() const { return inst_; }
+  const DemoDrive& drive() const { return *drive_; }
+
+ private:
+  Installation inst_;
+  double fps_ = 30;
+  Logger log_{LogLevel::kWarn};
+  std::unique_ptr<tr::SyntheticSource> source_;
+  std::optional<tr::TagDetector> detector_;
+  std::optional<Pipeline> pipeline_;
+  std::optional<DemoWorld> demo_world_;
+  std::unique_ptr<DemoDrive> drive_;
+};
+
+// The virtual can's position at `t_s`, linearly between the frames' (the real can is expected
+// where the virtual can was follow_lag_s earlier: docs/prop-coupling.md).
+glm::dvec2 VirtualAt(const std::vector<FrameSample>& s, size_t upto, double t_s) {
+  for (size_t i = upto; i > 0; --i)
+    if (s[i - 1].t_s <= t_s) {
+      const FrameSample& a = s[i - 1];
+      const FrameSample& b = s[i];
+      const double f = std::clamp((t_s - a.t_s) / (b.t_s - a.t_s), 0.0, 1.0);
+      return glm::mix(Xz(a.drive.T_table_can.p), Xz(b.drive.T_table_can.p), f);
+    }
+  return Xz(s[0].drive.T_table_can.p);
+}
+
+// The demo's three seeking Kobitos and no visitor: they push the can, and the device's magnet
+// takes the real can where the virtual can goes.
+TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCan) {
+  ClosedDemo demo("demo", 1e9);
+  const double lag_s = demo.inst().sim.world.coupling.follow_lag_s;
+  const std::vector<FrameSample> s = demo.Run(12.0);
+  ASSERT_FALSE(s.empty());
+  std::vector<double> follow_mm, same_time_mm, tracked_mm;
+  double pushed_s = 0;
+  for (size_t i = 1; i < s.size(); ++i) {
+    if (s[i].prop.tracked)
+      tracked_mm.push_back(1e3 * glm::distance(Xz(s[i].prop.T_table_can.p), s[i].real_m));
+    // Both frames driving: the real can has had its target for follow_lag_s.
+    if (!s[i].drive.has_target() || !s[i - 1].drive.has_target()) continue;
+    if (glm::length(s[i].drive.push_n) > 0) pushed_s += 1 / 30.0;
+    follow_mm.push_back(1e3 * glm::distance(s[i].real_m, VirtualAt(s, i, s[i].t_s - lag_s)));
+    same_time_mm.push_back(1e3 * glm::distance(s[i].real_m, Xz(s[i].drive.T_table_can.p)));
+  }
+  const double travel_m = glm::distance(s.back().real_m, s.front().real_m);
+  ASSERT_GT(follow_mm.size(), s.size() / 2) << "the drive drove less than half the time";
+  EXPECT_GT(pushed_s, 1.0) << "no Kobito pushed the can";
+  EXPECT_GT(travel_m, 0.05) << "the real can did not travel";
+  EXPECT_LT(Median(follow_mm), 5.0);
+  EXPECT_LT(Median(tracked_mm), 1.0) << "the tracked can is not where the real can is";
+  RecordProperty("travel_mm", int(travel_m * 1e3));
+  RecordProperty("pushed_ms", int(pushed_s * 1e3));
+  RecordProperty("follow_median_um", int(Median(follow_mm) * 1e3));
+  RecordProperty("follow_max_um", int(Max(follow_mm) * 1e3));
+  RecordProperty("same_time_median_um", int(Median(same_time_mm) * 1e3));
+  RecordProperty("same_time_max_um", int(Max(same_time_mm) * 1e3));
+  RecordProperty("tracked_median_um", int(Median(tracked_mm) * 1e3));
+  RecordProperty("tracked_max_um", int(Max(tracked_mm) * 1e3));
+  RecordProperty("yields", int(s.back().drive.yields));
+}
+
+// The scripted visitor picks the can up (DemoWorld's first visit) while the drive drives it: the
+// coupling yields (its target the tracked can, magnet off) and the device's magnet is released,
+// each within 200 ms of the hand taking the can.
+TEST(PropLoop, AVisitorPickingTheCanUpMakesTheDriveYieldWithin200ms) {
+  const double visit_s = 5.0;
+  ClosedDemo demo("demo", visit_s);
+  const std::vector<FrameSample> s = demo.Run(visit_s + 1.0);
+  const auto hold = std::find_if(
+      s.begin(), s.end(), [](const FrameSample& f) { return f.holder == CanHolder::kVisitor; });
+  ASSERT_NE(hold, s.end()) << "the visitor never came";
+  ASSERT_NE(hold, s.begin());
+  ASSERT_TRUE(std::prev(hold)->drive.has_target()) << "not driving when the visitor came";
+  ASSERT_TRUE(std::prev(hold)->stage.magnet_on);
+  const auto yielded = std::find_if(hold, s.end(), [](const FrameSample& f) {
+    return f.drive.state == sim::DriveState::kYielded;
+  });
+  const auto released =
+      std::find_if(hold, s.end(), [](const FrameSample& f) { return !f.stage.magnet_on; });
+  ASSERT_NE(yielded, s.end());
+  ASSERT_NE(released, s.end());
+  const double yield_ms = 1e3 * (yielded->t_s - hold->t_s);
+  const double release_ms = 1e3 * (released->t_s - hold->t_s);
+  EXPECT_LE(yield_ms, 200.0);
+  EXPECT_LE(release_ms, 200.0);
+  // Carried, the can is never driven: the stage only follows it, magnet off.
+  for (auto f = yielded; f != s.end() && f->holder == CanHolder::kVisitor; ++f)
+    EXPECT_FALSE(f->drive.has_target()) << "drives the visitor's can at " << f->t_s;
+  RecordProperty("yield_ms", int(std::lround(yield_ms)));
+  RecordProperty("magnet_off_ms", int(std::lround(release_ms)));
+  RecordProperty("virtual_speed_at_hold_mm_s",
+                 int(1e3 * glm::length(std::prev(hold)->drive.v_m_s)));
+}
+
+// Nobody at the can (one Kobito stands aside): with the drive driving, the magnet on under it,
+// the real can moves less than 1 mm in 10 s (the device's magnet holds a can within its range).
+TEST(PropLoop, WithNobodyAtTheCanTheRealCanStaysWithin1mmFor10s) {
+  ClosedDemo demo("demo-still", 1e9);
+  const std::vector<FrameSample> s = demo.Run(10.0);
+  ASSERT_FALSE(s.empty());
+  double worst_m = 0, driving_s = 0, magnet_off_m = 0;
+  for (const FrameSample& f : s) {
+    worst_m = std::max(worst_m, glm::distance(f.real_m, s.front().real_m));
+    if (f.drive.has_target() && f.stage.magnet_on) {
+      driving_s += 1 / 30.0;
+      magnet_off_m = std::max(magnet_off_m, glm::distance(f.magnet_m, f.real_m));
+    }
+  }
+  EXPECT_LT(magnet_off_m, 0.005) << "the magnet was not under the can";
+  EXPECT_GT(driving_s, 5.0) << "the drive was not holding the can on its magnet";
+  EXPECT_LT(worst_m, 0.001);
+  RecordProperty("worst_um", int(worst_m * 1e6));
+  RecordProperty("driving_ms", int(driving_s * 1e3));
+  RecordProperty("magnet_off_um", int(magnet_off_m * 1e6));
+}
+
+std::string Read(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int Count(const std::string& text, const std::string& part) {
+  int n = 0;
+  for (auto at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+// `kobito run` before a site calibration has its [actuator]: visual-only, said once.
+TEST(PropLoop, RunWithoutAStageTransformIsVisualOnlyAndSaysSo) {
+  auto inst = LoadInstallation({});
+  ASSERT_TRUE(inst);
+  auto pipeline = Pipeline::Create(inst->sim);
+  ASSERT_TRUE(pipeline);
+  const auto file = test_support::FreshDir("log") / "kobito.log";
+  auto log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, false);
+  ASSERT_TRUE(log);
+  bool opened = false;
+  auto started = StartLivePropLoop(PropDriveFile(inst->def.data.folder), inst->sim.world,
+                                   std::nullopt, *pipeline, *log, [&] {
+                                     opened = true;
+                                     return Result<std::unique_ptr<PropTransport>>(nullptr);
+                                   });
+  ASSERT_TRUE(started) << started.error().message();
+  EXPECT_EQ(*started, nullptr);
+  EXPECT_FALSE(opened) << "looked for a device it could not drive";
+  EXPECT_EQ(Count(Read(file), "running visual-only"), 1) << Read(file);
+}
+
+// `kobito run` with a transform but no device plugged in: the driver runs on its own thread,
+// reports no device and visual-only once, and the frame loop's commands go nowhere.
+TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
+  auto inst = LoadInstallation({});
+  ASSERT_TRUE(inst);
+  auto pipeline = Pipeline::Create(inst->sim);
+  ASSERT_TRUE(pipeline);
+  const auto file = test_support::FreshDir("log") / "kobito.log";
+  auto log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, false);
+  ASSERT_TRUE(log);
+  auto config = LoadPropDriveConfig(PropDriveFile(inst->def.data.folder));
+  ASSERT_TRUE(config);
+  SimPropBus bus(config->sim, inst->sim.world.can_mass_kg, {});
+  bus.Plug(false);
+  // Upright under the table top, 5 cm below it.
+  const Pose T_table_stage = StageTransform::Similarity(0.0, 1.0, {0.0, 0.0}).ToPose(-0.05);
+  auto started = StartLivePropLoop(
+      PropDriveFile(inst->def.data.folder), inst->sim.world, T_table_stage, *pipeline, *log,
+      [&] { return Result<std::unique_ptr<PropTransport>>(bus.Transport()); });
+  ASSERT_TRUE(started) << started.error().message();
+  ASSERT_NE(*started, nullptr);
+  PropLoop& loop = **started;
+  tr::TrackOutput out;
+  out.prop.tracked = true;
+  out.prop.T_table_can.p = {0.1, 0.04, 0.0};
+  // Several reconnect intervals (500 ms) of frames.
+  for (int i = 0; i < 60; ++i) {
+    out.stamp_ns = SteadyNowNs();
+    loop.Command(out, SteadyNowNs());
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  const PropDriveStatus status = loop.drive().Status();
+  EXPECT_EQ(status.state, PropDriveState::kNoDevice);
+  EXPECT_TRUE(status.visual_only());
+  EXPECT_EQ(status.frames_sent, 0u);
+  started->reset();  // joins the driver's thread before the log is read
+  EXPECT_EQ(Count(Read(file), "running visual-only"), 1) << Read(file);
+  EXPECT_EQ(Count(Read(file), "no USB device 1209:0001 found"), 1) << Read(file);
+}
+
+}  // namespace
+}  // namespace kobito::runtime
