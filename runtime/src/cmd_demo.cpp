@@ -150,7 +150,7 @@ int RunDemo(const DemoArgs& args) {
                s.falls, s.standups, s.pushes);
   }
   if (drive)
-    fmt::print("  prop drive (simulated device): {}, {} yields to the visitor\n",
+    fmt::print("  prop drive (simulated device): {}, yielded {} times\n",
                StateName(drive->drive().Status().state), world.drive(0).yields);
   if (world.resets().kobitos + world.resets().cans > 0)
     fmt::print("  resets after numerical blow-ups: {} Kobitos, {} cans\n", world.resets().kobitos,
