@@ -336,6 +336,28 @@ TEST(DemoWorld, PointerDragOverridesTheVisitorAndTheCanRestsWhereLeft) {
   EXPECT_GE(i - released, int(D().visitor.rest_s.x * 30)) << "the visitor came back too soon";
 }
 
+// The prop drive moves the resting can: the visitor picks it up from there; while the visitor
+// carries it, the drive's idea of it is ignored.
+TEST(DemoWorld, CanMovedOnTheTableIsPickedUpFromWhereItWasMoved) {
+  DemoWorld demo(D().visitor, D().geometry);
+  const auto kobitos = Standing({{-0.25, 0.15}, {0.25, 0.15}, {0.0, -0.12}});
+  const Pose moved{{0.07, RestHeight(), -0.03}, {1, 0, 0, 0}};
+  int i = 0;
+  while (demo.holder() == CanHolder::kTable && i < 30 * 20) {
+    demo.MovedOnTable(moved);
+    demo.Update(i / 30.0, kobitos), ++i;
+  }
+  ASSERT_EQ(demo.phase(), VisitorPhase::kPickUp);
+  EXPECT_NEAR(demo.T_table_can().p.x, moved.p.x, 1e-9);
+  EXPECT_NEAR(demo.T_table_can().p.z, moved.p.z, 1e-9);
+  demo.Update(i / 30.0, kobitos);
+  EXPECT_GT(demo.T_table_can().p.y, RestHeight());
+  EXPECT_NEAR(demo.T_table_can().p.x, moved.p.x, 1e-9);
+  const Pose carried = demo.T_table_can();
+  demo.MovedOnTable({{0.2, RestHeight(), 0.1}, {1, 0, 0, 0}});
+  EXPECT_EQ(demo.T_table_can().p, carried.p);
+}
+
 TEST(DemoWorld, BadScriptIsAnErrorNamingFileLineAndField) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("kobito_visitor_" + std::to_string(::getpid()));
