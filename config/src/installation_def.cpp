@@ -51,7 +51,8 @@ Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file) {
                            {"tracking", &d.data.tracking},
                            {"synthetic", &d.data.synthetic},
                            {"visitor", &d.data.visitor},
-                           {"window", &d.data.window}})
+                           {"window", &d.data.window},
+                           {"prop_drive", &d.data.prop_drive}})
     *path = PathField(data, key, d.data.folder);
 
   TableReader camera = root.Table("camera");

@@ -18,7 +18,7 @@ enum class LogLevel { kDebug, kInfo, kWarn, kError };
 struct DataFiles {
   std::filesystem::path folder{};
   std::filesystem::path world{}, kobito{}, animation{}, scenarios{}, tracking{}, synthetic{},
-      visitor{}, window{};
+      visitor{}, window{}, prop_drive{};
 };
 
 struct CameraDeviceDef {
