@@ -91,7 +91,8 @@ int RunDemo(const DemoArgs& args) {
   LiveLoop loop({.source_name = "synthetic camera",
                  .real_time = !args.headless,
                  .max_frames = frames,
-                 .timing_every_s = inst->def.log.timing_every_s},
+                 .timing_every_s = inst->def.log.timing_every_s,
+                 .display_latency_ms = DisplayLatencyMs(*inst)},
                 {.source = source->get(),
                  .detector = &*detector,
                  .tracker = &tracker,
@@ -140,6 +141,10 @@ int RunDemo(const DemoArgs& args) {
       "draw\n",
       ran->frames, world.time_s(), ran->wall_s, loop.timing().MeanMs(Stage::kPosesReady),
       loop.timing().MeanMs(Stage::kDraw));
+  if (loop.timing().count(Stage::kMotionToPhoton) > 0)
+    fmt::print(
+        "  motion to photon {:.1f} ms (median; the display's {:.1f} ms from the blink test)\n",
+        loop.timing().PercentileMs(Stage::kMotionToPhoton, 0.5), *DisplayLatencyMs(*inst));
   for (int k = 0; k < world.kobito_count(); ++k) {
     const KobitoStats& s = pipeline->stats().kobitos()[size_t(k)];
     fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}\n", k, s.distance_m,

@@ -27,7 +27,8 @@ double MiddleNs(int k) { return k == 0 ? kLowNs / 2 : kLowNs * std::pow(kRatio, 
 
 std::string_view StageName(Stage stage) {
   static constexpr std::array<std::string_view, kStageCount> kNames{
-      "detect", "track", "sim", "animation", "log", "draw", "poses_ready", "frame_out"};
+      "detect", "track",       "sim",       "animation",       "log",
+      "draw",   "poses_ready", "frame_out", "motion_to_photon"};
   return kNames[size_t(stage)];
 }
 

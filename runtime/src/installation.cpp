@@ -46,6 +46,10 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config) {
                       std::move(*window)};
 }
 
+std::optional<double> DisplayLatencyMs(const Installation& inst) {
+  return inst.site ? inst.site->display.latency_ms : std::nullopt;
+}
+
 Result<Logger> OpenLog(const Installation& inst) {
   const InstallationDef& def = inst.def;
   auto log = Logger::Open(def.log);

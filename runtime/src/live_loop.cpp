@@ -189,6 +189,9 @@ Result<LiveLoopResult> LiveLoop::Run() {
       const StampNs drawn_ns = SteadyNowNs();
       timing_[Stage::kDraw] = drawn_ns - poses_ns;
       timing_[Stage::kFrameOut] = drawn_ns - in_ns;
+      if (settings_.display_latency_ms)
+        timing_[Stage::kMotionToPhoton] =
+            drawn_ns - in_ns + std::llround(*settings_.display_latency_ms * 1e6);
     }
     total_.Add(timing_);
     interval_.Add(timing_);

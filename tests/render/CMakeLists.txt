@@ -15,6 +15,7 @@ kobito_test(render_tests LABEL render
 # test on a synthetic delayed loop, and `kobito calibrate display`. Needs a display.
 kobito_test(display_tests LABEL render
   SOURCES render_scene.cpp display_mapping_test.cpp blink_test.cpp calibrate_display_cli_test.cpp
+          motion_to_photon_test.cpp
   LIBS kobito::runtime kobito_opencv PkgConfig::IMGUI glfw)
 target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime/window)
 target_compile_definitions(display_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")

@@ -171,6 +171,32 @@ TEST(InstallationSite, TheSiteFileGivesTheTrackingItsCameraModelAndLayouts) {
   EXPECT_EQ(plain->tracking.camera.fx_px, 910.0);
 }
 
+// The site's [display] is how the Kobito Window shows the image at this site: it overrides
+// window.toml's monitor and fullscreen, and its blink-test latency is the run's display latency.
+TEST(InstallationSite, TheSitesDisplayCalibrationSetsTheWindowAndTheDisplayLatency) {
+  SiteInstallation files({{"monitor = 0", "monitor = 1"},
+                          {"fullscreen = false", "fullscreen = true"},
+                          {"rotation_deg = 0", "rotation_deg = 90"},
+                          {"mirror = \"none\"", "mirror = \"horizontal\""},
+                          {"mapping = \"fit\"", "mapping = \"crop\""},
+                          {"# latency_ms = 80.0", "latency_ms = 83.5"}});
+  auto inst = runtime::LoadInstallation(files.config());
+  ASSERT_TRUE(inst) << inst.error().message();
+  EXPECT_EQ(inst->window.monitor, 1);
+  EXPECT_TRUE(inst->window.fullscreen);
+  EXPECT_EQ(inst->window.display.rotation_deg, 90);
+  EXPECT_TRUE(inst->window.display.mirror_x);
+  EXPECT_FALSE(inst->window.display.mirror_y);
+  EXPECT_EQ(inst->window.display.fill, runtime::DisplayMapping::Fill::kCrop);
+  EXPECT_EQ(runtime::DisplayLatencyMs(*inst), 83.5);
+
+  auto plain = runtime::LoadInstallation({});
+  ASSERT_TRUE(plain) << plain.error().message();
+  EXPECT_FALSE(plain->window.fullscreen);
+  EXPECT_EQ(plain->window.display.fill, runtime::DisplayMapping::Fill::kFit);
+  EXPECT_FALSE(runtime::DisplayLatencyMs(*plain));
+}
+
 TEST(InstallationSite, ASiteCalibratedAtAnotherSizeThanTheCameraNamesFileAndField) {
   SiteInstallation files({}, {{"size_px = [1280, 720]", "size_px = [1920, 1080]"}});
   auto inst = runtime::LoadInstallation(files.config());

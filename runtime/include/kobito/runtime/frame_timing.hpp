@@ -23,9 +23,13 @@ enum class Stage : int {
   kDraw,        // the Kobito Window (issuing GL and, when shown, the swap)
   kPosesReady,  // latency: frame in -> every Kobito animated for it
   kFrameOut,    // latency: frame in -> drawn
+  // latency: frame in -> light on the screen: frame out plus the display's latency measured by
+  // the blink test (the site file's [display] latency_ms); not timed without it.
+  kMotionToPhoton,
 };
-inline constexpr int kStageCount = 8;
-// "detect", "track", "sim", "animation", "log", "draw", "poses_ready", "frame_out".
+inline constexpr int kStageCount = 9;
+// "detect", "track", "sim", "animation", "log", "draw", "poses_ready", "frame_out",
+// "motion_to_photon".
 std::string_view StageName(Stage stage);
 
 // std::chrono::steady_clock now, in ns (the clock of every stamp).

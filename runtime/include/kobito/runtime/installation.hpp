@@ -33,6 +33,10 @@ struct Installation {
 // error names file:line: field.
 Result<Installation> LoadInstallation(const std::filesystem::path& config);
 
+// The site's display latency (the blink test of kobito calibrate display); unset without a site
+// file or a measurement.
+std::optional<double> DisplayLatencyMs(const Installation& inst);
+
 // The config's log: console and the rotating file. The file's path is logged first, then the site
 // calibration in use and its warnings (stale, no camera identity recorded).
 Result<Logger> OpenLog(const Installation& inst);

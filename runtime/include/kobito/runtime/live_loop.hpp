@@ -42,6 +42,9 @@ struct LiveLoopSettings {
   double max_seconds = 0;       // stop after this long, wall clock (0: no limit)
   double lost_after_s = 1.0;    // no frame for this long: the source is reported lost
   double timing_every_s = 60;   // log the timing percentiles this often (0: at the end only)
+  // The display's latency from the blink test (kobito calibrate display): a drawn frame's
+  // motion-to-photon latency is its frame-out latency plus this. Unset: not reported.
+  std::optional<double> display_latency_ms = std::nullopt;
 };
 
 // What the loop works with, owned by the caller.
