@@ -19,7 +19,65 @@ constexpr std::array<std::uint32_t, 256> MakeCrcTable() {
 }
 constexpr std::array<std::uint32_t, 256> kCrcTable = MakeCrcTable();
 
-// Little-endian field writer and reader over a payload.
+// Each message's fields in wire order: one list serves writing, reading and sizing the payload
+// (docs/prop-drive-protocol.md's tables are in this order).
+template <class IO>
+constexpr void Fields(IO& io, Hello& m) {
+  io(m.telemetry_period_ms);
+}
+template <class IO>
+constexpr void Fields(IO& io, SetTarget& m) {
+  io(m.x_um, m.y_um, m.vx_um_s, m.vy_um_s, m.speed_limit_um_s, m.accel_limit_um_s2);
+}
+template <class IO>
+constexpr void Fields(IO& io, Magnet& m) {
+  io(m.on);
+}
+template <class IO>
+constexpr void Fields(IO&, Stop&) {}
+template <class IO>
+constexpr void Fields(IO&, Heartbeat&) {}
+template <class IO>
+constexpr void Fields(IO& io, HelloReply& m) {
+  io(m.firmware, m.watchdog_ms, m.stop_ms, m.telemetry_period_ms, m.travel_min_x_um,
+     m.travel_min_y_um, m.travel_max_x_um, m.travel_max_y_um, m.max_speed_um_s, m.max_accel_um_s2);
+}
+template <class IO>
+constexpr void Fields(IO& io, Telemetry& m) {
+  io(m.time_ms, m.x_um, m.y_um, m.vx_um_s, m.vy_um_s, m.magnet_on, m.state, m.faults, m.ack_seq,
+     m.firmware, m.rejected_frames);
+}
+
+// Bytes on the wire: integers little-endian, bool and DeviceState one byte, a version 4.
+template <class T>
+constexpr std::size_t WireBytes() {
+  if constexpr (std::is_same_v<T, FirmwareVersion>)
+    return 4;
+  else
+    return sizeof(T);
+}
+
+// The payload's size, which every type has exactly one of.
+struct Sizer {
+  std::size_t n = 0;
+  template <class... T>
+  constexpr void operator()(const T&...) {
+    n += (std::size_t{0} + ... + WireBytes<T>());
+  }
+};
+template <class M>
+constexpr std::size_t PayloadBytes() {
+  Sizer s;
+  M m{};
+  Fields(s, m);
+  return s.n;
+}
+// The sizes docs/prop-drive-protocol.md gives; each within a frame.
+static_assert(PayloadBytes<Hello>() == 2 && PayloadBytes<SetTarget>() == 24 &&
+              PayloadBytes<Magnet>() == 1 && PayloadBytes<Stop>() == 0 &&
+              PayloadBytes<HelloReply>() == 34 && PayloadBytes<Telemetry>() == 34 &&
+              34 <= kMaxPayloadBytes);
+
 class Writer {
  public:
   explicit Writer(std::span<std::uint8_t> out) : out_(out) {}
@@ -32,171 +90,111 @@ class Writer {
     U16(std::uint16_t(v));
     U16(std::uint16_t(v >> 16));
   }
-  void I32(std::int32_t v) { U32(std::uint32_t(v)); }
-  void Version(const FirmwareVersion& f) {
-    U8(f.major);
-    U8(f.minor);
-    U16(f.patch);
+  template <class... T>
+  void operator()(const T&... v) {
+    (Put(v), ...);
   }
   std::size_t size() const { return n_; }
 
  private:
+  void Put(std::uint8_t v) { U8(v); }
+  void Put(bool v) { U8(v ? 1 : 0); }
+  void Put(DeviceState v) { U8(std::uint8_t(v)); }
+  void Put(std::uint16_t v) { U16(v); }
+  void Put(std::uint32_t v) { U32(v); }
+  void Put(std::int32_t v) { U32(std::uint32_t(v)); }
+  void Put(const FirmwareVersion& f) { (*this)(f.major, f.minor, f.patch); }
+
   std::span<std::uint8_t> out_;
   std::size_t n_ = 0;
 };
 
+// Reads a payload of the right size; a bool other than 0/1 or an unknown device state marks it
+// bad (ok() false).
 class Reader {
  public:
   explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
-  std::uint8_t U8() { return in_[n_++]; }
-  std::uint16_t U16() {
-    const std::uint16_t lo = U8();
-    return std::uint16_t(lo | (std::uint16_t(U8()) << 8));
-  }
-  std::uint32_t U32() {
-    const std::uint32_t lo = U16();
-    return lo | (std::uint32_t(U16()) << 16);
-  }
-  std::int32_t I32() { return std::int32_t(U32()); }
-  FirmwareVersion Version() {
-    FirmwareVersion f;
-    f.major = U8();
-    f.minor = U8();
-    f.patch = U16();
-    return f;
-  }
-  // A 0/1 byte; anything else marks the payload bad.
-  bool Bool() {
-    const std::uint8_t b = U8();
-    if (b > 1) ok_ = false;
-    return b == 1;
+  template <class... T>
+  void operator()(T&... v) {
+    (Get(v), ...);
   }
   bool ok() const { return ok_; }
 
  private:
+  std::uint8_t U8() { return in_[n_++]; }
+  void Get(std::uint8_t& v) { v = U8(); }
+  void Get(bool& v) {
+    const std::uint8_t b = U8();
+    ok_ &= b <= 1;
+    v = b == 1;
+  }
+  void Get(DeviceState& v) {
+    const std::uint8_t b = U8();
+    ok_ &= b <= std::uint8_t(DeviceState::kStopping);
+    v = DeviceState(b);
+  }
+  void Get(std::uint16_t& v) {
+    const std::uint16_t lo = U8();
+    v = std::uint16_t(lo | (std::uint16_t(U8()) << 8));
+  }
+  void Get(std::uint32_t& v) {
+    std::uint16_t lo = 0, hi = 0;
+    Get(lo);
+    Get(hi);
+    v = lo | (std::uint32_t(hi) << 16);
+  }
+  void Get(std::int32_t& v) {
+    std::uint32_t u = 0;
+    Get(u);
+    v = std::int32_t(u);
+  }
+  void Get(FirmwareVersion& f) { (*this)(f.major, f.minor, f.patch); }
+
   std::span<const std::uint8_t> in_;
   std::size_t n_ = 0;
   bool ok_ = true;
 };
 
-// Payload sizes; every type has exactly one.
-constexpr std::size_t kHelloBytes = 2, kSetTargetBytes = 24, kMagnetBytes = 1, kEmptyBytes = 0,
-                      kHelloReplyBytes = 34, kTelemetryBytes = 34;
-
 std::size_t WritePayload(const Message& m, std::span<std::uint8_t> out) {
   Writer w(out);
   std::visit(
-      [&w](const auto& v) {
-        using T = std::decay_t<decltype(v)>;
-        if constexpr (std::is_same_v<T, Hello>) {
-          w.U16(v.telemetry_period_ms);
-        } else if constexpr (std::is_same_v<T, SetTarget>) {
-          w.I32(v.x_um);
-          w.I32(v.y_um);
-          w.I32(v.vx_um_s);
-          w.I32(v.vy_um_s);
-          w.U32(v.speed_limit_um_s);
-          w.U32(v.accel_limit_um_s2);
-        } else if constexpr (std::is_same_v<T, Magnet>) {
-          w.U8(v.on ? 1 : 0);
-        } else if constexpr (std::is_same_v<T, HelloReply>) {
-          w.Version(v.firmware);
-          w.U16(v.watchdog_ms);
-          w.U16(v.stop_ms);
-          w.U16(v.telemetry_period_ms);
-          w.I32(v.travel_min_x_um);
-          w.I32(v.travel_min_y_um);
-          w.I32(v.travel_max_x_um);
-          w.I32(v.travel_max_y_um);
-          w.U32(v.max_speed_um_s);
-          w.U32(v.max_accel_um_s2);
-        } else if constexpr (std::is_same_v<T, Telemetry>) {
-          w.U32(v.time_ms);
-          w.I32(v.x_um);
-          w.I32(v.y_um);
-          w.I32(v.vx_um_s);
-          w.I32(v.vy_um_s);
-          w.U8(v.magnet_on ? 1 : 0);
-          w.U8(std::uint8_t(v.state));
-          w.U16(v.faults);
-          w.U32(v.ack_seq);
-          w.Version(v.firmware);
-          w.U16(v.rejected_frames);
-        }  // Stop, Heartbeat: empty
+      [&w](auto v) {  // a copy: Fields takes the message to read into as well
+        Fields(w, v);
       },
       m);
   return w.size();
 }
 
+template <class M>
+std::variant<Message, Reject> Decode(std::span<const std::uint8_t> p) {
+  if (p.size() != PayloadBytes<M>()) return Reject::kBadPayload;
+  M m;
+  Reader r(p);
+  Fields(r, m);
+  if (!r.ok()) return Reject::kBadPayload;
+  return m;
+}
+
 // The message of a frame whose CRC is good, or the reason it is not acceptable.
 std::variant<Message, Reject> ReadPayload(std::uint8_t type, std::span<const std::uint8_t> p,
                                           Receiver receiver) {
-  auto sized = [&p](std::size_t n) { return p.size() == n; };
-  Reader r(p);
   const bool host_type = type < 0x80;
   if (host_type != (receiver == Receiver::kDevice)) return Reject::kUnknownType;
   switch (FrameType(type)) {
-    case FrameType::kHello: {
-      if (!sized(kHelloBytes)) return Reject::kBadPayload;
-      return Hello{r.U16()};
-    }
-    case FrameType::kSetTarget: {
-      if (!sized(kSetTargetBytes)) return Reject::kBadPayload;
-      SetTarget t;
-      t.x_um = r.I32();
-      t.y_um = r.I32();
-      t.vx_um_s = r.I32();
-      t.vy_um_s = r.I32();
-      t.speed_limit_um_s = r.U32();
-      t.accel_limit_um_s2 = r.U32();
-      return t;
-    }
-    case FrameType::kMagnet: {
-      if (!sized(kMagnetBytes)) return Reject::kBadPayload;
-      const Magnet m{r.Bool()};
-      if (!r.ok()) return Reject::kBadPayload;
-      return m;
-    }
+    case FrameType::kHello:
+      return Decode<Hello>(p);
+    case FrameType::kSetTarget:
+      return Decode<SetTarget>(p);
+    case FrameType::kMagnet:
+      return Decode<Magnet>(p);
     case FrameType::kStop:
-      if (!sized(kEmptyBytes)) return Reject::kBadPayload;
-      return Stop{};
+      return Decode<Stop>(p);
     case FrameType::kHeartbeat:
-      if (!sized(kEmptyBytes)) return Reject::kBadPayload;
-      return Heartbeat{};
-    case FrameType::kHelloReply: {
-      if (!sized(kHelloReplyBytes)) return Reject::kBadPayload;
-      HelloReply h;
-      h.firmware = r.Version();
-      h.watchdog_ms = r.U16();
-      h.stop_ms = r.U16();
-      h.telemetry_period_ms = r.U16();
-      h.travel_min_x_um = r.I32();
-      h.travel_min_y_um = r.I32();
-      h.travel_max_x_um = r.I32();
-      h.travel_max_y_um = r.I32();
-      h.max_speed_um_s = r.U32();
-      h.max_accel_um_s2 = r.U32();
-      return h;
-    }
-    case FrameType::kTelemetry: {
-      if (!sized(kTelemetryBytes)) return Reject::kBadPayload;
-      Telemetry t;
-      t.time_ms = r.U32();
-      t.x_um = r.I32();
-      t.y_um = r.I32();
-      t.vx_um_s = r.I32();
-      t.vy_um_s = r.I32();
-      t.magnet_on = r.Bool();
-      const std::uint8_t state = r.U8();
-      if (state > std::uint8_t(DeviceState::kStopping)) return Reject::kBadPayload;
-      t.state = DeviceState(state);
-      t.faults = r.U16();
-      t.ack_seq = r.U32();
-      t.firmware = r.Version();
-      t.rejected_frames = r.U16();
-      if (!r.ok()) return Reject::kBadPayload;
-      return t;
-    }
+      return Decode<Heartbeat>(p);
+    case FrameType::kHelloReply:
+      return Decode<HelloReply>(p);
+    case FrameType::kTelemetry:
+      return Decode<Telemetry>(p);
   }
   return Reject::kUnknownType;
 }
