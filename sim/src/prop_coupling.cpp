@@ -35,6 +35,7 @@ PropCoupling::PropCoupling(const WorldDef& world, const Pose& T_table_can)
     : def_(world.coupling),
       half_edge_m_(world.can_size_m / 2),
       table_half_m_(world.table_size_m.x / 2, world.table_size_m.z / 2),
+      reach_m_(table_half_m_ - world.coupling.reach_margin_m),
       mass_kg_(world.coupling.apparent_mass_kg),
       // A solid cube about its vertical axis: m a^2 / 6.
       inertia_kg_m2_(mass_kg_ * world.can_size_m * world.can_size_m / 6),
@@ -120,9 +121,14 @@ void PropCoupling::Observe(const TrackedCan& seen) {
   if (view_.state == DriveState::kDriving) {
     view_.departure_m = glm::length(glm::dvec2(seen.T_table_can.p.x, seen.T_table_can.p.z) -
                                     CommandedAt(seen.t_s - def_.follow_lag_s));
+    // The following error grows with speed (the loop's lag is not one number: the filter's falls
+    // as the can speeds up, the stage's rises with its acceleration); the tracked can's speed,
+    // not the virtual one's, so a can a hand stops soon gets the bare depart_m.
+    const double tolerance_m =
+        def_.depart_m + def_.depart_lag_s * glm::length(glm::dvec2(seen.v_m_s.x, seen.v_m_s.z));
     if (lost_or_lifted) {
       Yield();
-    } else if (view_.departure_m <= def_.depart_m) {
+    } else if (view_.departure_m <= tolerance_m) {
       departed_since_s_ = -1.0;
     } else {
       if (departed_since_s_ < 0) departed_since_s_ = seen.t_s;
@@ -183,9 +189,19 @@ void PropCoupling::Step(const glm::dvec2& impulse_n_s, double angular_impulse_n_
     Yield();
     return;
   }
+  // The drive's workspace stops the can like a wall (inelastic): pushed on past it, the virtual
+  // can would run away from a real can the stage cannot take there. A can put down outside it
+  // stays where it is rather than jump in.
+  const glm::dvec2 from = p_m_;
+  p_m_ += v * dt_s;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double wall = std::max(reach_m_[axis], std::abs(from[axis]));
+    if (std::abs(p_m_[axis]) <= wall) continue;
+    p_m_[axis] = std::copysign(wall, p_m_[axis]);
+    v[axis] = 0.0;
+  }
   view_.v_m_s = v;
   view_.yaw_rate_rad_s = w;
-  p_m_ += v * dt_s;
   yaw_rad_ += w * dt_s;
   UpdatePose();
 }

@@ -1,9 +1,9 @@
 // Issue 6's acceptance of the closed prop-drive loop in `kobito demo`, headless: the demo's wiring
 // (synthetic camera -> tracker -> pipeline with the coupling -> PropLoop -> driver -> simulated
 // device, whose magnet moves the can the camera films) through the installation's LiveLoop. A
-// Kobito pushes and the real can follows the virtual one; a visitor picks the can up and the drive
-// yields; nobody touches it and it stays put. And `kobito run`'s start without a transform or a
-// device: visual-only, said once.
+// crowd of Kobitos pushes and the real can follows the virtual one, never yielding; a hand stops
+// the can on the table, or a visitor picks it up, and the drive yields; nobody touches it and it
+// stays put. And `kobito run`'s start without a transform or a device: visual-only, said once.
 #include "kobito/runtime/prop_loop.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <glm/geometric.hpp>
 #include <sstream>
 #include <thread>
@@ -75,6 +76,7 @@ class ClosedDemo {
     auto visitor = LoadVisitorDef(inst_.def.data.visitor, geometry);
     EXPECT_TRUE(visitor);
     visitor->first_visit_s = first_visit_s;
+    visitor->drag_lift_m = 0.0;  // a hand (the pointer) holds the can on the table, not above it
     demo_world_.emplace(*visitor, geometry);
     auto drive = DemoDrive::Create(inst_.def.data.prop_drive, inst_.sim.world,
                                    demo_world_->T_table_can(), *pipeline_, log_);
@@ -82,13 +84,16 @@ class ClosedDemo {
     drive_ = std::move(*drive);
   }
 
-  // Runs `seconds` of frames, collecting a FrameSample per frame.
-  std::vector<FrameSample> Run(double seconds) {
+  // Runs `seconds` of frames, collecting a FrameSample per frame. From the first frame after one
+  // for which `hold_when` is true, a hand holds the can still where it is on the table.
+  std::vector<FrameSample> Run(double seconds,
+                               const std::function<bool(const FrameSample&)>& hold_when = {}) {
     tr::Tracker tracker(inst_.tracking);
     const sim::World& world = pipeline_->world();
     std::vector<Pose> kobitos(size_t(world.kobito_count()));
     std::vector<FrameSample> samples;
     FrameSample next;
+    bool held = false;
     LiveLoop loop({.source_name = "synthetic camera",
                    .max_frames = std::int64_t(std::llround(seconds * fps_)),
                    .timing_every_s = 0},
@@ -103,6 +108,11 @@ class ClosedDemo {
                          for (int k = 0; k < world.kobito_count(); ++k)
                            kobitos[size_t(k)] = world.kobito(k).T_table_body;
                          next.t_s = double(frame) / fps_;
+                         if (!held && hold_when && !samples.empty() && hold_when(samples.back())) {
+                           const glm::dvec2 at = drive_->can().p_xz_m;
+                           demo_world_->SetPointer(glm::dvec3(at.x, 0.0, at.y));
+                           held = true;
+                         }
                          source_->SetCanPose(drive_->Film(*demo_world_, next.t_s, kobitos));
                          next.real_m = drive_->can().p_xz_m;
                          next.holder = demo_world_->holder();
@@ -149,29 +159,41 @@ glm::dvec2 VirtualAt(const std::vector<FrameSample>& s, size_t upto, double t_s)
 }
 
 // The demo's three seeking Kobitos and no visitor: they push the can, and the device's magnet
-// takes the real can where the virtual can goes.
-TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCan) {
+// takes the real can where the virtual can goes. Nobody holds it, so the drive never yields: not
+// while the can speeds up under the crowd, nor when they push it to the edge of the drive's
+// workspace (z = 0.34 m, from 6.9 s on), where the virtual can stops as the real one must.
+TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCanWithoutYielding) {
   ClosedDemo demo("demo", 1e9);
-  const double lag_s = demo.inst().sim.world.coupling.follow_lag_s;
+  const WorldDef& world = demo.inst().sim.world;
+  const double lag_s = world.coupling.follow_lag_s;
+  const glm::dvec2 reach_m =
+      glm::dvec2(world.table_size_m.x, world.table_size_m.z) / 2.0 - world.coupling.reach_margin_m;
   const std::vector<FrameSample> s = demo.Run(12.0);
   ASSERT_FALSE(s.empty());
   std::vector<double> follow_mm, same_time_mm, tracked_mm;
-  double pushed_s = 0;
+  double pushed_s = 0, beyond_reach_m = 0, max_departure_m = 0;
   for (size_t i = 1; i < s.size(); ++i) {
     if (s[i].prop.tracked)
       tracked_mm.push_back(1e3 * glm::distance(Xz(s[i].prop.T_table_can.p), s[i].real_m));
+    const glm::dvec2 beyond = glm::abs(Xz(s[i].drive.T_table_can.p)) - reach_m;
+    beyond_reach_m = std::max({beyond_reach_m, beyond.x, beyond.y});
     // Both frames driving: the real can has had its target for follow_lag_s.
     if (!s[i].drive.has_target() || !s[i - 1].drive.has_target()) continue;
     if (glm::length(s[i].drive.push_n) > 0) pushed_s += 1 / 30.0;
     follow_mm.push_back(1e3 * glm::distance(s[i].real_m, VirtualAt(s, i, s[i].t_s - lag_s)));
     same_time_mm.push_back(1e3 * glm::distance(s[i].real_m, Xz(s[i].drive.T_table_can.p)));
+    max_departure_m = std::max(max_departure_m, s[i].drive.departure_m);
   }
   const double travel_m = glm::distance(s.back().real_m, s.front().real_m);
   ASSERT_GT(follow_mm.size(), s.size() / 2) << "the drive drove less than half the time";
+  EXPECT_EQ(s.back().drive.yields, 0) << "yielded a can nobody holds";
   EXPECT_GT(pushed_s, 1.0) << "no Kobito pushed the can";
-  EXPECT_GT(travel_m, 0.05) << "the real can did not travel";
-  EXPECT_LT(Median(follow_mm), 5.0);
-  EXPECT_LT(Median(tracked_mm), 1.0) << "the tracked can is not where the real can is";
+  EXPECT_GT(travel_m, 0.2) << "the real can did not travel";
+  EXPECT_LT(Median(follow_mm), 2.0);
+  EXPECT_LT(Max(follow_mm), 5.0);
+  EXPECT_LE(beyond_reach_m, 1e-9) << "the virtual can left the drive's workspace";
+  // The can slides for most of the run (2-8 cm/s) and the prop filter trails it by ~50 ms.
+  EXPECT_LT(Median(tracked_mm), 3.0) << "the tracked can is not where the real can is";
   RecordProperty("travel_mm", int(travel_m * 1e3));
   RecordProperty("pushed_ms", int(pushed_s * 1e3));
   RecordProperty("follow_median_um", int(Median(follow_mm) * 1e3));
@@ -180,7 +202,38 @@ TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCan) {
   RecordProperty("same_time_max_um", int(Max(same_time_mm) * 1e3));
   RecordProperty("tracked_median_um", int(Median(tracked_mm) * 1e3));
   RecordProperty("tracked_max_um", int(Max(tracked_mm) * 1e3));
+  RecordProperty("max_departure_um", int(max_departure_m * 1e6));
   RecordProperty("yields", int(s.back().drive.yields));
+}
+
+// The crowd pushes the can at ~7 cm/s and a hand stops it on the table (the device's can held
+// still, SimPropBus::HoldCan; not lifted, so only the departure can tell): the drive yields within
+// 200 ms and drives nothing while the hand holds it (0.6 s, less than resume_s).
+TEST(PropLoop, AHandHoldingThePushedCanOnTheTableMakesTheDriveYieldWithin200ms) {
+  ClosedDemo demo("demo", 1e9);
+  const std::vector<FrameSample> s = demo.Run(5.6, [](const FrameSample& f) {
+    return f.t_s >= 4.9 && f.drive.has_target() && glm::length(f.drive.v_m_s) > 0.05;
+  });
+  const auto hold = std::find_if(
+      s.begin(), s.end(), [](const FrameSample& f) { return f.holder == CanHolder::kPointer; });
+  ASSERT_NE(hold, s.end()) << "the Kobitos were not pushing the can at 4.9 s";
+  ASSERT_NE(hold, s.begin());
+  ASSERT_TRUE(std::prev(hold)->drive.has_target()) << "not driving when the hand came";
+  const auto yielded = std::find_if(hold, s.end(), [](const FrameSample& f) {
+    return f.drive.state == sim::DriveState::kYielded;
+  });
+  ASSERT_NE(yielded, s.end()) << "the drive never yielded to the hand";
+  const double yield_ms = 1e3 * (yielded->t_s - hold->t_s);
+  EXPECT_LE(yield_ms, 200.0);
+  EXPECT_EQ(s.back().drive.yields, 1);
+  for (auto f = yielded; f != s.end(); ++f)
+    EXPECT_FALSE(f->drive.has_target()) << "drives the held can at " << f->t_s;
+  const double held_drift_m = glm::distance(s.back().real_m, hold->real_m);
+  EXPECT_LT(held_drift_m, 1e-4) << "the hand did not hold the can";
+  RecordProperty("yield_ms", int(std::lround(yield_ms)));
+  RecordProperty("virtual_speed_at_hold_mm_s",
+                 int(1e3 * glm::length(std::prev(hold)->drive.v_m_s)));
+  RecordProperty("departure_at_yield_um", int(1e6 * std::prev(yielded)->drive.departure_m));
 }
 
 // The scripted visitor picks the can up (DemoWorld's first visit) while the drive drives it: the
@@ -261,8 +314,8 @@ TEST(PropLoop, RunWithoutAStageTransformIsVisualOnlyAndSaysSo) {
   auto log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, false);
   ASSERT_TRUE(log);
   bool opened = false;
-  auto started = StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world,
-                                   std::nullopt, *pipeline, *log, [&] {
+  auto started = StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, std::nullopt,
+                                   *pipeline, *log, [&] {
                                      opened = true;
                                      return Result<std::unique_ptr<PropTransport>>(nullptr);
                                    });
@@ -288,9 +341,9 @@ TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
   bus.Plug(false);
   // Upright under the table top, 5 cm below it.
   const Pose T_table_stage = StageTransform::Similarity(0.0, 1.0, {0.0, 0.0}).ToPose(-0.05);
-  auto started = StartLivePropLoop(
-      inst->def.data.prop_drive, inst->sim.world, T_table_stage, *pipeline, *log,
-      [&] { return Result<std::unique_ptr<PropTransport>>(bus.Transport()); });
+  auto started =
+      StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, T_table_stage, *pipeline, *log,
+                        [&] { return Result<std::unique_ptr<PropTransport>>(bus.Transport()); });
   ASSERT_TRUE(started) << started.error().message();
   ASSERT_NE(*started, nullptr);
   PropLoop& loop = **started;

@@ -144,15 +144,20 @@ TEST(PropCoupling, KobitoPushesTheDrivenCanLikeTheDynamicCan) {
   World w = DrivenPush();
   IdealFollower loop(w);
   Travel driven;
-  double max_departure_m = 0.0;
+  // It ends at the drive's workspace edge (z = 0.34 m), which stops the virtual can as a wall.
+  const double reach_z_m = d.world.table_size_m.z / 2 - d.world.coupling.reach_margin_m;
+  double max_departure_m = 0.0, max_z_m = 0.0;
   for (int i = 0; i < int(seconds * d.world.tick_hz); ++i) {
     loop.Tick();
     ASSERT_EQ(w.kobito(0).ai.posture, Posture::kNormal) << "fell at t = " << w.time_s();
     driven.Add(loop.real().p, glm::length(w.drive(0).v_m_s),
                w.kobito(0).ai.action == Action::kPush);
     max_departure_m = std::max(max_departure_m, w.drive(0).departure_m);
+    max_z_m = std::max(max_z_m, std::abs(w.drive(0).T_table_can.p.z));
   }
   EXPECT_EQ(w.drive(0).yields, 0) << "an ideal follower never departs from the target";
+  EXPECT_LE(max_z_m, reach_z_m + 1e-9) << "pushed past the drive's workspace";
+  EXPECT_GT(max_z_m, reach_z_m - 0.001) << "never reached the workspace's edge";
   EXPECT_NEAR(driven.distance_m, dynamic.distance_m, 0.3 * dynamic.distance_m);
   // The virtual can turns further under the Kobito's off-centre push than Bullet's box, which
   // tips onto its leading edge (33 against 17 degrees), and heads off a little wider with it.

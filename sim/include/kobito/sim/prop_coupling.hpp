@@ -79,6 +79,7 @@ class PropCoupling {
   CouplingDef def_;
   double half_edge_m_;
   glm::dvec2 table_half_m_;
+  glm::dvec2 reach_m_;  // the virtual can's centre stays within +- this (x, z)
   double mass_kg_, inertia_kg_m2_;
   double weight_n_;                 // m g: the friction's normal force
   double friction_radius_m_;        // friction torque / friction force of a spinning square base
