@@ -22,7 +22,6 @@ CouplingDef ReadCoupling(TableReader t) {
   if (t.ok() && c.sliding_friction > c.static_friction)
     t.Error("sliding_friction", "must be <= static_friction (a sliding can does not grip harder)");
   c.apparent_mass_kg = t.Number("apparent_mass_kg", Positive());
-  c.reach_margin_m = t.Number("reach_margin_m", NonNegative());
   c.follow_lag_s = t.Number("follow_lag_s", Between(0.0, 1.0));
   c.depart_m = t.Number("depart_m", Positive());
   c.depart_lag_s = t.Number("depart_lag_s", Between(0.0, 1.0));
@@ -65,9 +64,6 @@ Result<WorldDef> LoadWorldDef(const std::filesystem::path& file) {
   w.coupling = ReadCoupling(coupling);
   if (coupling.ok() && can.ok() && w.coupling.apparent_mass_kg < w.can_mass_kg)
     coupling.Error("apparent_mass_kg", "must be >= can.mass_kg (the drive never lightens the can)");
-  if (coupling.ok() && table.ok() &&
-      !(w.coupling.reach_margin_m < std::min(w.table_size_m.x, w.table_size_m.z) / 2))
-    coupling.Error("reach_margin_m", "leaves nothing of the table top");
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return w;
 }

@@ -37,7 +37,7 @@ Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path
       PropDrive::Start(config->drive, *workspace, config->sim.T_table_stage, d->bus_->Transport(),
                        PropDrive::Threading::kCallerSteps, LoggerPropLog(log));
   if (!drive) return std::unexpected(drive.error());
-  d->loop_ = std::make_unique<PropLoop>(pipeline, std::move(*drive));
+  d->loop_ = std::make_unique<PropLoop>(pipeline, std::move(*drive), *workspace);
   return d;
 }
 

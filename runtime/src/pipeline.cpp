@@ -26,8 +26,8 @@ Pipeline::Pipeline(const SimData& data, sim::ScenarioRun run)
       poses_(data.animation),
       can_target_(run_.world().can(0).T_table_can) {}
 
-void Pipeline::EnableDrive() {
-  run_.mutable_world().EnableDrive(0);
+void Pipeline::EnableDrive(const sim::DriveReach& reach) {
+  run_.mutable_world().EnableDrive(0, reach);
   drive_ = true;
 }
 

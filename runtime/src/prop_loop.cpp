@@ -4,9 +4,10 @@
 
 namespace kobito::runtime {
 
-PropLoop::PropLoop(Pipeline& pipeline, std::unique_ptr<PropDrive> drive)
+PropLoop::PropLoop(Pipeline& pipeline, std::unique_ptr<PropDrive> drive, const Workspace& workspace)
     : pipeline_(&pipeline), drive_(std::move(drive)) {
-  pipeline_->EnableDrive();
+  // The virtual can goes no farther than the stage can take the real one.
+  pipeline_->EnableDrive({workspace.min_xz_m, workspace.max_xz_m});
 }
 
 void PropLoop::Command(const tracking::TrackOutput& out, StampNs now_ns) {
@@ -56,7 +57,7 @@ Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path&
       PropDrive::Start(config->drive, *workspace, StageTransform::FromPose(*T_table_stage),
                        std::move(transport), PropDrive::Threading::kOwnThread, LoggerPropLog(log));
   if (!drive) return std::unexpected(drive.error());
-  return std::make_unique<PropLoop>(pipeline, std::move(*drive));
+  return std::make_unique<PropLoop>(pipeline, std::move(*drive), *workspace);
 }
 
 }  // namespace kobito::runtime

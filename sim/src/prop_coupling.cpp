@@ -31,11 +31,11 @@ glm::dvec3 UpmostFace(const glm::dquat& q) {
 
 std::string_view Name(DriveState s) { return s == DriveState::kDriving ? "driving" : "yielded"; }
 
-PropCoupling::PropCoupling(const WorldDef& world, const Pose& T_table_can)
+PropCoupling::PropCoupling(const WorldDef& world, const Pose& T_table_can, const DriveReach& reach)
     : def_(world.coupling),
       half_edge_m_(world.can_size_m / 2),
       table_half_m_(world.table_size_m.x / 2, world.table_size_m.z / 2),
-      reach_m_(table_half_m_ - world.coupling.reach_margin_m),
+      reach_(reach),
       mass_kg_(world.coupling.apparent_mass_kg),
       // A solid cube about its vertical axis: m a^2 / 6.
       inertia_kg_m2_(mass_kg_ * world.can_size_m * world.can_size_m / 6),
@@ -195,9 +195,10 @@ void PropCoupling::Step(const glm::dvec2& impulse_n_s, double angular_impulse_n_
   const glm::dvec2 from = p_m_;
   p_m_ += v * dt_s;
   for (int axis = 0; axis < 2; ++axis) {
-    const double wall = std::max(reach_m_[axis], std::abs(from[axis]));
-    if (std::abs(p_m_[axis]) <= wall) continue;
-    p_m_[axis] = std::copysign(wall, p_m_[axis]);
+    const double lo = std::min(reach_.min_xz_m[axis], from[axis]);
+    const double hi = std::max(reach_.max_xz_m[axis], from[axis]);
+    if (p_m_[axis] >= lo && p_m_[axis] <= hi) continue;
+    p_m_[axis] = std::clamp(p_m_[axis], lo, hi);
     v[axis] = 0.0;
   }
   view_.v_m_s = v;

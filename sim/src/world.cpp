@@ -340,11 +340,11 @@ void World::Tick() {
     if (c.drive) c.drive->EndTick(double(w.ticks) / w.def.tick_hz);
 }
 
-void World::EnableDrive(int can) {
+void World::EnableDrive(int can, const DriveReach& reach) {
   Impl& w = *impl_;
   CanBody& c = w.cans.at(can);
   assert(c.view.mode == CanMode::kKinematic && "the prop drive couples a tracked (kinematic) can");
-  if (!c.drive) c.drive.emplace(w.def, c.to);
+  if (!c.drive) c.drive.emplace(w.def, c.to, reach);
   w.any_drive = true;
 }
 

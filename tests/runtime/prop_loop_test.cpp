@@ -166,8 +166,10 @@ TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCanWithoutYieldin
   ClosedDemo demo("demo", 1e9);
   const WorldDef& world = demo.inst().sim.world;
   const double lag_s = world.coupling.follow_lag_s;
+  auto config = LoadPropDriveConfig(demo.inst().def.data.prop_drive);
+  ASSERT_TRUE(config) << config.error().message();
   const glm::dvec2 reach_m =
-      glm::dvec2(world.table_size_m.x, world.table_size_m.z) / 2.0 - world.coupling.reach_margin_m;
+      glm::dvec2(world.table_size_m.x, world.table_size_m.z) / 2.0 - config->drive.margin_m;
   const std::vector<FrameSample> s = demo.Run(12.0);
   ASSERT_FALSE(s.empty());
   std::vector<double> follow_mm, same_time_mm, tracked_mm;

@@ -34,7 +34,7 @@ World DrivenPush() {
   const KobitoSpawnDef& k = (*scenario)->kobitos.at(0);
   w->AddKobito({k.p_m, FromTilt({.yaw_rad = k.yaw_deg * kDeg})}, k.behaviour);
   w->AddCan({(*scenario)->cans.at(0).p_m, {1, 0, 0, 0}}, CanMode::kKinematic);
-  w->EnableDrive(0);
+  w->EnableDrive(0, DriveReachOf(d.world));
   return std::move(*w);
 }
 
@@ -145,7 +145,7 @@ TEST(PropCoupling, KobitoPushesTheDrivenCanLikeTheDynamicCan) {
   IdealFollower loop(w);
   Travel driven;
   // It ends at the drive's workspace edge (z = 0.34 m), which stops the virtual can as a wall.
-  const double reach_z_m = d.world.table_size_m.z / 2 - d.world.coupling.reach_margin_m;
+  const double reach_z_m = DriveReachOf(d.world).max_xz_m.y;
   double max_departure_m = 0.0, max_z_m = 0.0;
   for (int i = 0; i < int(seconds * d.world.tick_hz); ++i) {
     loop.Tick();
@@ -184,7 +184,7 @@ TEST(PropCoupling, VirtualCanStaysPutWhenNobodyPushes) {
   World& w = *created;
   w.AddCan({{0.0, d.world.can_size_m / 2, 0.0}, {1, 0, 0, 0}}, CanMode::kKinematic);
   w.AddKobito({{0.0, 0.0, -0.1}, {1, 0, 0, 0}}, Behaviour::kStand);
-  w.EnableDrive(0);
+  w.EnableDrive(0, DriveReachOf(d.world));
   IdealFollower loop(w);
   const glm::dvec3 start = w.can(0).T_table_can.p;
   double worst_m = 0.0;

@@ -17,7 +17,7 @@ namespace {
 // follow_lag_s late and a camera frame every tick.
 class Bench {
  public:
-  Bench() : def_(DefaultData::Get().world), coupling_(def_, Rest()) {}
+  Bench() : def_(DefaultData::Get().world), coupling_(def_, Rest(), DriveReachOf(def_)) {}
 
   Pose Rest() const { return {{0.1, def_.can_size_m / 2, -0.05}, {1, 0, 0, 0}}; }
   double g() const { return glm::length(def_.gravity_m_s2); }

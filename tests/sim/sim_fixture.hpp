@@ -11,6 +11,7 @@
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/tilt.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/sim/prop_coupling.hpp"
 #include "kobito/sim/scenario.hpp"
 
 namespace kobito::sim {
@@ -47,6 +48,13 @@ struct Sample {
 };
 
 // Runs a scenario for `seconds` and records Kobito `id` (and can 0) after every tick.
+// The prop drive's workspace as the runtime gives it to World::EnableDrive: the table top minus
+// prop_drive.toml's [safety] margin_m (0.06 m), which the sim does not read.
+inline DriveReach DriveReachOf(const WorldDef& world, double margin_m = 0.06) {
+  const glm::dvec2 half = glm::dvec2(world.table_size_m.x, world.table_size_m.z) / 2.0 - margin_m;
+  return {-half, half};
+}
+
 inline std::vector<Sample> RunScenario(const std::string& name, double seconds,
                                        std::uint64_t seed = 0, int id = 0) {
   const DefaultData& d = DefaultData::Get();

@@ -22,9 +22,6 @@ struct CouplingDef {
   // The virtual can accelerates like a can this heavy (>= WorldDef::can_mass_kg), while its
   // friction stays the real can's: the margin that keeps the delayed loop from pulsing.
   double apparent_mass_kg = 0.3;
-  // The virtual can stays this far inside the table top's edges, as a wall: the prop drive's
-  // workspace (prop_drive.toml safety.margin_m), where the real can cannot follow it.
-  double reach_margin_m = 0.06;
   double follow_lag_s = 0.08;    // a target is seen reached this much later (stage + filter)
   double depart_m = 0.005;       // the tracked can off the commanded one by more than this ...
   double depart_lag_s = 0.05;    // ... plus the tracked speed times this (the lag's spread) ...

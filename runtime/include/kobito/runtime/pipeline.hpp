@@ -28,7 +28,7 @@ class Pipeline {
   // Couples the tracked can to a prop drive (docs/prop-coupling.md): from now on every Step shows
   // the world the frame's tracked can before its ticks, and world().drive(0) is the drive's
   // target after them (prop_loop.hpp). Without it the pipeline is what replay's golden expects.
-  void EnableDrive();
+  void EnableDrive(const sim::DriveReach& reach);
 
   // Ticks the world from the last frame's time to this frame's stamp (tick_hz, counted from the
   // first frame's stamp), moving the can from its last target to the tracked pose over those

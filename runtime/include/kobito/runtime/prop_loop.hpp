@@ -24,7 +24,7 @@ class PropLoop {
  public:
   // Enables the coupling of the pipeline's tracked can (Pipeline::EnableDrive) and commands
   // `drive` from it. Keeps a reference to `pipeline`.
-  PropLoop(Pipeline& pipeline, std::unique_ptr<PropDrive> drive);
+  PropLoop(Pipeline& pipeline, std::unique_ptr<PropDrive> drive, const Workspace& workspace);
 
   // After Pipeline::Step of the frame `out` came from; `now_ns` on the clock of the frames'
   // stamps (the tracking's age is measured against it).

@@ -49,10 +49,16 @@ struct DriveView {
   bool has_target() const { return state == DriveState::kDriving; }
 };
 
+// Where the actuator can put the can's centre, table frame (x, z): the prop drive's workspace.
+struct DriveReach {
+  glm::dvec2 min_xz_m{0.0}, max_xz_m{0.0};
+};
+
 class PropCoupling {
  public:
   // Starts yielded at `T_table_can` (put on the table); drives once the tracked can has rested.
-  PropCoupling(const WorldDef& world, const Pose& T_table_can);
+  // The virtual can stops at `reach`'s edges as at a wall.
+  PropCoupling(const WorldDef& world, const Pose& T_table_can, const DriveReach& reach);
 
   // The latest camera frame; runs the state machine (departure, lift, loss; rest before resume).
   void Observe(const TrackedCan& seen);
@@ -79,7 +85,7 @@ class PropCoupling {
   CouplingDef def_;
   double half_edge_m_;
   glm::dvec2 table_half_m_;
-  glm::dvec2 reach_m_;  // the virtual can's centre stays within +- this (x, z)
+  DriveReach reach_;
   double mass_kg_, inertia_kg_m2_;
   double weight_n_;                 // m g: the friction's normal force
   double friction_radius_m_;        // friction torque / friction force of a spinning square base

@@ -58,8 +58,9 @@ class World {
   // Couples a kinematic can to the prop drive (docs/prop-coupling.md): from now on the contact
   // impulses the Kobitos exert on it push a virtual can (WorldDef::coupling), whose motion is the
   // actuator's target; the can itself still follows SetCanTarget (the tracked pose). Starts
-  // yielded. Off unless called: a can that is not driven behaves exactly as before.
-  void EnableDrive(int can);
+  // yielded; the virtual can stops at `reach`, where the actuator can take the can. Off unless
+  // called: a can that is not driven behaves exactly as before.
+  void EnableDrive(int can, const DriveReach& reach);
   // A driven can's latest camera frame (once per frame, before the ticks that follow it).
   void ObserveCan(int can, const TrackedCan& seen);
   // A driven can's virtual can and drive state, as of the last Tick().
