@@ -58,6 +58,9 @@ std::string RegionName(int col, int cols, int row, int rows) {
 
 }  // namespace
 
+std::string_view DistanceName(int bin) { return kDistanceNames[bin]; }
+std::string_view TiltName(int bin) { return kTiltNames[bin]; }
+
 double Sharpness(const tracking::GrayImage& image, const BoardView& view) {
   if (view.empty()) return 0;
   double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
@@ -190,11 +193,11 @@ std::string CaptureGuide::Missing() const {
   if (!names.empty()) parts.push_back("image regions: " + join(names));
   names.clear();
   for (int i = 0; i < 3; ++i)
-    if (distance_views_[size_t(i)] == 0) names.push_back(kDistanceNames[i]);
+    if (distance_views_[size_t(i)] == 0) names.emplace_back(kDistanceNames[i]);
   if (!names.empty()) parts.push_back("distances: " + join(names));
   names.clear();
   for (int i = 0; i < 5; ++i)
-    if (tilt_views_[size_t(i)] == 0) names.push_back(kTiltNames[i]);
+    if (tilt_views_[size_t(i)] == 0) names.emplace_back(kTiltNames[i]);
   if (!names.empty()) parts.push_back("tilts: " + join(names));
   std::string out;
   for (const std::string& p : parts) out += (out.empty() ? "" : "; ") + p;
@@ -214,6 +217,22 @@ std::string CaptureGuide::GridText() const {
     out += '\n';
   }
   return out;
+}
+
+Coverage CaptureGuide::GetCoverage() const {
+  Coverage c;
+  c.cols = settings_.grid_cols, c.rows = settings_.grid_rows;
+  c.distance_views = distance_views_, c.tilt_views = tilt_views_;
+  for (const int n : region_points_)
+    c.regions.push_back(std::min(1.0, double(n) / settings_.points_per_region));
+  return c;
+}
+
+std::array<glm::dvec2, 2> CaptureGuide::RegionBounds(int col, int row) const {
+  // The inverse of RegionOf.
+  const glm::dvec2 step(double(width_px_) / settings_.grid_cols,
+                        double(height_px_) / settings_.grid_rows);
+  return {step * glm::dvec2(col, row), step * glm::dvec2(col + 1, row + 1)};
 }
 
 }  // namespace kobito::calibration

@@ -1,14 +1,17 @@
 // `kobito calibrate camera`: camera intrinsics from a calibration board (AprilGrid or
 // chessboard), from a folder of images or live from a camera (or the synthetic board camera)
-// with capture guidance; writes OpenCV FileStorage YAML that tracking.toml's `camera` can name
-// (docs/calibration.md).
+// with capture guidance (on the console and, for a camera, in a window over the live frame);
+// writes OpenCV FileStorage YAML that tracking.toml's `camera` can name (docs/calibration.md).
 #include <fmt/chrono.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <optional>
+#include <span>
 
 #include "commands.hpp"
 #include "kobito/calibration/camera_calibration.hpp"
@@ -17,6 +20,7 @@
 #include "kobito/calibration/image_file.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
 
@@ -36,6 +40,8 @@ struct CameraArgs {
   std::string save_views;
   int max_frames = 0;       // live: 0 until complete or interrupted
   int synthetic_poses = 0;  // 0: camera_calibration.toml's
+  bool headless = false;    // no guide window
+  bool window = false;      // the guide window even for the synthetic board camera
 };
 
 // Ctrl-C ends a live capture early; what was captured is calibrated.
@@ -82,11 +88,62 @@ Result<Capture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetect
   return c;
 }
 
-// Frames from a live source through the guide until it is complete, the source ends, max_frames
-// or Ctrl-C; captured frames are saved to `save_dir` if given.
+// The guide window's view of one frame: the regions shaded by coverage, the frame's board points
+// and a text panel with the frame's verdict and what the views cover.
+class GuideDisplay {
+ public:
+  explicit GuideDisplay(KobitoWindow& window) : window_(window) {}
+
+  // Draws `frame` with the guide's state after `check`; false once the user closed the window.
+  bool Show(const tr::Frame& frame, const cal::BoardView& view, const cal::FrameCheck& check,
+            const cal::CaptureGuide& guide) {
+    // A capture flashes a border for a few frames, long enough to be seen at 30 Hz.
+    constexpr int kFlashFrames = 6;
+    flash_left_ =
+        check.verdict == cal::Verdict::kCaptured ? kFlashFrames : std::max(0, flash_left_ - 1);
+    const cal::Coverage c = guide.GetCoverage();
+    regions_.clear();
+    for (int row = 0; row < c.rows; ++row)
+      for (int col = 0; col < c.cols; ++col) {
+        const auto [lo, hi] = guide.RegionBounds(col, row);
+        regions_.push_back({lo, hi, c.regions[size_t(row * c.cols + col)]});
+      }
+    auto bins = [](std::span<const int> views, std::string_view (*name)(int)) {
+      std::string s;
+      for (size_t i = 0; i < views.size(); ++i)
+        s += fmt::format("{}{} {}", i ? ", " : "", name(int(i)), views[i]);
+      return s;
+    };
+    const std::string missing = guide.Missing();
+    lines_ = {
+        check.text,
+        fmt::format("captured {}/{} views", guide.views().size(), guide.settings().enough_views),
+        "distances (views): " + bins(c.distance_views, cal::DistanceName),
+        "tilts (views): " + bins(c.tilt_views, cal::TiltName),
+        missing.empty() ? std::string("coverage complete") : "still needed: " + missing,
+        "Esc: end the capture and calibrate"};
+    const GuideView guide_view{
+        .regions = regions_, .points_px = view.image_px, .lines = lines_, .flash = flash_left_ > 0};
+    SceneView scene;  // the frame and the guide only: no Kobitos, no can
+    scene.frame = View(frame.image);
+    scene.can_present = false;
+    scene.overlay.guide = &guide_view;
+    window_.Draw(scene);
+    return !window_.PollEvents();
+  }
+
+ private:
+  KobitoWindow& window_;
+  std::vector<GuideRegion> regions_;
+  std::vector<std::string> lines_;
+  int flash_left_ = 0;
+};
+
+// Frames from a live source through the guide until it is complete, the source ends, max_frames,
+// Ctrl-C or the guide window is closed; captured frames are saved to `save_dir` if given.
 Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detector,
                             cal::CaptureGuide& guide, int width_px, int height_px, int max_frames,
-                            const std::string& save_dir) {
+                            const std::string& save_dir, KobitoWindow* window) {
   Capture c;
   c.width_px = width_px, c.height_px = height_px;
   g_interrupted = 0;
@@ -94,6 +151,8 @@ Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detecto
   tr::Frame frame;
   auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
   cal::Verdict last_verdict = cal::Verdict::kCaptured;
+  std::optional<GuideDisplay> display;
+  if (window) display.emplace(*window);
   fmt::print("Hold the board still in view; move it after each capture. Still needed: {}\n",
              guide.Missing());
   while (!guide.Complete() && (max_frames == 0 || c.images < max_frames) && !g_interrupted) {
@@ -129,10 +188,32 @@ Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detecto
     }
     last_verdict = check.verdict;
     std::fflush(stdout);
+    if (display && !display->Show(frame, view, check, guide)) break;
   }
   std::signal(SIGINT, SIG_DFL);
   if (guide.Complete()) fmt::print("coverage complete: {} views\n", guide.views().size());
   return c;
+}
+
+// The guide window for a live capture: for a camera unless --headless, for the synthetic board
+// camera (a camera's stand-in in scripts and tests) only with --window. Without a display a
+// camera's capture carries on with the console alone; an asked-for window that cannot open fails.
+Result<std::optional<KobitoWindow>> OpenGuideWindow(const CameraArgs& args,
+                                                    const tr::CameraModel& size, bool camera) {
+  std::optional<KobitoWindow> none;
+  if (args.headless || !(camera || args.window)) return none;
+  auto settings = LoadWindowSettings(DefaultDataDir() / "window.toml");
+  if (!settings) return std::unexpected(settings.error());
+  settings->title = "Kobito camera calibration";
+  settings->fullscreen = false;
+  // No Kobitos are drawn: no model, and the table only sizes their shadows.
+  auto window = KobitoWindow::Create(*settings, size, animation::Model{}, glm::dvec2(1.0),
+                                     Presentation::kVisible);
+  if (window) return std::optional<KobitoWindow>(std::move(*window));
+  if (args.window) return std::unexpected(window.error());
+  fmt::print(stderr, "kobito calibrate camera: no guide window ({}); guidance on the console\n",
+             window.error().message());
+  return none;
 }
 
 std::string UtcNow() {
@@ -211,8 +292,10 @@ int RunCalibrateCamera(const CameraArgs& args) {
                  size.height_px);
     }
     guide.emplace(def->capture, *board, kind, size.width_px, size.height_px);
+    auto window = OpenGuideWindow(args, size, camera);
+    if (!window) return std::unexpected(window.error());
     return CaptureLive(*source, *detector, *guide, size.width_px, size.height_px, args.max_frames,
-                       args.save_views);
+                       args.save_views, *window ? &**window : nullptr);
   };
   auto captured = capture();
   // A folder's problems are its files'; a camera's are the device's.
@@ -299,6 +382,12 @@ void AddCalibrateCameraCommand(CLI::App& calibrate, int& exit_code) {
   cmd->add_option("--synthetic-poses", args->synthetic_poses,
                   "synthetic: number of scripted board poses (default: camera_calibration.toml)")
       ->check(CLI::NonNegativeNumber);
+  CLI::Option* headless = cmd->add_flag("--headless", args->headless,
+                                        "camera: guidance on the console only, no guide window");
+  cmd->add_flag("--window", args->window,
+                "show the guide window for the synthetic board camera too (a camera shows it "
+                "unless --headless)")
+      ->excludes(headless);
   cmd->callback([args, &exit_code] { exit_code = RunCalibrateCamera(*args); });
 }
 

@@ -782,10 +782,10 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
   m.DrawCgRows(scene, T_camera_table);
   glDisable(GL_BLEND);
 
-  // 4. The debug overlay, only while a layer or the panel is on.
+  // 4. The debug overlay, only while a layer or the panel is on or a calibration guide is given.
   m.last_T_camera_table.reset();
   if (Finite(scene.T_camera_table)) m.last_T_camera_table = scene.T_camera_table;
-  m.overlay_drawn = AnyOn(m.toggles);
+  m.overlay_drawn = AnyOn(m.toggles) || scene.overlay.guide;
   if (m.overlay_drawn) {
     const auto now = std::chrono::steady_clock::now();
     OverlayInput input{.cursor_px = m.cursor_px};

@@ -270,6 +270,48 @@ void DebugOverlay::DrawPanels(const SceneView& scene, OverlayToggles& toggles) c
   }
 }
 
+void DebugOverlay::DrawGuide(ImDrawList& list, const GuideView& guide) const {
+  const auto size = ImGui::GetIO().DisplaySize;
+  std::array<char, 16> text{};
+  for (const GuideRegion& r : guide.regions) {
+    if (!Drawable(r.lo_px) || !Drawable(r.hi_px) || !std::isfinite(r.covered)) continue;
+    const double covered = std::clamp(r.covered, 0.0, 1.0);
+    const glm::dvec3 colour =
+        glm::mix(settings_.guide_missing_colour, settings_.guide_covered_colour, covered);
+    // The region holds the pixels whose centres lie in it; ImGui's pixel i spans i..i+1.
+    const ImVec2 lo(std::ceil(float(r.lo_px.x)), std::ceil(float(r.lo_px.y)));
+    const ImVec2 hi(std::ceil(float(r.hi_px.x)), std::ceil(float(r.hi_px.y)));
+    list.AddRectFilled(lo, hi, Colour(colour, settings_.guide_shade));
+    list.AddRect(ImVec2(lo.x + 0.5f, lo.y + 0.5f), ImVec2(hi.x - 0.5f, hi.y - 0.5f),
+                 Colour(colour, 0.9));
+    Label(list, ImVec2(lo.x + 24, lo.y + 12), false,
+          Format(text, "{:.0f}%", std::floor(100 * covered)), Colour(colour));
+  }
+  const ImU32 point = Colour(settings_.tag_colour);
+  for (const glm::dvec2& p : guide.points_px)
+    if (Drawable(p)) list.AddCircleFilled(ToImGui(p), 2.5f, point);
+  if (guide.flash) {
+    constexpr float kBorder = 8;
+    list.AddRect(ImVec2(kBorder / 2, kBorder / 2),
+                 ImVec2(size.x - kBorder / 2, size.y - kBorder / 2),
+                 Colour(settings_.guide_covered_colour), 0, ImDrawFlags_None, kBorder);
+  }
+  if (guide.lines.empty()) return;
+  ImGui::SetNextWindowPos(ImVec2(12, size.y - 12), ImGuiCond_Always, ImVec2(0, 1));
+  ImGui::SetNextWindowBgAlpha(0.8f);
+  if (ImGui::Begin("Calibration guide", nullptr,
+                   ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                       ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoTitleBar |
+                       ImGuiWindowFlags_NoInputs)) {
+    // Long lines (what is missing) wrap at two thirds of the image.
+    ImGui::PushTextWrapPos(size.x * 2 / 3);
+    for (const std::string& line : guide.lines)
+      ImGui::TextUnformatted(line.data(), line.data() + line.size());
+    ImGui::PopTextWrapPos();
+  }
+  ImGui::End();
+}
+
 void DebugOverlay::Draw(const SceneView& scene, const OverlayInput& input, OverlayToggles& toggles,
                         GLuint output_fbo) {
   const glm::ivec2 size(camera_.width_px, camera_.height_px);
@@ -284,6 +326,7 @@ void DebugOverlay::Draw(const SceneView& scene, const OverlayInput& input, Overl
   for (size_t b = 0; b < input.buttons.size(); ++b) io.MouseDown[b] = input.buttons[b];
   ImGui_ImplOpenGL3_NewFrame();
   ImGui::NewFrame();
+  if (scene.overlay.guide) DrawGuide(*ImGui::GetBackgroundDrawList(), *scene.overlay.guide);
   DrawLayers(*ImGui::GetBackgroundDrawList(), scene, toggles);
   DrawPanels(scene, toggles);
   ImGui::Render();

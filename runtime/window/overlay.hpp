@@ -43,9 +43,9 @@ class DebugOverlay {
 
   void SetShapes(const CharacterDef& character);
 
-  // Draws the layers `toggles` switches on, and the panel (whose checkboxes may switch them),
-  // over the output image of framebuffer `output_fbo`. Allocates nothing of its own once every
-  // layer has been shown (ImGui keeps its buffers).
+  // Draws the calibration guide if the scene has one, the layers `toggles` switches on, and the
+  // panel (whose checkboxes may switch them), over the output image of framebuffer `output_fbo`.
+  // Allocates nothing of its own once every layer has been shown (ImGui keeps its buffers).
   void Draw(const SceneView& scene, const OverlayInput& input, OverlayToggles& toggles,
             GLuint output_fbo);
   // The cursor was over the panel at the last Draw: a press there is the panel's. Meaningless if
@@ -68,6 +68,8 @@ class DebugOverlay {
                std::uint32_t colour, int pieces) const;
   void DrawLayers(ImDrawList& list, const SceneView& scene, const OverlayToggles& toggles) const;
   void DrawPanels(const SceneView& scene, OverlayToggles& toggles) const;
+  // The calibration guide: shaded regions and points into `list`, and its text panel.
+  void DrawGuide(ImDrawList& list, const GuideView& guide) const;
 
   ImGuiContext* imgui_ = nullptr;
   bool backend_ = false;  // ImGui's OpenGL 3 backend is initialised

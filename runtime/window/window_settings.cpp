@@ -62,6 +62,9 @@ Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   s.tag_colour = colour("tag_colour");
   s.floor_shape_colour = colour("floor_shape_colour");
   s.can_shape_colour = colour("can_shape_colour");
+  s.guide_missing_colour = colour("guide_missing_colour");
+  s.guide_covered_colour = colour("guide_covered_colour");
+  s.guide_shade = overlay.Number("guide_shade", Between(0.0, 1.0));
 
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return s;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <glm/trigonometric.hpp>
 
 #include "fixture.hpp"
@@ -110,6 +111,45 @@ TEST(CaptureGuide, NamesWhatIsMissingUntilAScriptedSessionCoversIt) {
   EXPECT_TRUE(s.guide.Complete());
   EXPECT_GE(int(s.guide.views().size()), s.d.def.capture.enough_views);
   EXPECT_EQ(s.guide.GridText().find('!'), std::string::npos) << s.guide.GridText();
+}
+
+TEST(CaptureGuide, CoverageGivesEachRegionsShareOfItsPointsAndTheBinsCaptured) {
+  Session s;
+  const Coverage none = s.guide.GetCoverage();
+  ASSERT_EQ(none.cols, 4);
+  ASSERT_EQ(none.rows, 3);
+  EXPECT_EQ(none.regions, std::vector<double>(12, 0.0));
+  EXPECT_EQ(none.distance_views, (std::array<int, kDistanceBins>{}));
+  // A frontal board whose points on the image's right half are cut away.
+  const BoardView whole = s.View(Facing(s.d, 0.45));
+  BoardView left;
+  for (size_t i = 0; i < whole.size(); ++i)
+    if (whole.image_px[i].x < s.camera.width_px / 2.0) {
+      left.point_ids.push_back(whole.point_ids[i]);
+      left.image_px.push_back(whole.image_px[i]);
+      left.board_m.push_back(whole.board_m[i]);
+    }
+  ASSERT_GE(left.size(), 16u);
+  s.guide.Add(left);
+  const Coverage c = s.guide.GetCoverage();
+  for (int row = 0; row < c.rows; ++row)
+    for (int col = 0; col < c.cols; ++col) {
+      const auto [lo, hi] = s.guide.RegionBounds(col, row);
+      const auto n = std::ranges::count_if(left.image_px, [&](const glm::dvec2& p) {
+        return p.x >= lo.x && p.x < hi.x && p.y >= lo.y && p.y < hi.y;
+      });
+      const double share = c.regions[size_t(row * c.cols + col)];
+      EXPECT_DOUBLE_EQ(share, std::min(1.0, double(n) / 12.0)) << "region " << col << ", " << row;
+      if (col >= 2) {
+        EXPECT_EQ(share, 0.0) << "region " << col << ", " << row;
+      }
+    }
+  EXPECT_GT(c.regions[size_t(1 * c.cols + 1)], 0.0);  // the board's middle, left of centre
+  EXPECT_EQ(c.tilt_views, (std::array<int, kTiltBins>{1, 0, 0, 0, 0}));
+  EXPECT_EQ(c.distance_views[0] + c.distance_views[1] + c.distance_views[2], 1);
+  EXPECT_EQ(TiltName(0), "facing the camera");
+  EXPECT_EQ(DistanceName(2), "near");
+  EXPECT_EQ(s.guide.RegionBounds(3, 2)[1], glm::dvec2(s.camera.width_px, s.camera.height_px));
 }
 
 TEST(CaptureGuide, SharpnessSeparatesFocusedFromBlurredImages) {

@@ -8,7 +8,7 @@ target_include_directories(window_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/runti
 find_package(glfw3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 kobito_test(render_tests LABEL render
-  SOURCES render_scene.cpp render_test.cpp overlay_test.cpp
+  SOURCES render_scene.cpp render_test.cpp overlay_test.cpp guide_overlay_test.cpp
   LIBS kobito::window kobito_opencv PkgConfig::IMGUI glfw)
 
 # The display calibration (docs/calibration.md, "Display"): the mappings on the screen, the blink

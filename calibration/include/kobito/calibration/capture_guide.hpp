@@ -3,8 +3,10 @@
 // next. Pure logic over board detections; the caller supplies each frame's sharpness.
 #pragma once
 
+#include <array>
 #include <glm/vec2.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kobito/calibration/board.hpp"
@@ -46,6 +48,22 @@ struct FrameCheck {
   std::string text;      // one line for the console, e.g. "moving (3.2 px/frame)"
 };
 
+// The distance and tilt bins a view falls in (Missing() names them the same way).
+constexpr int kDistanceBins = 3, kTiltBins = 5;
+std::string_view DistanceName(int bin);  // 0 far, 1 mid-range, 2 near
+// 0 facing the camera, 1 left side nearer, 2 right side nearer, 3 top nearer, 4 bottom nearer.
+std::string_view TiltName(int bin);
+
+// What the captured views cover, as data for a display (GridText and Missing say it in words).
+struct Coverage {
+  int cols = 0, rows = 0;
+  // Per image region, row by row from the top left: captured board points / points_per_region,
+  // at most 1 (1: covered).
+  std::vector<double> regions;
+  std::array<int, kDistanceBins> distance_views{};  // captured views per distance bin
+  std::array<int, kTiltBins> tilt_views{};          // per tilt bin; views between bins in none
+};
+
 class CaptureGuide {
  public:
   CaptureGuide(const CaptureSettings& settings, const BoardDef& def, BoardKind kind, int width_px,
@@ -64,6 +82,10 @@ class CaptureGuide {
   std::string Missing() const;
   // The coverage grid as text: captured points per image region.
   std::string GridText() const;
+  Coverage GetCoverage() const;
+  // Image region `col`, `row` in OpenCV pixels: x from lo.x (inclusive) to hi.x, y likewise.
+  std::array<glm::dvec2, 2> RegionBounds(int col, int row) const;
+  const CaptureSettings& settings() const { return settings_; }
 
  private:
   struct Bins {
@@ -80,8 +102,8 @@ class CaptureGuide {
   double board_width_m_;
   std::vector<BoardView> views_;
   std::vector<int> region_points_;
-  std::vector<int> distance_views_ = std::vector<int>(3);
-  std::vector<int> tilt_views_ = std::vector<int>(5);
+  std::array<int, kDistanceBins> distance_views_{};
+  std::array<int, kTiltBins> tilt_views_{};
   BoardView last_;
 };
 

@@ -80,6 +80,10 @@ struct WindowSettings {
   glm::dvec3 tag_colour{1.0, 0.85, 0.0};
   glm::dvec3 floor_shape_colour{0.0, 0.9, 0.9};  // CharacterDef::floor_contact
   glm::dvec3 can_shape_colour{1.0, 0.3, 0.9};    // CharacterDef::can_contact
+  // The calibration guide's regions: shaded from missing (nothing captured) to covered.
+  glm::dvec3 guide_missing_colour{0.9, 0.1, 0.1};
+  glm::dvec3 guide_covered_colour{0.1, 0.85, 0.2};
+  double guide_shade = 0.35;  // the shading's opacity over the camera image
   // Not in window.toml: the site calibration's [display] (ApplyDisplay).
   DisplayMapping display;
 };
@@ -134,12 +138,28 @@ struct StageTime {
   double ms = 0;
 };
 
+// An image region of the calibration guide, OpenCV pixels: x from lo.x to hi.x, y likewise.
+struct GuideRegion {
+  glm::dvec2 lo_px{0.0}, hi_px{0.0};
+  double covered = 0;  // 0 (nothing captured there) .. 1 (covered): shaded missing .. covered
+};
+
+// Live camera calibration's guidance (`kobito calibrate camera`, docs/calibration.md): drawn
+// whenever given, whatever the debug overlay's toggles. Views into the caller's data.
+struct GuideView {
+  std::span<const GuideRegion> regions;
+  std::span<const glm::dvec2> points_px;  // this frame's detected board points
+  std::span<const std::string> lines;     // the text panel, top first
+  bool flash = false;                     // a view was just captured: a border round the image
+};
+
 // The debug overlay's per-frame data; empty spans leave those layers without data. Drawn only
 // for the layers switched on (KobitoWindow::SetOverlay, keys, panel); non-finite values skipped.
 struct OverlayView {
   std::span<const TagOutline> tags;     // this frame's detections
   std::span<const KobitoLabel> labels;  // by index of SceneView::kobitos; may be shorter
   std::span<const StageTime> timing;    // in the order shown
+  const GuideView* guide = nullptr;     // none: no calibration guide
 };
 
 // Everything one frame shows, all derived from the frame drawn as background.
