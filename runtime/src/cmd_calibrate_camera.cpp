@@ -159,7 +159,10 @@ Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detecto
     auto status = source.Next(frame);
     if (!status) return std::unexpected(status.error());
     if (*status == tr::SourceStatus::kEnd) break;
-    if (*status == tr::SourceStatus::kWaiting) continue;
+    if (*status == tr::SourceStatus::kWaiting) {
+      if (window && window->PollEvents()) break;  // Esc works while the camera stalls too
+      continue;
+    }
     ++c.images;
     const cal::BoardView view = detector.Detect(frame.image);
     const cal::FrameCheck check = guide.Offer(view, cal::Sharpness(frame.image, view));
