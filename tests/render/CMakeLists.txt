@@ -20,3 +20,9 @@ kobito_test(display_tests LABEL render
 target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime/window)
 target_compile_definitions(display_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(display_tests kobito)
+
+# `kobito calibrate camera`'s guide window (docs/calibration.md): needs a display.
+kobito_test(guide_window_cli_tests LABEL render SOURCES calibrate_camera_window_cli_test.cpp
+  LIBS kobito::config)
+target_compile_definitions(guide_window_cli_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(guide_window_cli_tests kobito)
