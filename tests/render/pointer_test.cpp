@@ -11,6 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <random>
 
+#include "../opencv_projection.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
@@ -87,19 +88,7 @@ Scene DefaultScene() {
 }
 
 cv::Point2d ProjectCv(const Scene& s, const glm::dvec3& p_table) {
-  const glm::dmat3 R = glm::mat3_cast(s.T_camera_table.q);
-  cv::Matx33d Rcv;
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) Rcv(r, k) = R[k][r];
-  cv::Vec3d rvec;
-  cv::Rodrigues(Rcv, rvec);
-  const cv::Vec3d tvec(s.T_camera_table.p.x, s.T_camera_table.p.y, s.T_camera_table.p.z);
-  const auto& c = s.camera;
-  const cv::Matx33d K(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
-  std::vector<cv::Point2d> px;
-  cv::projectPoints(std::vector<cv::Point3d>{{p_table.x, p_table.y, p_table.z}}, rvec, tvec, K,
-                    std::vector<double>(c.distortion.begin(), c.distortion.end()), px);
-  return px[0];
+  return test_support::ProjectWithOpenCv(s.camera, s.T_camera_table, {p_table})[0];
 }
 
 // Table points anywhere in the image, corners included where the distortion is strongest, come

@@ -8,6 +8,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <opencv2/calib3d.hpp>
 
+#include "../opencv_projection.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/tracking/projection.hpp"
 
@@ -79,22 +80,8 @@ glm::dvec3 TableUnderPixel(const kt::SceneTruth& truth, glm::dvec2 px) {
 
 std::vector<cv::Point2d> ProjectCv(const kt::SceneTruth& truth,
                                    const std::vector<glm::dvec3>& p_table) {
-  const auto& c = D().tracking.camera;
-  const Pose T_camera_table = kt::Inverse(truth.T_table_camera);
-  const glm::dmat3 R = glm::mat3_cast(T_camera_table.q);
-  cv::Matx33d Rcv;
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) Rcv(r, k) = R[k][r];
-  cv::Vec3d rvec;
-  cv::Rodrigues(Rcv, rvec);
-  const cv::Vec3d tvec(T_camera_table.p.x, T_camera_table.p.y, T_camera_table.p.z);
-  std::vector<cv::Point3d> obj;
-  for (const auto& p : p_table) obj.emplace_back(p.x, p.y, p.z);
-  std::vector<cv::Point2d> px;
-  const cv::Matx33d K(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
-  cv::projectPoints(obj, rvec, tvec, K,
-                    std::vector<double>(c.distortion.begin(), c.distortion.end()), px);
-  return px;
+  return test_support::ProjectWithOpenCv(D().tracking.camera, kt::Inverse(truth.T_table_camera),
+                                         p_table);
 }
 
 std::vector<glm::dvec3> KobitoVertices(const Pose& T_table_body) {

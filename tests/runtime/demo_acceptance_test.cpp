@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../opencv_projection.hpp"
 #include "../run_kobito.hpp"
 #include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
@@ -40,21 +41,7 @@ struct Scene {
 };
 
 std::vector<cv::Point2d> ProjectCv(const Scene& s, const std::vector<glm::dvec3>& p_table) {
-  const glm::dmat3 R = glm::mat3_cast(s.T_camera_table.q);
-  cv::Matx33d Rcv;
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) Rcv(r, k) = R[k][r];
-  cv::Vec3d rvec;
-  cv::Rodrigues(Rcv, rvec);
-  const glm::dvec3& t = s.T_camera_table.p;
-  std::vector<cv::Point3d> obj;
-  for (const auto& p : p_table) obj.emplace_back(p.x, p.y, p.z);
-  const auto& c = s.camera;
-  const cv::Matx33d K(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
-  std::vector<cv::Point2d> px;
-  cv::projectPoints(obj, rvec, cv::Vec3d(t.x, t.y, t.z), K,
-                    std::vector<double>(c.distortion.begin(), c.distortion.end()), px);
-  return px;
+  return test_support::ProjectWithOpenCv(s.camera, s.T_camera_table, p_table);
 }
 
 // The table point seen at every pixel (rows of the image), through the lens distortion.
