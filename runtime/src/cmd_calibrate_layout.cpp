@@ -145,20 +145,19 @@ int RunCalibrateLayout(const LayoutArgs& args) {
     return fail(kExitBadInput,
                 fmt::format("{}: no such folder to write the layout to", out_dir.string()));
   const std::filesystem::path data = DefaultDataDir();
-  auto world = LoadWorldDef(data / "world.toml");
-  if (!world) return fail(kExitBadInput, world.error().message());
-  const std::filesystem::path config = args.config.empty() ? data / "tracking" / "tracking.toml"
-                                                           : std::filesystem::path(args.config);
-  auto def = tr::LoadTrackingDef(config, world->can_size_m);
-  if (!def) return fail(kExitBadInput, def.error().message());
+  auto loaded = LoadTrackingConfig(args.config);
+  if (!loaded) return fail(kExitBadInput, loaded.error().message());
+  const std::filesystem::path& config = loaded->file;
+  const WorldDef& world = loaded->world;
+  tr::TrackingDef& def = loaded->def;
   auto settings = cal::LoadLayoutCalibrationDef(data / "calibration" / "layout.toml");
   if (!settings) return fail(kExitBadInput, settings.error().message());
-  auto capture = ReadCapture(args, config, *world, settings->synthetic, *def);
+  auto capture = ReadCapture(args, config, world, settings->synthetic, def);
   if (!capture) return fail(kExitBadInput, capture.error().message());
 
   cal::LayoutProblem problem;
-  problem.camera = def->camera;
-  problem.nominal = ObjectLayout(*def, args.object);
+  problem.camera = def.camera;
+  problem.nominal = ObjectLayout(def, args.object);
   problem.reference_id = args.reference >= 0 ? args.reference : problem.nominal.tags.front().id;
   problem.frame =
       args.object == "table" ? cal::ObjectFrame::kTablePlane : cal::ObjectFrame::kReferenceTag;

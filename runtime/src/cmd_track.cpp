@@ -68,14 +68,12 @@ int RunTrack(const TrackArgs& args) {
     fmt::print(stderr, "kobito track: {}\n", what);
     return code;
   };
-  const std::filesystem::path data = DefaultDataDir();
-  auto world = LoadWorldDef(data / "world.toml");
-  if (!world) return fail(kExitBadInput, world.error().message());
-  const std::filesystem::path config = args.config.empty() ? data / "tracking" / "tracking.toml"
-                                                           : std::filesystem::path(args.config);
-  auto def = tr::LoadTrackingDef(config, world->can_size_m);
-  if (!def) return fail(kExitBadInput, def.error().message());
-  const glm::dvec2 table_top{world->table_size_m.x, world->table_size_m.z};
+  auto loaded = LoadTrackingConfig(args.config);
+  if (!loaded) return fail(kExitBadInput, loaded.error().message());
+  const std::filesystem::path& config = loaded->file;
+  const WorldDef& world = loaded->world;
+  tr::TrackingDef& def = loaded->def;
+  const glm::dvec2 table_top{world.table_size_m.x, world.table_size_m.z};
 
   // The source: live frames through the detector, or a recorded track straight to the tracker.
   std::unique_ptr<tr::FrameSource> source;
@@ -85,23 +83,23 @@ int RunTrack(const TrackArgs& args) {
   if (s == "synthetic") {
     auto scene = tr::LoadSyntheticSceneDef(config.parent_path() / "synthetic.toml");
     if (!scene) return fail(kExitBadInput, scene.error().message());
-    auto opened = tr::OpenSyntheticSource(*def, *scene, table_top, SteadyNowNs());
+    auto opened = tr::OpenSyntheticSource(def, *scene, table_top, SteadyNowNs());
     if (!opened) return fail(kExitBadInput, opened.error().message());
     source = std::move(*opened);
     if (frames == 0) frames = kSyntheticDefaultFrames;
   } else if (s.starts_with("v4l2:")) {
-    auto opened = tr::OpenV4l2Source(s.substr(5), def->camera, {}, tr::SystemV4l2Device());
+    auto opened = tr::OpenV4l2Source(s.substr(5), def.camera, {}, tr::SystemV4l2Device());
     if (!opened) return fail(kExitFailure, opened.error().message());
     source = std::move(*opened);
   } else if (s.starts_with("file:")) {
-    auto opened = tr::OpenFileSource(s.substr(5), def->camera, kFileFps);
+    auto opened = tr::OpenFileSource(s.substr(5), def.camera, kFileFps);
     if (!opened) return fail(kExitBadInput, opened.error().message());
     source = std::move(*opened);
   } else if (s.starts_with("track:")) {
     auto track = tr::ReadTagTrack(s.substr(6));
     if (!track) return fail(kExitBadInput, track.error().message());
     if (track->warning) fmt::print(stderr, "kobito track: warning: {}\n", *track->warning);
-    auto recorded = tr::WithRecordedModels(*def, track->header);
+    auto recorded = tr::WithRecordedModels(def, track->header);
     if (!recorded) return fail(kExitBadInput, recorded.error().message());
     def = std::move(*recorded);
     replay = std::move(*track);
@@ -114,7 +112,7 @@ int RunTrack(const TrackArgs& args) {
 
   std::optional<tr::TagTrackWriter> writer;
   if (!args.record.empty()) {
-    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(*def));
+    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(def));
     if (!created) return fail(kExitBadInput, created.error().message());
     writer = std::move(*created);
   }
@@ -125,9 +123,9 @@ int RunTrack(const TrackArgs& args) {
     log.emplace(std::move(*created));
   }
 
-  auto detector = tr::TagDetector::Create(def->detector);
+  auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
-  tr::Tracker tracker(*def);
+  tr::Tracker tracker(def);
   tr::Frame frame;
   std::vector<tr::TagDetection> found;
   std::optional<StampNs> first_stamp;

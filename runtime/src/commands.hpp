@@ -3,7 +3,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <string>
+
+#include "kobito/config/data_dir.hpp"
+#include "kobito/config/world_def.hpp"
+#include "kobito/tracking/tracking_def.hpp"
 
 namespace kobito::runtime {
 
@@ -33,6 +38,27 @@ void AddCalibrateDisplayCommand(CLI::App& calibrate, int& exit_code);
 inline void AddConfigOption(CLI::App& cmd, std::string& config) {
   cmd.add_option("--config", config,
                  "Installation config (default: the embedded config/default/installation.toml)");
+}
+
+// What the commands that track without an installation (track, calibrate layout) load: the data
+// folder's world and a tracking config (`config`; empty: the data folder's tracking/tracking.toml).
+struct TrackingConfig {
+  std::filesystem::path file;
+  WorldDef world;
+  tracking::TrackingDef def;
+};
+inline Result<TrackingConfig> LoadTrackingConfig(const std::string& config) {
+  const std::filesystem::path data = DefaultDataDir();
+  auto world = LoadWorldDef(data / "world.toml");
+  if (!world) return std::unexpected(world.error());
+  TrackingConfig out{
+      config.empty() ? data / "tracking" / "tracking.toml" : std::filesystem::path(config),
+      std::move(*world),
+      {}};
+  auto def = tracking::LoadTrackingDef(out.file, out.world.can_size_m);
+  if (!def) return std::unexpected(def.error());
+  out.def = std::move(*def);
+  return out;
 }
 
 }  // namespace kobito::runtime
