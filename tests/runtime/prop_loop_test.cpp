@@ -306,15 +306,23 @@ int Count(const std::string& text, const std::string& part) {
   return n;
 }
 
+// What `kobito run` has when it starts the prop drive: the default installation, its pipeline
+// and a log file of the test's own.
+struct RunStart {
+  struct Parts {
+    Result<Installation> inst = LoadInstallation({});
+    Result<Pipeline> pipeline = inst ? Pipeline::Create(inst->sim) : std::unexpected(inst.error());
+    std::filesystem::path file = test_support::FreshDir("log") / "kobito.log";
+    Result<Logger> log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, false);
+  } parts;
+  bool ready = parts.inst && parts.pipeline && parts.log;
+};
+
 // `kobito run` before a site calibration has its [actuator]: visual-only, said once.
 TEST(PropLoop, RunWithoutAStageTransformIsVisualOnlyAndSaysSo) {
-  auto inst = LoadInstallation({});
-  ASSERT_TRUE(inst);
-  auto pipeline = Pipeline::Create(inst->sim);
-  ASSERT_TRUE(pipeline);
-  const auto file = test_support::FreshDir("log") / "kobito.log";
-  auto log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, false);
-  ASSERT_TRUE(log);
+  RunStart run;
+  ASSERT_TRUE(run.ready);
+  auto& [inst, pipeline, file, log] = run.parts;
   bool opened = false;
   auto started = StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, std::nullopt,
                                    *pipeline, *log, [&] {
@@ -330,13 +338,9 @@ TEST(PropLoop, RunWithoutAStageTransformIsVisualOnlyAndSaysSo) {
 // `kobito run` with a transform but no device plugged in: the driver runs on its own thread,
 // reports no device and visual-only once, and the frame loop's commands go nowhere.
 TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
-  auto inst = LoadInstallation({});
-  ASSERT_TRUE(inst);
-  auto pipeline = Pipeline::Create(inst->sim);
-  ASSERT_TRUE(pipeline);
-  const auto file = test_support::FreshDir("log") / "kobito.log";
-  auto log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, false);
-  ASSERT_TRUE(log);
+  RunStart run;
+  ASSERT_TRUE(run.ready);
+  auto& [inst, pipeline, file, log] = run.parts;
   auto config = LoadPropDriveConfig(inst->def.data.prop_drive);
   ASSERT_TRUE(config);
   SimPropBus bus(config->sim, inst->sim.world.can_mass_kg, {});
