@@ -34,12 +34,16 @@ ConvexShapeDef ReadShape(TableReader t) {
   return s;
 }
 
-ActionGains ReadAction(TableReader t) {
-  return {.v0_m_s = t.Number("v0_m_s"),
-          .w0_rad_s = t.Number("w0_rad_s"),
-          .f0_n = t.Number("f0_n", Positive()),
-          .n0_nm = t.Number("n0_nm", Positive())};
+// A row of Table 2 as printed (model units), in SI.
+ActionGains ReadAction(TableReader t, const ModelUnits& u) {
+  return {.v0_m_s = t.Number("v0", Between(-1e3, 1e3)) * u.speed_m_s(),
+          .w0_rad_s = t.Number("w0", Between(-1e3, 1e3)) / u.time_s,
+          .f0_n = t.Number("f0", {.min = 0.0, .max = 1e6, .min_open = true}) * u.force_n(),
+          .n0_nm = t.Number("n0", {.min = 0.0, .max = 1e6, .min_open = true}) * u.torque_nm()};
 }
+
+// A gain or rate in model units: non-negative and below an absurd bound.
+Range Gain() { return {.min = 0.0, .max = 1e6}; }
 
 double Degrees(TableReader& t, std::string_view key, double max_deg = 180.0) {
   return t.Number(key, {.min = 0.0, .max = max_deg, .min_open = true}) * kDeg;
@@ -89,11 +93,23 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   CharacterDef c;
   c.name = root.String("name");
 
+  // The one place model units become SI: every dynamic constant below is multiplied by its
+  // dimension's unit (ModelUnits). Lengths and angles are read as they are.
+  TableReader units = root.Table("units");
+  ModelUnits& u = c.units;
+  u.length_m = units.Number("length_m", {.min = 0.0, .max = 100.0, .min_open = true});
+  u.time_s = units.Number("time_s", {.min = 0.0, .max = 100.0, .min_open = true});
+  u.mass_kg = units.Number("mass_kg", {.min = 0.0, .max = 1e3, .min_open = true});
+  u.gravity = units.Number("gravity", {.min = 0.0, .max = 1e3, .min_open = true});
+  c.gravity_m_s2 = {0.0, -u.gravity_m_s2(), 0.0};
+  const double force = u.force_n(), torque = u.torque_nm(), speed = u.speed_m_s(),
+               per_s = 1.0 / u.time_s;
+
   TableReader body = root.Table("body");
-  c.mass_kg = body.Number("mass_kg", Positive());
-  c.inertia_kg_m2 = body.Vec3("inertia_kg_m2");
+  c.mass_kg = body.Number("mass", {.min = 0.0, .max = 1e6, .min_open = true}) * u.mass_kg;
+  c.inertia_kg_m2 = body.Vec3("inertia") * (u.mass_kg * u.length_m * u.length_m);
   if (body.ok() && !(c.inertia_kg_m2.x > 0 && c.inertia_kg_m2.y > 0 && c.inertia_kg_m2.z > 0))
-    body.Error("inertia_kg_m2", "every principal moment must be > 0");
+    body.Error("inertia", "every principal moment must be > 0");
   c.com_m = body.Vec3("com_m");
   c.height_m = body.Number("height_m", Positive());
   c.friction_standing = body.Number("friction_standing", NonNegative());
@@ -106,47 +122,57 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   c.can_contact = ReadShape(shape.Table("can_contact"));
 
   TableReader control = root.Table("control");
-  c.kpf_n_s_per_m = control.Number("kpf_n_s_per_m", Positive());
-  c.kpn_nm_s_per_rad = control.Number("kpn_nm_s_per_rad", Positive());
+  c.kpf_n_s_per_m =
+      control.Number("kpf", {.min = 0.0, .max = 1e6, .min_open = true}) * force / speed;
+  c.kpn_nm_s_per_rad =
+      control.Number("kpn", {.min = 0.0, .max = 1e6, .min_open = true}) * torque / per_s;
   c.push_point_from_top = control.Number("push_point_from_top", Between(0.0, 1.0));
   TableReader actions = control.Table("actions");
-  c.walk = ReadAction(actions.Table("walk"));
-  c.run = ReadAction(actions.Table("run"));
-  c.turn_left = ReadAction(actions.Table("turn_left"));
-  c.turn_right = ReadAction(actions.Table("turn_right"));
-  c.push = ReadAction(actions.Table("push"));
+  c.walk = ReadAction(actions.Table("walk"), u);
+  c.run = ReadAction(actions.Table("run"), u);
+  c.turn_left = ReadAction(actions.Table("turn_left"), u);
+  c.turn_right = ReadAction(actions.Table("turn_right"), u);
+  c.push = ReadAction(actions.Table("push"), u);
 
   TableReader posture = control.Table("posture");
   PostureGains& g = c.posture;
-  g.normal_pitch_stiffness_nm_per_rad =
-      posture.Number("normal_pitch_stiffness_nm_per_rad", NonNegative());
-  g.balance_pitch_gain_n_per_rad = posture.Number("balance_pitch_gain_n_per_rad", NonNegative());
+  g.normal_pitch_stiffness_nm_per_rad = posture.Number("normal_pitch_stiffness", Gain()) * torque;
+  g.balance_pitch_gain_n_per_rad = posture.Number("balance_pitch_gain", Gain()) * force;
   g.balance_velocity_gain_n_s_per_m =
-      posture.Number("balance_velocity_gain_n_s_per_m", NonNegative());
-  g.balance_rate_gain_n_s_per_rad = posture.Number("balance_rate_gain_n_s_per_rad", NonNegative());
-  g.settle_damping_n_s_per_m = posture.Number("settle_damping_n_s_per_m", NonNegative());
-  g.standup_stiffness_nm_per_rad = posture.Number("standup_stiffness_nm_per_rad", NonNegative());
-  g.standup_damping_nm_s_per_rad = posture.Number("standup_damping_nm_s_per_rad", NonNegative());
+      posture.Number("balance_velocity_gain", Gain()) * force / speed;
+  const std::string op = posture.String("balance_velocity_operator");
+  if (op == "+" || op == "-")
+    g.balance_velocity_sign = op == "+" ? 1.0 : -1.0;
+  else if (posture.ok())
+    posture.Error("balance_velocity_operator",
+                  fmt::format("must be \"+\" or \"-\" (got \"{}\")", op));
+  g.balance_rate_gain_n_s_per_rad = posture.Number("balance_rate_gain", Gain()) * force / per_s;
+  g.settle_damping_n_s_per_m = posture.Number("settle_damping", Gain()) * force / speed;
+  g.standup_stiffness_nm_per_rad = posture.Number("standup_stiffness", Gain()) * torque;
+  g.standup_damping_nm_s_per_rad = posture.Number("standup_damping", Gain()) * torque / per_s;
 
   TableReader tr = root.Table("posture_transitions");
   PostureTransitions& p = c.transitions;
+  const Range rate{.min = 0.0, .max = 1e6, .min_open = true};
   p.balance_enter_pitch = Degrees(tr, "balance_enter_pitch_deg");
   p.balance_exit_pitch = Degrees(tr, "balance_exit_pitch_deg");
-  p.balance_exit_rate_rad_s = tr.Number("balance_exit_rate_rad_s", Positive());
+  p.balance_exit_rate_rad_s = tr.Number("balance_exit_rate", rate) * per_s;
+  p.balance_exit_speed_m_s = tr.Number("balance_exit_speed", rate) * speed;
   p.fall_pitch = Degrees(tr, "fall_pitch_deg");
   p.fall_roll = Degrees(tr, "fall_roll_deg", 90.0);
-  p.balance_timeout_s = tr.Number("balance_timeout_s", Positive());
-  p.balance_fall_speed_m_s = tr.Number("balance_fall_speed_m_s", Positive());
-  p.rest_speed_m_s = tr.Number("rest_speed_m_s", Positive());
-  p.rest_rate_rad_s = tr.Number("rest_rate_rad_s", Positive());
-  p.rest_time_s = tr.Number("rest_time_s", NonNegative());
+  p.balance_timeout_s = tr.Number("balance_timeout", rate) * u.time_s;
+  p.balance_fall_speed_m_s = tr.Number("balance_fall_speed", rate) * speed;
+  p.rest_speed_m_s = tr.Number("rest_speed", rate) * speed;
+  p.rest_rate_rad_s = tr.Number("rest_rate", rate) * per_s;
+  p.rest_time_s = tr.Number("rest_time", Between(0.0, 1e6)) * u.time_s;
   p.lying_roll_max = Degrees(tr, "lying_roll_max_deg", 90.0);
   p.lying_pitch_min = Degrees(tr, "lying_pitch_min_deg");
   p.lying_pitch_max = Degrees(tr, "lying_pitch_max_deg");
+  p.leaning_roll_max = Degrees(tr, "leaning_roll_max_deg", 90.0);
   p.standup_done_pitch = Degrees(tr, "standup_done_pitch_deg");
   p.standup_done_roll = Degrees(tr, "standup_done_roll_deg", 90.0);
-  p.standup_done_rate_rad_s = tr.Number("standup_done_rate_rad_s", Positive());
-  p.standup_timeout_s = tr.Number("standup_timeout_s", Positive());
+  p.standup_done_rate_rad_s = tr.Number("standup_done_rate", rate) * per_s;
+  p.standup_timeout_s = tr.Number("standup_timeout", rate) * u.time_s;
   if (tr.ok() &&
       !(p.balance_exit_pitch < p.balance_enter_pitch && p.balance_enter_pitch < p.fall_pitch))
     tr.Error({}, "need balance_exit_pitch_deg < balance_enter_pitch_deg < fall_pitch_deg");

@@ -35,8 +35,10 @@ Result<ScenarioSet> LoadScenarioSet(const std::filesystem::path& file) {
       d.yaw_deg = k.NumberOr("yaw_deg", 0.0, Between(-360, 360));
       d.pitch_deg = k.NumberOr("pitch_deg", 0.0, Between(-360, 360));
       d.roll_deg = k.NumberOr("roll_deg", 0.0, Between(-360, 360));
-      d.behaviour = k.Choice("behaviour", {"seek_can", "stand"}) == "stand" ? Behaviour::kStand
-                                                                            : Behaviour::kSeekCan;
+      const std::string behaviour = k.Choice("behaviour", {"seek_can", "stand", "limp"});
+      d.behaviour = behaviour == "stand"  ? Behaviour::kStand
+                    : behaviour == "limp" ? Behaviour::kLimp
+                                          : Behaviour::kSeekCan;
       s.kobitos.push_back(d);
     }
     for (TableReader c : t.TableArray("can")) {

@@ -46,7 +46,6 @@ Result<WorldDef> LoadWorldDef(const std::filesystem::path& file) {
   w.substeps = step.Integer("substeps", Between(1, 64));
   w.solver_iterations = step.Integer("solver_iterations", Between(1, 1000));
   w.split_impulse_threshold_m = step.Number("split_impulse_threshold_m", NonNegative());
-  w.gravity_m_s2 = root.Table("gravity").Vec3("m_s2");
   TableReader table = root.Table("table");
   w.table_size_m = table.Vec3("size_m");
   if (table.ok() && !(w.table_size_m.x > 0 && w.table_size_m.y > 0 && w.table_size_m.z > 0))

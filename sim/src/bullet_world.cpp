@@ -4,8 +4,8 @@
 
 namespace kobito::sim {
 
-BulletWorld::BulletWorld(const WorldDef& def) {
-  world.setGravity(ToBt(def.gravity_m_s2));
+BulletWorld::BulletWorld(const WorldDef& def, const glm::dvec3& gravity_m_s2) {
+  world.setGravity(ToBt(gravity_m_s2));
   btContactSolverInfo& info = world.getSolverInfo();
   info.m_numIterations = def.solver_iterations;
   info.m_splitImpulse = true;

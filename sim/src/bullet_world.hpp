@@ -12,7 +12,8 @@
 namespace kobito::sim {
 
 struct BulletWorld {
-  explicit BulletWorld(const WorldDef& def);
+  // `gravity_m_s2`: the world's gravity, table frame (the character's, CharacterDef).
+  BulletWorld(const WorldDef& def, const glm::dvec3& gravity_m_s2);
   ~BulletWorld();
   BulletWorld(const BulletWorld&) = delete;
   BulletWorld& operator=(const BulletWorld&) = delete;

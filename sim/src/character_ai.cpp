@@ -59,21 +59,25 @@ void UpdatePosture(const PostureTransitions& t, const BodyState& body, double dt
     case Posture::kBalance:
       if (fallen || ai.posture_time_s > t.balance_timeout_s || speed > t.balance_fall_speed_m_s)
         Enter(ai, Posture::kSettle);
-      else if (pitch < t.balance_exit_pitch && std::abs(w_body.x) < t.balance_exit_rate_rad_s)
+      else if (pitch < t.balance_exit_pitch && std::abs(w_body.x) < t.balance_exit_rate_rad_s &&
+               speed < t.balance_exit_speed_m_s)
         Enter(ai, Posture::kNormal);
       break;
     case Posture::kSettle:
       ai.rest_time_s =
           (speed < t.rest_speed_m_s && rate < t.rest_rate_rad_s) ? ai.rest_time_s + dt_s : 0.0;
-      if (ai.rest_time_s >= t.rest_time_s && roll < t.lying_roll_max && pitch > t.lying_pitch_min &&
-          pitch < t.lying_pitch_max)
+      // At rest lying on its front or back, or leaning on a side facet of its floor shape (a body
+      // of this size rests stably at about 40 degrees of roll there): stand up.
+      if (ai.rest_time_s >= t.rest_time_s &&
+          ((roll < t.lying_roll_max && pitch > t.lying_pitch_min && pitch < t.lying_pitch_max) ||
+           (pitch < t.lying_pitch_min && roll < t.leaning_roll_max)))
         Enter(ai, Posture::kStandup);
       break;
     case Posture::kStandup:
       if (pitch < t.standup_done_pitch && roll < t.standup_done_roll &&
           rate < t.standup_done_rate_rad_s)
         Enter(ai, Posture::kNormal);
-      else if (roll > t.fall_roll || ai.posture_time_s > t.standup_timeout_s)
+      else if (roll > t.leaning_roll_max || ai.posture_time_s > t.standup_timeout_s)
         Enter(ai, Posture::kSettle);
       break;
   }
@@ -148,7 +152,7 @@ void Decide(const CharacterDef& def, Behaviour behaviour, const BodyState& body,
   UpdatePosture(def.transitions, body, dt_s, ai);
   if (ai.posture == Posture::kStandup)
     ai.action = Action::kStandup;
-  else if (ai.posture != Posture::kNormal || behaviour == Behaviour::kStand || !seen.has_target)
+  else if (ai.posture != Posture::kNormal || behaviour != Behaviour::kSeekCan || !seen.has_target)
     ai.action = Action::kIdle;
   else
     ai.action = ChooseAction(def, body, seen, ai.action);
@@ -158,7 +162,8 @@ Wrench Control(const CharacterDef& def, const BodyState& body, const Perception&
                const AiState& ai) {
   const glm::dmat3 R = glm::mat3_cast(body.q);
   const glm::dvec3 ex = R[0], ey = R[1], ez = R[2];
-  const double pitch = TiltOf(body.q).pitch_rad;
+  const Tilt tilt = TiltOf(body.q);
+  const double pitch = tilt.pitch_rad, roll = tilt.roll_rad;
   const glm::dvec3 v_body = glm::transpose(R) * body.v_m_s;
   const glm::dvec3 w_body = glm::transpose(R) * body.w_rad_s;
   const PostureGains& g = def.posture;
@@ -173,17 +178,17 @@ Wrench Control(const CharacterDef& def, const BodyState& body, const Perception&
       out.torque_nm += -g.normal_pitch_stiffness_nm_per_rad * pitch * ex;
       break;
     case Posture::kBalance:  // eq. (4), at the lowest point: the feet
-      apply_at(
-          (g.balance_pitch_gain_n_per_rad * pitch - g.balance_velocity_gain_n_s_per_m * v_body.z +
-           g.balance_rate_gain_n_s_per_rad * w_body.x) *
-              ez,
-          feet);
+      apply_at((g.balance_pitch_gain_n_per_rad * pitch +
+                g.balance_velocity_sign * g.balance_velocity_gain_n_s_per_m * v_body.z +
+                g.balance_rate_gain_n_s_per_rad * w_body.x) *
+                   ez,
+               feet);
       break;
     case Posture::kSettle:  // eq. (5), lying on the table
       if (seen.on_table) out.force_n += -g.settle_damping_n_s_per_m * body.v_m_s;
       break;
     case Posture::kStandup:  // eq. (6)
-      out.torque_nm += -g.standup_stiffness_nm_per_rad * pitch * ex -
+      out.torque_nm += -g.standup_stiffness_nm_per_rad * (pitch * ex + roll * ez) -
                        g.standup_damping_nm_s_per_rad * body.w_rad_s;
       break;
   }

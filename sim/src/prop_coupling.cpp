@@ -31,7 +31,8 @@ glm::dvec3 UpmostFace(const glm::dquat& q) {
 
 std::string_view Name(DriveState s) { return s == DriveState::kDriving ? "driving" : "yielded"; }
 
-PropCoupling::PropCoupling(const WorldDef& world, const Pose& T_table_can, const DriveReach& reach)
+PropCoupling::PropCoupling(const WorldDef& world, double gravity_m_s2, const Pose& T_table_can,
+                           const DriveReach& reach)
     : def_(world.coupling),
       half_edge_m_(world.can_size_m / 2),
       table_half_m_(world.table_size_m.x / 2, world.table_size_m.z / 2),
@@ -39,7 +40,7 @@ PropCoupling::PropCoupling(const WorldDef& world, const Pose& T_table_can, const
       mass_kg_(world.coupling.apparent_mass_kg),
       // A solid cube about its vertical axis: m a^2 / 6.
       inertia_kg_m2_(mass_kg_ * world.can_size_m * world.can_size_m / 6),
-      weight_n_(world.can_mass_kg * glm::length(world.gravity_m_s2)),
+      weight_n_(world.can_mass_kg * gravity_m_s2),
       // A tin stands on the rim of its square bottom (edge a): the friction torque of a spin about
       // the centre is the force times the rim's mean distance from it, a (sqrt 2 + asinh 1) / 4.
       friction_radius_m_(world.can_size_m * (std::numbers::sqrt2 + std::asinh(1.0)) / 4),

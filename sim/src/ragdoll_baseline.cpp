@@ -56,7 +56,7 @@ struct RagdollBaseline::Impl {
   std::vector<std::unique_ptr<btRigidBody>> bodies;
   std::vector<btVector3> targets;  // each body's place in the standing pose
   std::vector<std::unique_ptr<btTypedConstraint>> joints;
-  explicit Impl(const WorldDef& d) : def(d), bullet(d) {}
+  Impl(const WorldDef& d, const glm::dvec3& g) : def(d), bullet(d, g) {}
   ~Impl() {
     for (auto& j : joints) bullet.world.removeConstraint(j.get());
     for (auto& b : bodies) bullet.world.removeRigidBody(b.get());
@@ -69,8 +69,9 @@ static WorldDef Sized(WorldDef def, int count, double spacing_m) {
   return def;
 }
 
-RagdollBaseline::RagdollBaseline(WorldDef def, int count, double spacing_m)
-    : impl_(std::make_unique<Impl>(Sized(def, count, spacing_m))) {
+RagdollBaseline::RagdollBaseline(WorldDef def, const glm::dvec3& gravity_m_s2, int count,
+                                 double spacing_m)
+    : impl_(std::make_unique<Impl>(Sized(def, count, spacing_m), gravity_m_s2)) {
   Impl& w = *impl_;
   for (const Part& p : kParts) {
     btCollisionShape* s =

@@ -5,6 +5,7 @@
 #include <btBulletDynamicsCommon.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <optional>
@@ -51,6 +52,11 @@ struct KobitoBody {
   KobitoView view;
   bool on_table = false;  // from the last tick's contacts
   Perception seen = {};   // this tick's, for the control laws
+  struct ActivePush {
+    KobitoPush push;
+    double left_s;  // time still to push; < 0 once given
+  };
+  std::vector<ActivePush> pushes;  // experiments only: empty in the installation
 };
 
 struct CanBody {
@@ -87,9 +93,10 @@ struct World::Impl {
     for (auto& c : cans) world.removeRigidBody(c.body.get());
   }
 
-  explicit Impl(const WorldDef& d)
+  Impl(const WorldDef& d, const CharacterDef& c)
       : def(d),
-        bullet(std::make_unique<BulletWorld>(d)),
+        character(c),
+        bullet(std::make_unique<BulletWorld>(d, c.gravity_m_s2)),
         world(bullet->world),
         dispatcher(bullet->dispatcher) {}
 
@@ -190,6 +197,26 @@ struct World::Impl {
       if (c.drive) c.drive->Step({c.step_impulse.x(), c.step_impulse.z()}, c.step_moment.y(), dt_s);
   }
 
+  // This physics step's share of each of k's pushes, through its point.
+  void ApplyPushes(KobitoBody& k, double dt_s) {
+    const btVector3 lever = k.body->getWorldTransform().getBasis() *
+                            ToBt(glm::dvec3(0.0) - character.com_m);  // com -> body origin
+    for (auto& a : k.pushes) {
+      if (a.left_s < 0) continue;
+      const btVector3 rel = lever + k.body->getWorldTransform().getBasis() * ToBt(a.push.at_body_m);
+      if (a.push.duration_s <= 0) {
+        k.body->applyImpulse(ToBt(a.push.impulse_n_s), rel);
+        a.left_s = -1;
+        continue;
+      }
+      const double share = std::min(dt_s, a.left_s) / a.push.duration_s;
+      k.body->applyForce(ToBt(a.push.impulse_n_s * (share / dt_s)), rel);
+      a.left_s -= dt_s;
+      if (a.left_s <= 1e-12) a.left_s = -1;
+    }
+    std::erase_if(k.pushes, [](const KobitoBody::ActivePush& a) { return a.left_s < 0; });
+  }
+
   void UpdateViews() {
     for (auto& k : kobitos) {
       BodyState s = StateOf(*k.body);
@@ -227,9 +254,8 @@ World::~World() = default;
 Result<World> World::Create(const WorldDef& def, const CharacterDef& character) {
   gCompoundChildShapePairCallback = PartnersMeet;
   gCompoundCompoundChildShapePairCallback = PartnersMeet;
-  auto impl = std::make_unique<Impl>(def);
+  auto impl = std::make_unique<Impl>(def, character);
   Impl& w = *impl;
-  w.character = character;
   w.bullet->table_shape->setUserIndex(ShapeTag(Partner::kTable, kAll));
   w.bullet->table->setUserIndex2(int(Kind::kTable));
 
@@ -267,7 +293,8 @@ int World::AddKobito(const Pose& T_table_body, Behaviour behaviour) {
   KobitoBody k{.body = std::make_unique<btRigidBody>(info),
                .spawn = T_table_body,
                .behaviour = behaviour,
-               .view = {}};
+               .view = {},
+               .pushes = {}};
   const int id = int(w.kobitos.size());
   k.body->setActivationState(DISABLE_DEACTIVATION);  // the AI pushes it every step
   k.body->setUserIndex(id);
@@ -324,9 +351,12 @@ void World::Tick() {
       c.motion->setWorldTransform(ToBt(p));
     }
     for (auto& k : w.kobitos) {
-      Wrench u = Control(w.character, w.StateOf(*k.body), k.seen, k.view.ai);
-      k.body->applyCentralForce(ToBt(u.force_n));
-      k.body->applyTorque(ToBt(u.torque_nm));
+      if (k.behaviour != Behaviour::kLimp) {
+        Wrench u = Control(w.character, w.StateOf(*k.body), k.seen, k.view.ai);
+        k.body->applyCentralForce(ToBt(u.force_n));
+        k.body->applyTorque(ToBt(u.torque_nm));
+      }
+      if (!k.pushes.empty()) w.ApplyPushes(k, dt);
     }
     w.bullet->Step(dt);
     if (w.any_drive) w.PushDrives(dt);
@@ -340,11 +370,15 @@ void World::Tick() {
     if (c.drive) c.drive->EndTick(double(w.ticks) / w.def.tick_hz);
 }
 
+void World::Push(int kobito, const KobitoPush& push) {
+  impl_->kobitos.at(size_t(kobito)).pushes.push_back({push, push.duration_s});
+}
+
 void World::EnableDrive(int can, const DriveReach& reach) {
   Impl& w = *impl_;
   CanBody& c = w.cans.at(can);
   assert(c.view.mode == CanMode::kKinematic && "the prop drive couples a tracked (kinematic) can");
-  if (!c.drive) c.drive.emplace(w.def, c.to, reach);
+  if (!c.drive) c.drive.emplace(w.def, glm::length(w.character.gravity_m_s2), c.to, reach);
   w.any_drive = true;
 }
 

@@ -46,7 +46,7 @@ void BM_KobitoTick(benchmark::State& state) {
 void BM_RagdollTick(benchmark::State& state) {
   const Data& d = Defaults();
   const int n = int(state.range(0));
-  kobito::sim::RagdollBaseline ragdolls(d.world, n,
+  kobito::sim::RagdollBaseline ragdolls(d.world, d.character.gravity_m_s2, n,
                                         d.scenarios.Find("crowd").value()->crowd->spacing_m);
   for (int i = 0; i < kWarmupTicks; ++i) ragdolls.Tick();
   for (auto _ : state) ragdolls.Tick();

@@ -43,13 +43,43 @@ TEST(Defaults, LoadCleanly) {
     EXPECT_TRUE(scenarios->Find(name)) << name;
 }
 
+// The constants are written in the paper's model units and converted once: on its time scale
+// (time unit 1 s, length unit 0.05 m) gravity is 0.49 m/s^2 and Table 2's walk (v0 3, F0 12)
+// is 0.15 m/s and 6 mN; dynamic similarity (time unit sqrt(0.05) s) keeps real gravity.
+TEST(Defaults, ModelUnitsConvertOnThePapersTimeScaleAndUnderDynamicSimilarity) {
+  auto paper = LoadCharacterDef(Data("kobito.toml"));
+  ASSERT_TRUE(paper) << paper.error().message();
+  EXPECT_NEAR(paper->gravity_m_s2.y, -0.49, 1e-12);
+  EXPECT_NEAR(paper->walk.v0_m_s, 0.15, 1e-12);
+  EXPECT_NEAR(paper->walk.f0_n, 0.006, 1e-12);
+  EXPECT_NEAR(paper->turn_left.w0_rad_s, 3.0, 1e-12);
+  EXPECT_NEAR(paper->inertia_kg_m2.x, 2.5e-5, 1e-15);
+  EXPECT_NEAR(paper->posture.standup_stiffness_nm_per_rad, 200.0 * 2.5e-5, 1e-12);
+  auto similar = LoadCharacterDef(Edited("kobito.toml", "time_s = 1.0", "time_s = 0.2236068"));
+  ASSERT_TRUE(similar) << similar.error().message();
+  EXPECT_NEAR(similar->gravity_m_s2.y, -9.8, 1e-6);
+  EXPECT_NEAR(similar->walk.v0_m_s, 0.15 / 0.2236068, 1e-6);
+  EXPECT_NEAR(similar->walk.f0_n, 0.006 / 0.05, 1e-6);
+  EXPECT_NEAR(similar->transitions.balance_timeout_s,
+              paper->transitions.balance_timeout_s * 0.2236068, 1e-9);
+}
+
+TEST(Defaults, EquationFourOperatorIsPlusOrMinus) {
+  auto k = LoadCharacterDef(Edited("kobito.toml", "balance_velocity_operator = \"[+-]\"",
+                                   "balance_velocity_operator = \"*\""));
+  ASSERT_FALSE(k);
+  EXPECT_NE(k.error().where.find("control.posture.balance_velocity_operator"), std::string::npos)
+      << k.error().message();
+  EXPECT_EQ(k.error().what, "must be \"+\" or \"-\" (got \"*\")");
+}
+
 TEST(Defaults, NegativeMassNamesFileAndField) {
-  auto path = Edited("kobito.toml", "mass_kg = 0.04", "mass_kg = -0.04");
+  auto path = Edited("kobito.toml", "mass = 4.0", "mass = -4.0");
   auto k = LoadCharacterDef(path);
   ASSERT_FALSE(k);
   EXPECT_NE(k.error().where.find("_kobito.toml:"), std::string::npos);
-  EXPECT_NE(k.error().where.find("body.mass_kg"), std::string::npos);
-  EXPECT_EQ(k.error().what, "must be > 0 (got -0.04)");
+  EXPECT_NE(k.error().where.find("body.mass"), std::string::npos);
+  EXPECT_EQ(k.error().what, "must be > 0 and <= 1000000 (got -4)");
 }
 
 TEST(Defaults, CouplingFrictionThatGripsHarderWhenSlidingIsRefused) {
@@ -71,11 +101,11 @@ TEST(Defaults, CouplingLighterThanTheCanIsRefused) {
 }
 
 TEST(Defaults, MissingConstantNamesTheTable) {
-  auto path = Edited("kobito.toml", "settle_damping_n_s_per_m = [0-9.]+", "");
+  auto path = Edited("kobito.toml", "settle_damping = [0-9.]+", "");
   auto k = LoadCharacterDef(path);
   ASSERT_FALSE(k);
   EXPECT_NE(k.error().where.find("control.posture"), std::string::npos) << k.error().message();
-  EXPECT_EQ(k.error().what, "missing field 'settle_damping_n_s_per_m'");
+  EXPECT_EQ(k.error().what, "missing field 'settle_damping'");
 }
 
 TEST(Defaults, EmptyShapeIsRefused) {

@@ -49,13 +49,14 @@ TEST(Cli, BadDataNamesFileAndFieldAndLeavesTheOldLogAlone) {
   std::ifstream in(data / "kobito.toml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::ofstream(data / "kobito.toml")
-      << std::regex_replace(text, std::regex("mass_kg = 0.04"), "mass_kg = -4.0");
+      << std::regex_replace(text, std::regex("mass = 4.0"), "mass = -4.0");
   const auto out = Temp("kept.jsonl");
   std::ofstream(out) << "precious\n";
   Output r = RunKobito("sim --scenario push --data " + data.string() + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.text.find("kobito.toml:"), std::string::npos) << r.text;
-  EXPECT_NE(r.text.find("body.mass_kg: must be > 0 (got -4)"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("body.mass: must be > 0 and <= 1000000 (got -4)"), std::string::npos)
+      << r.text;
   std::ifstream kept(out);
   std::string first;
   std::getline(kept, first);

@@ -27,10 +27,10 @@ Posture After(Posture from, const BodyState& b, double dt = 1.0 / 60) {
   return ai.posture;
 }
 
-TEST(Posture, NormalLosesBalancePast15DegreesOfPitch) {
-  EXPECT_EQ(After(Posture::kNormal, Tilted(14.0)), Posture::kNormal);
-  EXPECT_EQ(After(Posture::kNormal, Tilted(16.0)), Posture::kBalance);
-  EXPECT_EQ(After(Posture::kNormal, Tilted(-16.0)), Posture::kBalance);
+TEST(Posture, NormalLosesBalancePast10DegreesOfPitch) {
+  EXPECT_EQ(After(Posture::kNormal, Tilted(9.0)), Posture::kNormal);
+  EXPECT_EQ(After(Posture::kNormal, Tilted(11.0)), Posture::kBalance);
+  EXPECT_EQ(After(Posture::kNormal, Tilted(-11.0)), Posture::kBalance);
 }
 
 TEST(Posture, FallingPastTheFallAnglesSettles) {
@@ -39,11 +39,15 @@ TEST(Posture, FallingPastTheFallAnglesSettles) {
   EXPECT_EQ(After(Posture::kNormal, Tilted(0.0, 30.0)), Posture::kSettle);
 }
 
-TEST(Posture, BalanceRecoversWhenUprightAndStill) {
+TEST(Posture, BalanceRecoversWhenUprightStillAndSlow) {
   EXPECT_EQ(After(Posture::kBalance, Tilted(2.0)), Posture::kNormal);
   BodyState spinning = Tilted(2.0);
   spinning.w_rad_s = {3.0, 0.0, 0.0};
   EXPECT_EQ(After(Posture::kBalance, spinning), Posture::kBalance);
+  // Still sliding (5 cm/s): friction would tip it again in normal, so it keeps balancing.
+  BodyState sliding = Tilted(2.0);
+  sliding.v_m_s = {0.0, 0.0, 0.05};
+  EXPECT_EQ(After(Posture::kBalance, sliding), Posture::kBalance);
 }
 
 TEST(Posture, SettledOnItsFrontStandsUpAfterRestingLongEnough) {
@@ -59,8 +63,19 @@ TEST(Posture, SettledOnItsFrontStandsUpAfterRestingLongEnough) {
 TEST(Posture, LyingOnASideDoesNotStandUp) {
   AiState ai{.posture = Posture::kSettle};
   for (int i = 0; i < 120; ++i)
-    Decide(Def(), Behaviour::kStand, Tilted(0.0, 60.0), {}, 1.0 / 60, ai);
+    Decide(Def(), Behaviour::kStand, Tilted(0.0, 80.0), {}, 1.0 / 60, ai);
   EXPECT_EQ(ai.posture, Posture::kSettle);
+}
+
+// Resting at 40 degrees of roll on the floor shape's facet between sole and side peak, which
+// holds a body of this size: it stands up (rolling back), rather than waiting there for ever.
+TEST(Posture, LeaningOnASideFacetStandsUp) {
+  AiState ai{.posture = Posture::kSettle};
+  for (int i = 0; i < 19; ++i)
+    Decide(Def(), Behaviour::kStand, Tilted(0.0, 40.0), {}, 1.0 / 60, ai);
+  EXPECT_EQ(ai.posture, Posture::kStandup);
+  const Wrench u = Control(Def(), Tilted(0.0, 40.0), {}, ai);
+  EXPECT_LT(u.torque_nm.z, 0.0) << "tilted to its right (+z roll), it is turned back (-z)";
 }
 
 TEST(Posture, StandUpTimesOutIntoSettleToRetry) {
@@ -120,15 +135,15 @@ TEST(Behaviour, NoMovementOutsideTheNormalPosture) {
 TEST(Control, NormalPostureTorqueRightsAForwardTilt) {
   const BodyState b = Tilted(10.0);
   Wrench u = Control(Def(), b, {}, {.posture = Posture::kNormal, .action = Action::kIdle});
-  // -k theta ex: 0.0375 N m/rad * 10 deg about the body's left axis, backwards.
-  EXPECT_NEAR(u.torque_nm.x, -0.0375 * 10 * kDeg, 1e-9);
+  // -k theta ex: 75 model units (x 2.5e-5 N m) per rad * 10 deg about the body's left axis.
+  EXPECT_NEAR(u.torque_nm.x, -75 * 2.5e-5 * 10 * kDeg, 1e-12);
   EXPECT_EQ(glm::length(u.force_n), 0.0);
 }
 
 TEST(Control, StandUpTorqueRightsAFaceDownBody) {
   Wrench u =
       Control(Def(), Tilted(90.0), {}, {.posture = Posture::kStandup, .action = Action::kStandup});
-  EXPECT_NEAR(glm::length(u.torque_nm), 0.1 * 90 * kDeg, 1e-9);  // 200 x 5e-4 N m/rad
+  EXPECT_NEAR(glm::length(u.torque_nm), 200 * 2.5e-5 * 90 * kDeg, 1e-12);  // 200 model units
   EXPECT_LT(u.torque_nm.x, 0.0);  // ex of a face-down body is still +x: rotate back up
 }
 
@@ -136,22 +151,24 @@ TEST(Control, SettleDampsVelocityOnTheTableOnly) {
   BodyState b = Tilted(90.0);
   b.v_m_s = {0.1, -0.2, 0.0};
   Wrench lying = Control(Def(), b, {.on_table = true}, {.posture = Posture::kSettle});
-  EXPECT_NEAR(lying.force_n.x, -3.130 * 0.1, 1e-9);
-  EXPECT_NEAR(lying.force_n.y, 3.130 * 0.2, 1e-9);
+  // 70 force units (0.5 mN) per length unit / s (0.05 m/s): 0.7 N s/m.
+  EXPECT_NEAR(lying.force_n.x, -0.7 * 0.1, 1e-12);
+  EXPECT_NEAR(lying.force_n.y, 0.7 * 0.2, 1e-12);
   Wrench flying = Control(Def(), b, {.on_table = false}, {.posture = Posture::kSettle});
   EXPECT_EQ(glm::length(flying.force_n), 0.0);
 }
 
 TEST(Control, BalancePushesTheFeetTowardsTheTilt) {
   Wrench u = Control(Def(), Tilted(10.0), {}, {.posture = Posture::kBalance});
-  EXPECT_NEAR(u.force_n.z, 4.569 * 10 * kDeg * std::cos(10 * kDeg), 1e-6);  // along the tilted ez
+  // 456.9 force units (0.5 mN) per rad, along the tilted ez.
+  EXPECT_NEAR(u.force_n.z, 456.9 * 5e-4 * 10 * kDeg * std::cos(10 * kDeg), 1e-9);
   EXPECT_GT(u.force_n.z, 0.0);
 }
 
 TEST(Control, WalkForceSaturatesAtF0) {
   Wrench u =
       Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kWalk});
-  EXPECT_NEAR(glm::length(u.force_n), 0.12, 1e-9);  // Kpf * 0.15 m/s = 0.24 N > F0
+  EXPECT_NEAR(glm::length(u.force_n), 12 * 5e-4, 1e-12);  // Kpf v0 = 8 x 3 = 24 units > F0 = 12
   EXPECT_GT(u.force_n.z, 0.0);
 }
 
@@ -160,7 +177,7 @@ TEST(Control, PushForceAppliedHighCancelsTheBackwardTip) {
       Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kWalk});
   Wrench push =
       Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kPush});
-  EXPECT_NEAR(glm::length(push.force_n), 0.24, 1e-9);
+  EXPECT_NEAR(glm::length(push.force_n), 24 * 5e-4, 1e-12);
   // At the feet the forward force tips the body back (-x torque); a quarter below the top, forward.
   EXPECT_LT(walk.torque_nm.x, 0.0);
   EXPECT_GT(push.torque_nm.x, 0.0);
@@ -169,7 +186,7 @@ TEST(Control, PushForceAppliedHighCancelsTheBackwardTip) {
 TEST(Control, TurnTorqueSaturatesAtN0) {
   Wrench u =
       Control(Def(), Tilted(0.0), {}, {.posture = Posture::kNormal, .action = Action::kTurnLeft});
-  EXPECT_NEAR(u.torque_nm.y, 0.006, 1e-9);
+  EXPECT_NEAR(u.torque_nm.y, 12 * 2.5e-5, 1e-12);  // N0 = 12 torque units
 }
 
 }  // namespace

@@ -135,7 +135,7 @@ struct Travel {
 // real can's mass and friction, with no loop around it.
 TEST(PropCoupling, KobitoPushesTheDrivenCanLikeTheDynamicCan) {
   const DefaultData& d = DefaultData::Get();
-  const double seconds = 20.0;
+  const double seconds = 40.0;  // pushing at 5 cm/s on the paper's time scale
   Travel dynamic;
   for (const Sample& s : RunScenario("push", seconds))
     dynamic.Add(s.can.T_table_can.p, std::hypot(s.can.v_m_s.x, s.can.v_m_s.z),
@@ -144,23 +144,26 @@ TEST(PropCoupling, KobitoPushesTheDrivenCanLikeTheDynamicCan) {
   World w = DrivenPush();
   IdealFollower loop(w);
   Travel driven;
-  // It ends at the drive's workspace edge (z = 0.34 m), which stops the virtual can as a wall.
-  const double reach_z_m = DriveReachOf(d.world).max_xz_m.y;
-  double max_departure_m = 0.0, max_z_m = 0.0;
+  // It ends at the drive's workspace edge (x = 0.54 m or z = 0.34 m), which stops the virtual can
+  // as a wall: `over_m` is how far past the nearer edge it got (negative: inside).
+  const glm::dvec2 reach_m = DriveReachOf(d.world).max_xz_m;
+  double max_departure_m = 0.0, max_over_m = -1.0;
   for (int i = 0; i < int(seconds * d.world.tick_hz); ++i) {
     loop.Tick();
     ASSERT_EQ(w.kobito(0).ai.posture, Posture::kNormal) << "fell at t = " << w.time_s();
     driven.Add(loop.real().p, glm::length(w.drive(0).v_m_s),
                w.kobito(0).ai.action == Action::kPush);
     max_departure_m = std::max(max_departure_m, w.drive(0).departure_m);
-    max_z_m = std::max(max_z_m, std::abs(w.drive(0).T_table_can.p.z));
+    const glm::dvec3& p = w.drive(0).T_table_can.p;
+    max_over_m =
+        std::max(max_over_m, std::max(std::abs(p.x) - reach_m.x, std::abs(p.z) - reach_m.y));
   }
   EXPECT_EQ(w.drive(0).yields, 0) << "an ideal follower never departs from the target";
-  EXPECT_LE(max_z_m, reach_z_m + 1e-9) << "pushed past the drive's workspace";
-  EXPECT_GT(max_z_m, reach_z_m - 0.001) << "never reached the workspace's edge";
+  EXPECT_LE(max_over_m, 1e-9) << "pushed past the drive's workspace";
+  EXPECT_GT(max_over_m, -0.001) << "never reached the workspace's edge";
   EXPECT_NEAR(driven.distance_m, dynamic.distance_m, 0.3 * dynamic.distance_m);
   // The virtual can turns further under the Kobito's off-centre push than Bullet's box, which
-  // tips onto its leading edge (33 against 17 degrees), and heads off a little wider with it.
+  // tips onto its leading edge, and heads off a little wider with it (15 against 1 degree).
   EXPECT_NEAR(driven.heading_deg, dynamic.heading_deg, 20.0);
   EXPECT_GT(driven.push_ticks, 0.7 * dynamic.push_ticks) << "the Kobito stopped pushing";
   // The loop's delay must not make the can lurch ahead of the Kobito and stop again.
@@ -231,8 +234,9 @@ TEST(PropCoupling, VisitorHoldingTheCanMakesTheDriveYieldWithin200ms) {
 
 // Held for 5 s, the can is probed once per resume_s (nothing else tells a hand from a can at
 // rest): a probe from standstill drives until the virtual can, accelerating at (F_push - mu m g)
-// / apparent mass, is depart_m ahead of where the real can should be, about
-// follow_lag_s + sqrt(2 depart_m M / 0.09 N) + depart_s = 0.3 s, and pulls the target ~2 cm.
+// / apparent mass, is depart_m ahead of where the real can should be, about follow_lag_s +
+// sqrt(2 depart_m M / 8.3 mN) + depart_s = 0.36 s on the paper's time scale (the push's 12 mN
+// against 3.7 mN of friction, M = 0.05 kg), and pulls the target under 2.5 cm.
 TEST(PropCoupling, LongHoldIsProbedBriefly) {
   const DefaultData& d = DefaultData::Get();
   World w = DrivenPush();
@@ -251,7 +255,7 @@ TEST(PropCoupling, LongHoldIsProbedBriefly) {
       farthest_m = std::max(farthest_m, PlaneDistance(w.drive(0).T_table_can.p, held_at));
   }
   EXPECT_GE(w.drive(0).yields, 4) << "probed once a second";
-  EXPECT_LE(longest * d.world.tick_s(), 0.35);
+  EXPECT_LE(longest * d.world.tick_s(), 0.5);
   EXPECT_LT(farthest_m, 0.025);
   testing::Test::RecordProperty("probe_ms", int(longest * 1000 / d.world.tick_hz));
   testing::Test::RecordProperty("probe_pull_mm", int(farthest_m * 1000));

@@ -17,10 +17,13 @@ namespace {
 // follow_lag_s late and a camera frame every tick.
 class Bench {
  public:
-  Bench() : def_(DefaultData::Get().world), coupling_(def_, Rest(), DriveReachOf(def_)) {}
+  Bench()
+      : def_(DefaultData::Get().world),
+        g_(glm::length(DefaultData::Get().character.gravity_m_s2)),
+        coupling_(def_, g_, Rest(), DriveReachOf(def_)) {}
 
   Pose Rest() const { return {{0.1, def_.can_size_m / 2, -0.05}, {1, 0, 0, 0}}; }
-  double g() const { return glm::length(def_.gravity_m_s2); }
+  double g() const { return g_; }
   const WorldDef& def() const { return def_; }
   const DriveView& view() const { return coupling_.view(); }
   PropCoupling& coupling() { return coupling_; }
@@ -54,6 +57,7 @@ class Bench {
 
  private:
   WorldDef def_;
+  double g_;
   PropCoupling coupling_;
   double t_s_ = 0.0;
   std::vector<Pose> poses_;

@@ -35,8 +35,9 @@ TEST(Scenario, PushReachesTheCanFacingItAndMovesIt10cmWithoutFalling) {
 }
 
 // A poke knocks the Kobito over the expected way, and it gets up again through
-// settle -> standup -> normal within 15 s.
-void ExpectPokeFallAndRecovery(const std::string& name, auto tipped) {
+// settle -> standup -> normal within 15 s, the stand-up (to pitch and roll under 10 degrees)
+// taking at least min_standup_s.
+void ExpectPokeFallAndRecovery(const std::string& name, auto tipped, double min_standup_s) {
   auto run = RunScenario(name, 15.0);
   auto fall = std::ranges::find_if(run, tipped);
   ASSERT_NE(fall, run.end()) << name << ": never tipped over the expected way";
@@ -52,27 +53,59 @@ void ExpectPokeFallAndRecovery(const std::string& name, auto tipped) {
   auto normal = std::find_if(
       standup, run.end(), [](const Sample& s) { return s.kobito.ai.posture == Posture::kNormal; });
   ASSERT_NE(normal, run.end()) << name << ": stand-up never finished";
+  auto upright = std::find_if(standup, run.end(), [](const Sample& s) {
+    return std::abs(s.pitch_deg) < 10.0 && std::abs(s.roll_deg) < 10.0;
+  });
+  ASSERT_NE(upright, run.end());
+  EXPECT_GE(upright->t_s - standup->t_s, min_standup_s - 1e-9) << name;
   const Sample& end = run.back();
+  EXPECT_EQ(end.resets, 0) << name << ": the Kobito was reset";
   EXPECT_EQ(end.kobito.ai.posture, Posture::kNormal);
   EXPECT_LT(std::abs(end.pitch_deg), 10.0);
   EXPECT_LT(std::abs(end.roll_deg), 10.0);
   testing::Test::RecordProperty("upright_again_s", std::to_string(normal->t_s));
+  testing::Test::RecordProperty("standup_s", std::to_string(upright->t_s - standup->t_s));
+}
+
+// Gravity alone: a limp Kobito released at rest from a 20 degree tilt lies down (|pitch| > 60)
+// no sooner than 0.4 s later (about 0.6 s on the paper's time scale, 0.13 s with real gravity).
+void ExpectSlowTip(const std::string& name, double sign) {
+  auto run = RunScenario(name, 5.0);
+  auto lying =
+      std::ranges::find_if(run, [](const Sample& s) { return std::abs(s.pitch_deg) > 60.0; });
+  ASSERT_NE(lying, run.end()) << name << ": never lay down";
+  EXPECT_GT(sign * lying->pitch_deg, 0.0) << name << ": fell the wrong way";
+  EXPECT_GE(lying->t_s, 0.4) << name;
+  testing::Test::RecordProperty("lying_after_s", std::to_string(lying->t_s));
+}
+
+TEST(Scenario, TippedForwardItTakesOverHalfASecondToLieDown) { ExpectSlowTip("tip-forward", 1.0); }
+
+TEST(Scenario, TippedBackwardItTakesOverHalfASecondToLieDown) {
+  ExpectSlowTip("tip-backward", -1.0);
 }
 
 TEST(Scenario, PokeFromBehindKnocksItOverForwards) {
-  ExpectPokeFallAndRecovery("poke-back", [](const Sample& s) { return s.pitch_deg > 60.0; });
+  // On the paper's time scale a stand-up from the front or back is slow enough to be seen: at
+  // least 0.2 s from its start to upright (0.05 s with real gravity).
+  ExpectPokeFallAndRecovery(
+      "poke-back", [](const Sample& s) { return s.pitch_deg > 60.0; }, 0.2);
 }
 
 TEST(Scenario, PokeFromTheFrontKnocksItOverBackwards) {
-  ExpectPokeFallAndRecovery("poke-front", [](const Sample& s) { return s.pitch_deg < -60.0; });
+  ExpectPokeFallAndRecovery(
+      "poke-front", [](const Sample& s) { return s.pitch_deg < -60.0; }, 0.2);
 }
 
 TEST(Scenario, PokeOnTheLeftTipsItToItsRight) {
-  ExpectPokeFallAndRecovery("poke-left", [](const Sample& s) { return s.roll_deg > 60.0; });
+  // It rolls onto its front or back or ends leaning on a side; up again from the lean in 0.17 s.
+  ExpectPokeFallAndRecovery(
+      "poke-left", [](const Sample& s) { return s.roll_deg > 60.0; }, 0.0);
 }
 
 TEST(Scenario, PokeOnTheRightTipsItToItsLeft) {
-  ExpectPokeFallAndRecovery("poke-right", [](const Sample& s) { return s.roll_deg < -60.0; });
+  ExpectPokeFallAndRecovery(
+      "poke-right", [](const Sample& s) { return s.roll_deg < -60.0; }, 0.0);
 }
 
 // Dropped upside down (with several seeds' small tilts), the Kobito never comes to rest upside

@@ -45,6 +45,7 @@ struct Sample {
   KobitoView kobito;
   CanView can;  // can 0, if any
   double pitch_deg, roll_deg, yaw_deg;
+  std::int64_t resets;  // Kobito resets so far (World::resets)
 };
 
 // Runs a scenario for `seconds` and records Kobito `id` (and can 0) after every tick.
@@ -69,7 +70,8 @@ inline std::vector<Sample> RunScenario(const std::string& name, double seconds,
     const World& w = run->world();
     const Tilt tilt = TiltOf(w.kobito(id).T_table_body.q);
     out.push_back({w.time_s(), w.kobito(id), w.can_count() ? w.can(0) : CanView{},
-                   tilt.pitch_rad / kDeg, tilt.roll_rad / kDeg, tilt.yaw_rad / kDeg});
+                   tilt.pitch_rad / kDeg, tilt.roll_rad / kDeg, tilt.yaw_rad / kDeg,
+                   w.resets().kobitos});
   }
   return out;
 }

@@ -1,5 +1,7 @@
 // A character's rigid body, collision shapes, controller and AI constants
-// (config/default/kobito.toml). SI units; body frame y up, z forward, x left, origin at the feet.
+// (config/default/kobito.toml). The file writes the dynamic constants in the paper's model units
+// ([units]); LoadCharacterDef converts them, and everything here is SI. Body frame y up, z
+// forward, x left, origin at the feet.
 #pragma once
 
 #include <filesystem>
@@ -31,7 +33,8 @@ struct ActionGains {
 struct PostureGains {
   double normal_pitch_stiffness_nm_per_rad = 0.0;  // eq. (3)
   double balance_pitch_gain_n_per_rad = 0.0;       // eq. (4)
-  double balance_velocity_gain_n_s_per_m = 0.0;
+  double balance_velocity_gain_n_s_per_m = 0.0;    // >= 0; its sign in eq. (4) is the next
+  double balance_velocity_sign = 1.0;              // +1 or -1: the lost operator of eq. (4)
   double balance_rate_gain_n_s_per_rad = 0.0;
   double settle_damping_n_s_per_m = 0.0;      // eq. (5)
   double standup_stiffness_nm_per_rad = 0.0;  // eq. (6)
@@ -43,6 +46,7 @@ struct PostureTransitions {
   double balance_enter_pitch = 0.0;
   double balance_exit_pitch = 0.0;
   double balance_exit_rate_rad_s = 0.0;
+  double balance_exit_speed_m_s = 0.0;
   double fall_pitch = 0.0;
   double fall_roll = 0.0;
   double balance_timeout_s = 0.0;
@@ -53,6 +57,7 @@ struct PostureTransitions {
   double lying_roll_max = 0.0;
   double lying_pitch_min = 0.0;
   double lying_pitch_max = 0.0;
+  double leaning_roll_max = 0.0;
   double standup_done_pitch = 0.0;
   double standup_done_roll = 0.0;
   double standup_done_rate_rad_s = 0.0;
@@ -70,8 +75,24 @@ struct BehaviourDef {
   double edge_lookahead_m = 0.0;
 };
 
+// The paper's model units (kobito.toml [units]): what one unit of length, time and mass is in
+// SI, and the gravity the constants were made for, in model units.
+struct ModelUnits {
+  double length_m = 0.05;
+  double time_s = 1.0;
+  double mass_kg = 0.01;
+  double gravity = 9.8;  // model length / model time^2
+
+  double force_n() const { return mass_kg * length_m / (time_s * time_s); }
+  double torque_nm() const { return force_n() * length_m; }
+  double speed_m_s() const { return length_m / time_s; }
+  double gravity_m_s2() const { return gravity * length_m / (time_s * time_s); }
+};
+
 struct CharacterDef {
   std::string name;
+  ModelUnits units;
+  glm::dvec3 gravity_m_s2{0.0};  // the world the character was made for falls so (-y)
   double mass_kg = 0.0;
   glm::dvec3 inertia_kg_m2{0.0};  // principal moments about the body axes at the centre of mass
   glm::dvec3 com_m{0.0};

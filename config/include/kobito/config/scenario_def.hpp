@@ -11,7 +11,9 @@
 
 namespace kobito {
 
-enum class Behaviour { kSeekCan, kStand };
+// seek_can: the character AI; stand: posture control only (a target for pokes); limp: no control
+// at all, the posture states still tracked (what gravity and contacts alone do).
+enum class Behaviour { kSeekCan, kStand, kLimp };
 enum class CanMode { kDynamic, kKinematic };
 
 struct KobitoSpawnDef {

@@ -38,8 +38,7 @@ struct WorldDef {
   int substeps = 4;  // Bullet steps per tick
   int solver_iterations = 20;
   double split_impulse_threshold_m = 0.0001;  // deeper penetrations: split impulse
-  glm::dvec3 gravity_m_s2{0.0, -9.81, 0.0};
-  glm::dvec3 table_size_m{1.2, 0.03, 0.8};  // top surface at y = 0 of the table frame
+  glm::dvec3 table_size_m{1.2, 0.03, 0.8};    // top surface at y = 0 of the table frame
   SurfaceDef table;
   double can_size_m = 0.08;  // cube edge
   double can_mass_kg = 0.05;

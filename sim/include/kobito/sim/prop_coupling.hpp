@@ -57,8 +57,10 @@ struct DriveReach {
 class PropCoupling {
  public:
   // Starts yielded at `T_table_can` (put on the table); drives once the tracked can has rested.
-  // The virtual can stops at `reach`'s edges as at a wall.
-  PropCoupling(const WorldDef& world, const Pose& T_table_can, const DriveReach& reach);
+  // The virtual can stops at `reach`'s edges as at a wall; it weighs WorldDef::can_mass_kg under
+  // the world's gravity `gravity_m_s2` (m/s^2, the Kobitos' world: its friction is on their scale).
+  PropCoupling(const WorldDef& world, double gravity_m_s2, const Pose& T_table_can,
+               const DriveReach& reach);
 
   // The latest camera frame; runs the state machine (departure, lift, loss; rest before resume).
   void Observe(const TrackedCan& seen);

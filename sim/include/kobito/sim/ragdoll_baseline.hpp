@@ -3,6 +3,7 @@
 // systems drive them), Kobito-sized, in the same Bullet world (table, solver, steps) as World.
 #pragma once
 
+#include <glm/vec3.hpp>
 #include <memory>
 
 #include "kobito/config/world_def.hpp"
@@ -11,8 +12,9 @@ namespace kobito::sim {
 
 class RagdollBaseline {
  public:
-  // `count` ragdolls standing on a grid `spacing_m` apart; the table is sized to fit.
-  RagdollBaseline(WorldDef def, int count, double spacing_m);
+  // `count` ragdolls standing on a grid `spacing_m` apart under `gravity_m_s2` (the Kobitos'
+  // world's, CharacterDef::gravity_m_s2); the table is sized to fit.
+  RagdollBaseline(WorldDef def, const glm::dvec3& gravity_m_s2, int count, double spacing_m);
   ~RagdollBaseline();
   // One tick: WorldDef::substeps physics steps, motor targets refreshed every step.
   void Tick();

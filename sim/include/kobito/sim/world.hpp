@@ -39,6 +39,15 @@ struct ResetCounts {
   std::int64_t cans = 0;     // a dynamic can: the same, or fell off the table
 };
 
+// A push on a Kobito (the force experiment, shared/METHOD.md 5.1): the impulse `impulse_n_s`
+// (table frame) through the point `at_body_m` (body frame), given all at once at the next physics
+// step (duration_s = 0) or as a constant force spread over duration_s.
+struct KobitoPush {
+  glm::dvec3 at_body_m{0.0};
+  glm::dvec3 impulse_n_s{0.0};
+  double duration_s = 0.0;
+};
+
 class World {
  public:
   // Fails if the definitions cannot make a world (e.g. a table too small for the can).
@@ -65,6 +74,9 @@ class World {
   void ObserveCan(int can, const TrackedCan& seen);
   // A driven can's virtual can and drive state, as of the last Tick().
   const DriveView& drive(int can) const;
+
+  // Pushes Kobito `kobito` from the next Tick on (several pushes add up).
+  void Push(int kobito, const KobitoPush& push);
 
   void Tick();
 
