@@ -6,6 +6,8 @@ kobito_module(runtime SOURCES
   src/cmd_run.cpp
   src/cmd_replay.cpp
   src/cmd_sim.cpp
+  src/cmd_experiment.cpp
+  src/force_experiment.cpp
   src/cmd_keyframes.cpp
   src/cmd_track.cpp
   src/cmd_tags.cpp
@@ -30,7 +32,8 @@ kobito_module(runtime SOURCES
   src/demo_world.cpp
   src/demo_drive.cpp
   src/prop_loop.cpp)
-target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window kobito::propdrive CLI11::CLI11)
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window kobito::propdrive CLI11::CLI11
+                      PRIVATE kobito_opencv)
 
 add_executable(kobito src/main.cpp)
 target_include_directories(kobito PRIVATE src)

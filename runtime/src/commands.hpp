@@ -24,6 +24,7 @@ void AddReplayCommand(CLI::App& app, int& exit_code);
 void AddKeyframesCommand(CLI::App& app, int& exit_code);
 void AddTrackCommand(CLI::App& app, int& exit_code);
 void AddTagsCommand(CLI::App& app, int& exit_code);
+void AddExperimentCommand(CLI::App& app, int& exit_code);
 
 // `kobito calibrate`: the group (cmd_calibrate.cpp), and one function per calibration that adds
 // its subcommand to the group (cmd_calibrate_<name>.cpp).

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   kobito::runtime::AddKeyframesCommand(app, exit_code);
   kobito::runtime::AddTrackCommand(app, exit_code);
   kobito::runtime::AddTagsCommand(app, exit_code);
+  kobito::runtime::AddExperimentCommand(app, exit_code);
   kobito::runtime::AddCalibrateCommand(app, exit_code);
   try {
     app.parse(argc, argv);

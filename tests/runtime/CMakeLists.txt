@@ -36,7 +36,7 @@ kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
 # Issue 5's acceptance of `kobito demo`: runs it for 10 s and checks its screenshot against its
 # state log and its camera frame. Needs a display (scripts/test provides Xvfb).
 kobito_test(demo_tests LABEL render
-  SOURCES demo_acceptance_test.cpp
+  SOURCES demo_acceptance_test.cpp experiment_sheet_test.cpp
   LIBS kobito::runtime kobito_opencv)
 target_compile_definitions(demo_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(demo_tests kobito)
