@@ -93,19 +93,21 @@ Animator::Animator(const CharacterAnimation& animation)
       to_(from_),
       current_(from_) {}
 
-bool Animator::Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_m_s, double dt_s,
-                      std::string_view action, Pose& out) {
+bool Animator::Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_m_s,
+                      const glm::dvec3& w_table_rad_s, double dt_s, std::string_view action,
+                      Pose& out) {
   const auto found = std::ranges::find(kActionNames, action);
   if (found == kActionNames.end() ||
       out.local_rotations.size() != current_.local_rotations.size() || !(dt_s > 0.0) ||
-      !std::isfinite(dt_s) || !Finite(v_table_m_s) ||
+      !std::isfinite(dt_s) || !Finite(v_table_m_s) || !Finite(w_table_rad_s) ||
       !std::isfinite(glm::dot(q_table_body, q_table_body)) ||
       glm::dot(q_table_body, q_table_body) == 0.0)
     return false;
   const CharacterAnimation& a = *animation_;
   for (size_t i = 0; i < a.sets.size(); ++i)
     if (a.sets[i].stride_m() > 0.0)
-      AdvanceGait(phases_[i], q_table_body, v_table_m_s, dt_s, a.sets[i].stride_m());
+      AdvanceGait(phases_[i], q_table_body, v_table_m_s, w_table_rad_s, dt_s, a.sets[i].stride_m(),
+                  a.sets[i].turn_radius_m());
   const KPoint tilt = StateToK(GaitPhase{}, q_table_body);
 
   // A new action picks its set now; a continuing one keeps its set (stand-ups do not switch

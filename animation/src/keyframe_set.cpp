@@ -196,6 +196,7 @@ Result<KeyframeSet> BuildKeyframeSet(const RawKeyframeSet& raw, const KeyframeSp
   KeyframeSet set;
   set.name_ = raw.name;
   set.stride_m_ = raw.stride_m;
+  set.turn_radius_m_ = raw.turn_radius_m;
   set.axes_ = raw.axes;
   set.joint_count_ = skeleton.size();
   set.space_axes_ = space.axes;
@@ -310,8 +311,10 @@ Result<KeyframeSet> ReadKeyframeSet(Result<TomlFile> doc, const std::filesystem:
     if (a < 0) root.Error("axes", fmt::format("unknown axis '{}' (expected {})", name, AxisList()));
     raw.axes.push_back(a);
   }
-  if (std::ranges::any_of(raw.axes, [](int a) { return a == kX || a == kZ; }))
+  if (std::ranges::any_of(raw.axes, [](int a) { return a == kX || a == kZ; })) {
     raw.stride_m = root.Number("stride_m", Positive());
+    raw.turn_radius_m = root.NumberOr("turn_radius_m", 0.0, Between(0.0, 1.0));
+  }
   // Poses may come from a glTF file's animations (e.g. exported from Blender).
   std::optional<GltfAnimations> gltf;
   if (root.Has("gltf")) {

@@ -51,7 +51,7 @@ double Step(Animator& an, Pose& pose, const char* action, double v, int ticks,
   double worst = 0.0;
   Pose next = pose;
   for (int i = 0; i < ticks; ++i) {
-    EXPECT_TRUE(an.Update(q, q * glm::dvec3(0, 0, v), kDt, action, next));
+    EXPECT_TRUE(an.Update(q, q * glm::dvec3(0, 0, v), {}, kDt, action, next));
     worst = std::max(worst, MaxAngle(pose, next));
     pose = next;
   }
@@ -61,11 +61,11 @@ double Step(Animator& an, Pose& pose, const char* action, double v, int ticks,
 TEST(CharacterAnimation, MapsEveryActionToASet) {
   const CharacterAnimation& a = Kobito();
   ASSERT_EQ(a.sets.size(), 5u);
-  EXPECT_DOUBLE_EQ(a.crossfade_s, 0.2);
+  EXPECT_DOUBLE_EQ(a.crossfade_s, 0.4);
   for (const char* walking : {"idle", "turn_left", "turn_right", "walk"}) {
     Animator an(a);
     Pose p = RestPose(a.model.skeleton);
-    ASSERT_TRUE(an.Update(kUpright, {}, kDt, walking, p));
+    ASSERT_TRUE(an.Update(kUpright, {}, {}, kDt, walking, p));
     EXPECT_EQ(an.set_name(), "walk") << walking;
   }
 }
@@ -73,9 +73,9 @@ TEST(CharacterAnimation, MapsEveryActionToASet) {
 TEST(Animator, WalkPhaseFollowsDistanceAndKIsReported) {
   Animator an(Kobito());
   Pose p = RestPose(Kobito().model.skeleton);
-  Step(an, p, "walk", 0.15, 30);  // 0.075 m at stride 0.024 m: 3.125 cycles
+  Step(an, p, "walk", 0.15, 30);  // 0.075 m at stride 0.036 m: 2.083 cycles
   EXPECT_EQ(an.set_name(), "walk");
-  EXPECT_NEAR(an.k()[kZ], 0.125, 1e-9);
+  EXPECT_NEAR(an.k()[kZ], 0.075 / 0.036 - 2.0, 1e-9);
   EXPECT_NEAR(an.k()[kThetaX], 0.0, 1e-12);
 }
 
@@ -95,13 +95,14 @@ TEST(Animator, CrossFadeMidStrideHasNoJumpBeyondOneFramesNormalMotion) {
   const double normal = std::max(NormalMotion("walk", 0.06), NormalMotion("run", 0.06));
   Animator an(Kobito());
   Pose pose = RestPose(Kobito().model.skeleton);
-  Step(an, pose, "walk", 0.06, 50);  // 0.05 m: 2.08 cycles, mid-stride
-  ASSERT_NEAR(an.k()[kZ], 0.083, 0.001);
+  Step(an, pose, "walk", 0.06, 50);  // 0.05 m: 1.39 cycles, mid-stride
+  ASSERT_NEAR(an.k()[kZ], 0.389, 0.001);
   const double change = Step(an, pose, "run", 0.06, 1);  // the tick the set changes
   EXPECT_TRUE(an.fading());
   EXPECT_EQ(an.set_name(), "run");
-  const double fade = Step(an, pose, "run", 0.06, 11);
-  EXPECT_FALSE(an.fading());  // 0.2 s = 12 ticks
+  const int fade_ticks = int(std::lround(Kobito().crossfade_s * 60));  // 0.4 s: 24 ticks
+  const double fade = Step(an, pose, "run", 0.06, fade_ticks - 1);
+  EXPECT_FALSE(an.fading());
   std::printf("  per-tick joint change: normal %.2f deg, at the change %.2f deg, fading %.2f deg\n",
               normal / kDeg, change / kDeg, fade / kDeg);
   EXPECT_LE(change, normal);
@@ -114,12 +115,13 @@ TEST(Animator, ChangeDuringAFadeStartsFromTheBlendedPose) {
   Animator an(Kobito());
   Pose pose = RestPose(Kobito().model.skeleton);
   Step(an, pose, "walk", 0.06, 40);
-  Step(an, pose, "run", 0.06, 4);  // a third of the way to run...
+  const int fade_ticks = int(std::lround(Kobito().crossfade_s * 60));
+  Step(an, pose, "run", 0.06, fade_ticks / 3);  // a third of the way to run...
   ASSERT_TRUE(an.fading());
   const double change = Step(an, pose, "push", 0.06, 1);  // ...then push
   EXPECT_EQ(an.set_name(), "push");
   EXPECT_LE(change, normal);
-  EXPECT_LE(Step(an, pose, "push", 0.06, 12), kFadeAllowance * normal);
+  EXPECT_LE(Step(an, pose, "push", 0.06, fade_ticks), kFadeAllowance * normal);
   EXPECT_FALSE(an.fading());
 }
 
@@ -141,11 +143,11 @@ TEST(Animator, StandUpSideIsChosenFromHowTheBodyLiesAndHeld) {
 TEST(Animator, RefusesUnknownActionsAndBadInput) {
   Animator an(Kobito());
   Pose p = RestPose(Kobito().model.skeleton);
-  EXPECT_FALSE(an.Update(kUpright, {}, kDt, "dance", p));
-  EXPECT_FALSE(an.Update(kUpright, {}, 0.0, "walk", p));
-  EXPECT_FALSE(an.Update(kUpright, {std::nan(""), 0, 0}, kDt, "walk", p));
+  EXPECT_FALSE(an.Update(kUpright, {}, {}, kDt, "dance", p));
+  EXPECT_FALSE(an.Update(kUpright, {}, {}, 0.0, "walk", p));
+  EXPECT_FALSE(an.Update(kUpright, {std::nan(""), 0, 0}, {}, kDt, "walk", p));
   Pose wrong;
-  EXPECT_FALSE(an.Update(kUpright, {}, kDt, "walk", wrong));
+  EXPECT_FALSE(an.Update(kUpright, {}, {}, kDt, "walk", wrong));
 }
 
 TEST(Animator, UpdateDoesNotAllocate) {
@@ -159,7 +161,7 @@ TEST(Animator, UpdateDoesNotAllocate) {
   const std::size_t before = g_allocations;
   for (int i = 0; i < 200; ++i) {  // set changes and cross-fades included
     const glm::dquat q = glm::angleAxis(0.02 * i, glm::dvec3(1, 0, 0));
-    an.Update(q, q * glm::dvec3(0, 0, 0.06), kDt, actions[(i / 20) % 5], p);
+    an.Update(q, q * glm::dvec3(0, 0, 0.06), {}, kDt, actions[(i / 20) % 5], p);
   }
   EXPECT_EQ(g_allocations, before);
 }
@@ -172,8 +174,8 @@ TEST(Animator, SameInputsGiveBitIdenticalPoses) {
   for (int i = 0; i < 300; ++i) {
     const glm::dquat q = glm::angleAxis(0.01 * i, glm::normalize(glm::dvec3(1, 2, 3)));
     const glm::dvec3 v(0.1 * std::sin(0.1 * i), 0, 0.2);
-    ASSERT_TRUE(one.Update(q, v, kDt, actions[i / 50], p1));
-    ASSERT_TRUE(two.Update(q, v, kDt, actions[i / 50], p2));
+    ASSERT_TRUE(one.Update(q, v, {}, kDt, actions[i / 50], p1));
+    ASSERT_TRUE(two.Update(q, v, {}, kDt, actions[i / 50], p2));
   }
   EXPECT_EQ(std::memcmp(&p1.root_m, &p2.root_m, sizeof p1.root_m), 0);
   EXPECT_EQ(std::memcmp(p1.local_rotations.data(), p2.local_rotations.data(),

@@ -134,10 +134,11 @@ TEST(KeyframeSet, WalkLegsSwingInPhaseWithTheGait) {
   auto pitch_deg = [](const glm::dquat& q) { return 2 * std::atan2(q.x, q.w) / kDeg; };
   // z = 0: left foot forward (negative pitch swings a hanging leg forward); z = 0.5: right.
   const Pose p0 = Eval(walk, {0, 0.0, 0, 0}), p5 = Eval(walk, {0, 0.5, 0, 0});
-  EXPECT_NEAR(pitch_deg(p0.local_rotations[thigh_l]), -16, 0.5);
-  EXPECT_NEAR(pitch_deg(p0.local_rotations[thigh_r]), 16, 0.5);
-  EXPECT_NEAR(pitch_deg(p5.local_rotations[thigh_l]), 16, 0.5);
-  EXPECT_NEAR(pitch_deg(p5.local_rotations[thigh_r]), -16, 0.5);
+  // The thighs swing from 21 degrees forward to 27 back (walk.toml's stride).
+  EXPECT_NEAR(pitch_deg(p0.local_rotations[thigh_l]), -21, 0.5);
+  EXPECT_NEAR(pitch_deg(p0.local_rotations[thigh_r]), 27, 0.5);
+  EXPECT_NEAR(pitch_deg(p5.local_rotations[thigh_l]), 27, 0.5);
+  EXPECT_NEAR(pitch_deg(p5.local_rotations[thigh_r]), -21, 0.5);
   // Across the gait seam z = 11/12 -> 1 the cycle closes: z = 0.999 is close to z = 0.
   EXPECT_LT(MaxAngle(Eval(walk, {0, 0.999, 0, 0}), p0), 1.0 * kDeg);
 }

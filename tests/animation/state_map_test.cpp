@@ -18,7 +18,7 @@ TEST(StateToK, WalkingStraightAdvancesThePhaseAtSpeedOverStride) {
   const glm::dquat q = glm::angleAxis(30 * kDeg, kY);
   const glm::dvec3 v = q * glm::dvec3(0, 0, 0.15);
   GaitPhase g;
-  for (int i = 0; i < 60; ++i) AdvanceGait(g, q, v, 1.0 / 60, 0.024);
+  for (int i = 0; i < 60; ++i) AdvanceGait(g, q, v, {}, 1.0 / 60, 0.024, 0.0);
   // 0.15 m / 0.024 m = 6.25 cycles: the phase is the fractional part.
   EXPECT_NEAR(g.z, 0.25, 1e-9);
   EXPECT_NEAR(g.x, 0.0, 1e-12);
@@ -31,16 +31,17 @@ TEST(StateToK, WalkingStraightAdvancesThePhaseAtSpeedOverStride) {
 TEST(StateToK, SidestepsAdvanceXAndBackingUpRunsThePhaseBackwards) {
   const glm::dquat q(1, 0, 0, 0);
   GaitPhase left, back;
-  AdvanceGait(left, q, glm::dvec3(0.012, 0, 0), 0.5, 0.024);  // 6 mm to its left: 1/4 cycle
+  AdvanceGait(left, q, glm::dvec3(0.012, 0, 0), {}, 0.5, 0.024,
+              0.0);  // 6 mm to its left: 1/4 cycle
   EXPECT_NEAR(left.x, 0.25, 1e-12);
   EXPECT_NEAR(left.z, 0.0, 1e-12);
-  AdvanceGait(back, q, glm::dvec3(0, 0, -0.012), 0.5, 0.024);  // 6 mm backwards
+  AdvanceGait(back, q, glm::dvec3(0, 0, -0.012), {}, 0.5, 0.024, 0.0);  // 6 mm backwards
   EXPECT_NEAR(back.z, 0.75, 1e-12);
 }
 
 TEST(StateToK, VerticalMotionDoesNotWalk) {
   GaitPhase g;
-  AdvanceGait(g, glm::dquat(1, 0, 0, 0), glm::dvec3(0, -1.0, 0), 0.1, 0.024);
+  AdvanceGait(g, glm::dquat(1, 0, 0, 0), glm::dvec3(0, -1.0, 0), {}, 0.1, 0.024, 0.0);
   EXPECT_EQ(g.x, 0.0);
   EXPECT_EQ(g.z, 0.0);
 }

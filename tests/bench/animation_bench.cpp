@@ -151,7 +151,7 @@ void BM_AnimatorWithCrossFade(benchmark::State& state) {
     for (int c = 0; c < kCharacters; ++c) {
       const glm::dquat q = glm::angleAxis(crowd.k[c][kThetaX], glm::dvec3(1, 0, 0));
       const glm::dvec3 v = q * glm::dvec3(0.0, 0.0, 0.06);
-      animators[c].Update(q, v, kDt, actions[((tick + c) / 30) % 5], crowd.poses[c]);
+      animators[c].Update(q, v, {}, kDt, actions[((tick + c) / 30) % 5], crowd.poses[c]);
     }
     benchmark::DoNotOptimize(crowd.poses.data());
     crowd.Advance();

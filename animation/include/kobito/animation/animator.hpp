@@ -5,7 +5,7 @@
 //   auto anim = LoadCharacterAnimation(kobito::DefaultDataDir(), "kobito");  // Result<...>
 //   Animator animator(*anim);
 //   Pose pose = RestPose(anim->model.skeleton);             // caller-owned, reused
-//   animator.Update(q_table_body, v_table_m_s, dt_s, "walk", pose);
+//   animator.Update(q_table_body, v_table_m_s, w_table_rad_s, dt_s, "walk", pose);
 //   log: animator.set_name(), animator.k()  (k = [x, z, theta_x, theta_z], radians)
 #pragma once
 
@@ -64,13 +64,14 @@ class Animator {
   explicit Animator(const CharacterAnimation& animation);
 
   // One tick: advances every set's gait phase by the body's motion (q_table_body, the body's
-  // orientation; v_table_m_s, its velocity in the table frame; dt_s > 0 seconds), picks the set
+  // orientation; v_table_m_s and w_table_rad_s, its velocity and angular velocity in the table
+  // frame; dt_s > 0 seconds), picks the set
   // for `action` (one of kActionNames), cross-fades on a change of set (smoothstep weight over
   // crossfade_s; a change during a fade starts from the current blended pose) and writes the
   // pose, in the body frame, into `out` (made with RestPose of the model's skeleton).
   // Returns false and changes nothing for an unknown action, a non-finite input or dt_s <= 0.
-  bool Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_m_s, double dt_s,
-              std::string_view action, Pose& out);
+  bool Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_m_s,
+              const glm::dvec3& w_table_rad_s, double dt_s, std::string_view action, Pose& out);
 
   // The current set's name and the point of K it was evaluated at (its own gait phase).
   const std::string& set_name() const { return animation_->sets[set_].name(); }

@@ -79,9 +79,10 @@ struct RawKeyframe {
 
 struct RawKeyframeSet {
   std::string name;
-  std::string where;      // the set's file, for errors
-  double stride_m = 0.0;  // metres per gait cycle; 0 for a set without x or z axes
-  std::vector<int> axes;  // AxisIndex values, outermost first
+  std::string where;           // the set's file, for errors
+  double stride_m = 0.0;       // metres per gait cycle; 0 for a set without x or z axes
+  double turn_radius_m = 0.0;  // the feet's distance from the turning axis (0: turns do not step)
+  std::vector<int> axes;       // AxisIndex values, outermost first
   std::vector<RawKeyframe> keyframes;
 };
 
@@ -90,6 +91,7 @@ class KeyframeSet {
  public:
   const std::string& name() const { return name_; }
   double stride_m() const { return stride_m_; }
+  double turn_radius_m() const { return turn_radius_m_; }
   const std::vector<int>& axes() const { return axes_; }
   size_t joint_count() const { return joint_count_; }
   size_t keyframe_count() const { return coords_.size(); }
@@ -121,6 +123,7 @@ class KeyframeSet {
   };
   std::string name_;
   double stride_m_ = 0.0;
+  double turn_radius_m_ = 0.0;
   double lipschitz_rad_ = 0.0;
   std::vector<int> axes_;
   size_t joint_count_ = 0;

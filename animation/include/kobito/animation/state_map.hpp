@@ -21,9 +21,12 @@ struct GaitPhase {
 };
 
 // Adds one tick of motion: the table-frame velocity v_table_m_s (m/s) of a body with orientation
-// q_table_body, over dt_s seconds, for a set whose gait cycle is stride_m metres long.
+// q_table_body, over dt_s seconds, for a set whose gait cycle is stride_m metres long. Turning
+// about its own up axis (w_table_rad_s, table frame) steps too: the feet, turn_radius_m from the
+// axis, travel |w| turn_radius_m per second, added to z (0: turning does not step).
 void AdvanceGait(GaitPhase& phase, const glm::dquat& q_table_body, const glm::dvec3& v_table_m_s,
-                 double dt_s, double stride_m);
+                 const glm::dvec3& w_table_rad_s, double dt_s, double stride_m,
+                 double turn_radius_m);
 
 // The point of K for a phase and an orientation.
 KPoint StateToK(const GaitPhase& phase, const glm::dquat& q_table_body);
