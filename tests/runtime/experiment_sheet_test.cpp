@@ -11,6 +11,7 @@
 
 #include "../run_kobito.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "small_experiment.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -19,24 +20,7 @@ using kobito::test_support::FreshDir;
 using kobito::test_support::RunKobito;
 
 TEST(ExperimentSheets, EveryPatternHasASheetShowingTheKobitoTheForceAndTheMotion) {
-  const auto data = FreshDir("data"), out = FreshDir("out");
-  std::filesystem::copy(
-      kobito::DefaultDataDir(), data,
-      std::filesystem::copy_options::recursive | std::filesystem::copy_options::overwrite_existing);
-  std::ifstream in(data / "experiment.toml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string small =
-      std::regex_replace(text.str(), std::regex("heights = \\[0\\.2[^\\]]*\\]"), "heights = [0.5]");
-  small = std::regex_replace(small, std::regex("lateral = \\[-0\\.8[^\\]]*\\]"), "lateral = [0.0]");
-  small = std::regex_replace(small, std::regex("directions_deg = \\[[^\\]]*\\]"),
-                             "directions_deg = [0.0, 90.0, 180.0]");
-  // [observer] indexes the grid: only index 0 of the shortened lists is left.
-  small = std::regex_replace(small, std::regex("(heights|lateral) = \\[0, [0-9], [0-9]\\]"),
-                             "$1 = [0]");
-  small =
-      std::regex_replace(small, std::regex("directions = \\[0, 2, 4\\]"), "directions = [0, 1, 2]");
-  std::ofstream(data / "experiment.toml") << small;
+  const auto data = kobito::test_support::SmallExperimentData(), out = FreshDir("out");
   // Mesa's GL driver leaves 112 bytes at exit that LeakSanitizer reports (as for the demo's tests).
   auto r = RunKobito("experiment forces --data " + data.string() + " --out " + out.string(),
                      "ASAN_OPTIONS=detect_leaks=0");

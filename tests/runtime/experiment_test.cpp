@@ -10,6 +10,7 @@
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/tilt.hpp"
 #include "kobito/runtime/force_experiment.hpp"
+#include "small_experiment.hpp"
 #include "temp_dir.hpp"
 
 namespace kobito::runtime {
@@ -120,6 +121,21 @@ TEST(ForceExperiment, ForcesFindThePapersPatternsAndTheObserverGuessesThem) {
                                   std::to_string(seen["accuracy"][q].get<double>()));
   EXPECT_GE(seen["accuracy"]["strength"].get<double>(), 0.5) << seen.dump(2);
   EXPECT_GE(seen["accuracy"]["direction"].get<double>(), 0.5) << seen.dump(2);
+}
+
+// The same seed gives the same bytes (a jittered seed here, so the jitter is deterministic too).
+TEST(ForceExperiment, TwoRunsWriteByteIdenticalResults) {
+  const auto data = test_support::SmallExperimentData();
+  const auto a = FreshDir("a"), b = FreshDir("b");
+  for (const auto& out : {a, b}) {
+    auto r = RunKobito("experiment forces --double --no-sheets --seed 3 --data " + data.string() +
+                       " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.text;
+  }
+  for (const char* file : {"runs.csv", "summary.json", "patterns.md"}) {
+    EXPECT_FALSE(Slurp(a / file).empty()) << file;
+    EXPECT_EQ(Slurp(a / file), Slurp(b / file)) << file;
+  }
 }
 
 TEST(ForceExperiment, ObserveWithoutRunsSaysWhatToRunFirst) {
