@@ -13,9 +13,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <map>
 #include <set>
+
+#include "kobito/config/regular_file.hpp"
 
 namespace kobito {
 namespace detail {
@@ -405,12 +406,9 @@ Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& n
 }
 
 Result<TomlFile> LoadToml(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::error_code ec;
-  if (!in || !std::filesystem::is_regular_file(path, ec))
-    return Fail(path.string(), "cannot open file");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return ParseToml(text, path);
+  auto text = ReadRegularFile(path, kMaxTomlBytes);
+  if (!text) return std::unexpected(text.error());
+  return ParseToml(*text, path);
 }
 
 }  // namespace kobito

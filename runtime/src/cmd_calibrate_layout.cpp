@@ -141,7 +141,8 @@ int RunCalibrateLayout(const LayoutArgs& args) {
     return code;
   };
   const std::filesystem::path out_dir = std::filesystem::path(args.out).parent_path();
-  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir))
+  std::error_code not_a_folder;  // a symlink loop or a name too long is no folder either
+  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, not_a_folder))
     return fail(kExitBadInput,
                 fmt::format("{}: no such folder to write the layout to", out_dir.string()));
   const std::filesystem::path data = DefaultDataDir();

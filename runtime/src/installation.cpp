@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "kobito/config/reader.hpp"
+#include "kobito/config/regular_file.hpp"
 #include "kobito/runtime/display_calibration.hpp"
 
 namespace kobito::runtime {
@@ -11,8 +13,8 @@ Result<calibration::SiteCalibration> LoadSite(const InstallationDef& def,
                                               tracking::TrackingDef& tracking) {
   const std::filesystem::path& file = *def.calibration_file;
   // The site file's own errors name it; a file that is not there is named by the config's line.
-  if (!std::filesystem::is_regular_file(file))
-    return Fail(def.calibration_where, fmt::format("{}: no such file", file.string()));
+  if (auto checked = CheckRegularFile(file, kMaxTomlBytes); !checked)
+    return Fail(def.calibration_where, checked.error().message());
   calibration::SiteExpectations expect;  // the live camera's identity is kobito run's to check
   expect.camera_size_px = def.camera.size_px;
   auto site = calibration::LoadSiteCalibration(file, expect);

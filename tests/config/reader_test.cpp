@@ -86,7 +86,7 @@ TEST(Reader, SyntaxErrorNamesLineAndColumn) {
 TEST(Reader, MissingFileIsAnError) {
   auto doc = LoadToml("/nonexistent/world.toml");
   ASSERT_FALSE(doc);
-  EXPECT_EQ(doc.error().message(), "/nonexistent/world.toml: cannot open file");
+  EXPECT_EQ(doc.error().message(), "/nonexistent/world.toml: no such file");
 }
 
 TEST(Reader, KeysComeInFileOrder) {

@@ -8,18 +8,17 @@
 #include <regex>
 
 #include "../run_kobito.hpp"
+#include "cli_fixture.hpp"
 #include "kobito/config/data_dir.hpp"
 
 namespace {
 
+using kobito::test_support::CopyOfData;
+using kobito::test_support::Edit;
+using kobito::test_support::kTrack;
 using kobito::test_support::Output;
 using kobito::test_support::RunKobito;
-
-std::filesystem::path Temp(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / "kobito_cli_test";
-  std::filesystem::create_directories(dir);
-  return dir / name;
-}
+using kobito::test_support::Temp;
 
 TEST(Cli, SimWritesTheStateLogAndASummary) {
   const auto out = Temp("push.jsonl");
@@ -89,25 +88,6 @@ TEST(Cli, ReplayWithoutAnOutputFolderIsABadInput) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.text.find("--out is required"), std::string::npos) << r.text;
 }
-
-// A copy of the default data folder (installation.toml and everything it names) to break.
-std::filesystem::path CopyOfData(const std::string& name) {
-  const auto dir = Temp(name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::copy(kobito::DefaultDataDir(), dir, std::filesystem::copy_options::recursive);
-  return dir;
-}
-
-void Edit(const std::filesystem::path& file, const std::string& from, const std::string& to) {
-  std::ifstream in(file);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto at = text.find(from);
-  ASSERT_NE(at, std::string::npos) << from;
-  text.replace(at, from.size(), to);
-  std::ofstream(file) << text;
-}
-
-const std::string kTrack = std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt";
 
 TEST(Cli, RunWithoutItsCameraNamesTheDeviceAndFails) {
   Output r = RunKobito("run --headless --device /dev/kobito_no_such_camera");

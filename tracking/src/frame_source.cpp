@@ -95,7 +95,8 @@ Result<std::vector<std::filesystem::path>> ListImageFiles(const std::filesystem:
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     std::string ext = entry.path().extension().string();
     std::ranges::transform(ext, ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (entry.is_regular_file() &&
+    std::error_code not_a_file;  // a symlink loop in the folder is skipped, not thrown
+    if (entry.is_regular_file(not_a_file) &&
         (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pgm" || ext == ".bmp" ||
          ext == ".tif" || ext == ".tiff"))
       files.push_back(entry.path());

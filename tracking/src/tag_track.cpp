@@ -6,10 +6,10 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <utility>
 
 #include "families.hpp"
+#include "kobito/config/regular_file.hpp"
 
 namespace kobito::tracking {
 namespace {
@@ -357,11 +357,11 @@ Result<TagTrack> ParseTagTrack(std::span<const std::uint8_t> bytes, const std::s
 }
 
 Result<TagTrack> ReadTagTrack(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Fail(path.string(), "cannot open the file");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                  std::istreambuf_iterator<char>());
-  return ParseTagTrack(bytes, path.string());
+  auto bytes = ReadRegularFile(path, kMaxTagTrackBytes);
+  if (!bytes) return std::unexpected(bytes.error());
+  return ParseTagTrack(
+      std::span(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size()),
+      path.string());
 }
 
 }  // namespace kobito::tracking

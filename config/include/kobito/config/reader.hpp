@@ -13,6 +13,7 @@
 // not a silently ignored value.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec2.hpp>
@@ -94,7 +95,11 @@ class TomlFile {
   std::shared_ptr<detail::ReaderState> state_;
 };
 
-// Parses a file; a syntax error names file:line:column.
+// Data files over this size are refused (every TOML file of an installation is a few KiB).
+inline constexpr std::uintmax_t kMaxTomlBytes = std::uintmax_t{16} << 20;
+
+// Parses a file (a regular file of at most kMaxTomlBytes: regular_file.hpp); a syntax error names
+// file:line:column.
 Result<TomlFile> LoadToml(const std::filesystem::path& path);
 // Parses text as if it came from file `name` (tests, embedded data).
 Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name);

@@ -65,7 +65,9 @@ class TagTrackWriter {
 
 // Strict reading: a bad magic, a checksum mismatch, a malformed or out-of-range record is an
 // error naming the record number (0 is the header) and its byte offset; a cut-off last record is
-// a warning and the frames before it are returned.
+// a warning and the frames before it are returned. ReadTagTrack reads only a regular file of at
+// most kMaxTagTrackBytes (a day of a demo recording is about 1 GB).
+inline constexpr std::uintmax_t kMaxTagTrackBytes = std::uintmax_t{1} << 30;
 Result<TagTrack> ReadTagTrack(const std::filesystem::path& path);
 Result<TagTrack> ParseTagTrack(std::span<const std::uint8_t> bytes, const std::string& name);
 

@@ -1,0 +1,72 @@
+// Issue 14's defects as a hostile user meets them: every one is a clear message and exit 2 (bad
+// input, nothing run), or a run that ends; none an abort, a crash or a hang.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "../run_kobito.hpp"
+#include "cli_fixture.hpp"
+#include "kobito/tracking/tag_track.hpp"
+
+namespace kobito {
+namespace {
+
+using test_support::CopyOfData;
+using test_support::Edit;
+using test_support::kTrack;
+using test_support::Output;
+using test_support::RunKobito;
+using test_support::Temp;
+
+bool Has(const Output& r, const std::string& pattern) {
+  return std::regex_search(r.text, std::regex(pattern));
+}
+
+TEST(HostileInput, ReplayOfWhatIsNotATrackFileIsRefusedBeforeReading) {
+  const auto fifo = Temp("replay.fifo");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);  // opening it would block until a writer comes
+  const auto big = Temp("big.ktt");
+  std::ofstream(big).close();
+  std::filesystem::resize_file(big, tracking::kMaxTagTrackBytes + 1);  // sparse
+  const std::pair<std::string, std::string> cases[] = {
+      {Temp("").string(), "is a folder, not a file"},
+      {"/dev/zero", "is not a regular file \\(a FIFO, device or socket\\)"},
+      {fifo.string(), "is not a regular file"},
+      {big.string(), "1073741825 bytes is too large \\(at most 1024 MiB are read\\)"}};
+  for (const auto& [file, what] : cases) {
+    Output r = RunKobito("replay " + file + " --headless --out " + Temp("replay_out").string());
+    EXPECT_EQ(r.exit_code, 2) << r.text;
+    EXPECT_TRUE(Has(r, "kobito replay: " + file + ": " + what)) << r.text;
+  }
+  Output r = RunKobito("track --source track:/dev/zero");
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito track: /dev/zero: is not a regular file")) << r.text;
+  std::filesystem::remove(big);
+}
+
+TEST(HostileInput, ASiteFileThatIsASymlinkLoopOrANameTooLongIsNamedByTheConfigLine) {
+  const auto data = CopyOfData("site_loop");
+  std::filesystem::create_symlink(data / "loop.toml", data / "loop.toml");
+  const std::pair<std::string, std::string> cases[] = {
+      {"loop.toml", "loop\\.toml: cannot read: Too many levels of symbolic links"},
+      {std::string(300, 's'), "s{300}: cannot read: File name too long"}};
+  for (const auto& [name, what] : cases) {
+    const auto config = data / ("installation_" + name.substr(0, 4) + ".toml");
+    std::filesystem::copy_file(data / "installation.toml", config);
+    Edit(config, "# file = \"site_calibration.toml\"", "file = \"" + name + "\"");
+    Output r = RunKobito("demo --headless --seconds 0.1 --config " + config.string());
+    EXPECT_EQ(r.exit_code, 2) << r.text;
+    EXPECT_TRUE(Has(r, "installation_.*\\.toml:\\d+: calibration\\.file: .*" + what)) << r.text;
+  }
+  Output r = RunKobito("calibrate layout --object can --source synthetic --out " +
+                       (Temp(std::string(300, 'd')) / "x.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "d{300}: no such folder to write the layout to")) << r.text;
+}
+
+}  // namespace
+}  // namespace kobito
