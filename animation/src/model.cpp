@@ -8,6 +8,8 @@
 #include <cstring>
 #include <optional>
 
+#include "kobito/config/regular_file.hpp"
+
 namespace kobito::animation {
 namespace {
 
@@ -19,11 +21,14 @@ const unsigned char* Element(const tinygltf::Model& m, const tinygltf::Accessor&
   const size_t size = static_cast<size_t>(tinygltf::GetComponentSizeInBytes(a.componentType)) *
                       static_cast<size_t>(tinygltf::GetNumComponentsInType(a.type));
   const size_t stride = view.byteStride ? view.byteStride : size;
-  const size_t offset = view.byteOffset + a.byteOffset + i * stride;
-  if (offset + size > view.byteOffset + view.byteLength ||
-      offset + size > m.buffers[view.buffer].data.size())
+  // Each step subtracts from a size already known to fit, so offsets near 2^64 cannot wrap.
+  const std::vector<unsigned char>& data = m.buffers[view.buffer].data;
+  if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset ||
+      a.byteOffset > view.byteLength || (stride && i > (view.byteLength - a.byteOffset) / stride))
     return nullptr;
-  return m.buffers[view.buffer].data.data() + offset;
+  const size_t in_view = a.byteOffset + i * stride;
+  if (size > view.byteLength - in_view) return nullptr;
+  return data.data() + view.byteOffset + in_view;
 }
 
 std::optional<std::vector<glm::dvec3>> ReadVec3(const tinygltf::Model& m, int index) {
@@ -91,6 +96,10 @@ std::optional<std::vector<double>> ReadFloats(const tinygltf::Model& m, int inde
   return out;
 }
 
+// Joints below the root a model may nest (a character has a handful); deeper is refused before
+// the depth-first walk could exhaust the stack.
+constexpr int kMaxJointDepth = 64;
+
 // Appends node `n` and its subtree to `model`, depth first. Returns an error text or nullopt.
 std::optional<std::string> AddJoint(const tinygltf::Model& g, int n, int parent, Model& model,
                                     int depth) {
@@ -98,6 +107,8 @@ std::optional<std::string> AddJoint(const tinygltf::Model& g, int n, int parent,
     return fmt::format("node {} does not exist", n);
   if (depth > static_cast<int>(g.nodes.size()))
     return fmt::format("node {} is its own ancestor", n);
+  if (depth > kMaxJointDepth)
+    return fmt::format("node {}: the joint chain is deeper than {} joints", n, kMaxJointDepth);
   const tinygltf::Node& node = g.nodes[n];
   const std::string name = node.name.empty() ? fmt::format("node{}", n) : node.name;
   if (model.skeleton.Find(name) >= 0)
@@ -145,8 +156,27 @@ std::optional<std::string> AddJoint(const tinygltf::Model& g, int n, int parent,
   return std::nullopt;
 }
 
+// tinygltf's file reader for the model and every buffer and image it names: only regular files
+// of at most kMaxGltfFileBytes (a folder or a device would exhaust memory).
+constexpr std::uintmax_t kMaxGltfFileBytes = std::uintmax_t{256} << 20;
+bool ReadGltfFile(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                  void*) {
+  auto bytes = ReadRegularFile(path, kMaxGltfFileBytes);
+  if (!bytes) {
+    if (err) *err += bytes.error().what;  // tinygltf names the file itself
+    return false;
+  }
+  out->assign(bytes->begin(), bytes->end());
+  return true;
+}
+
 Result<tinygltf::Model> LoadGltf(const std::filesystem::path& file) {
   tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks({.FileExists = &tinygltf::FileExists,
+                         .ExpandFilePath = &tinygltf::ExpandFilePath,
+                         .ReadWholeFile = &ReadGltfFile,
+                         .WriteWholeFile = &tinygltf::WriteWholeFile,
+                         .user_data = nullptr});
   tinygltf::Model g;
   std::string err, warn;
   const bool binary = file.extension() == ".glb";

@@ -1,6 +1,10 @@
 // The Kobito model: its skeleton, rest pose and forward kinematics in the body frame.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 
 #include "kobito/animation/model.hpp"
@@ -58,6 +62,57 @@ TEST(Model, MissingFileNamesIt) {
   auto m = LoadModel("/nonexistent/k.gltf");
   ASSERT_FALSE(m);
   EXPECT_EQ(m.error().where, "/nonexistent/k.gltf");
+}
+
+// A copy of the default model, edited (from -> to), in a fresh folder; what loading it says.
+std::string LoadEdited(const std::string& name, const std::string& from, const std::string& to) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("kobito_model_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ifstream in(DefaultDataDir() / "models/kobito.gltf");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  std::ofstream(dir / "kobito.gltf") << text;
+  auto m = LoadModel(dir / "kobito.gltf");
+  std::filesystem::remove_all(dir);
+  return m ? "loaded" : m.error().message();
+}
+
+TEST(Model, AFolderIsNoModelNorBuffer) {
+  auto m = LoadModel(DefaultDataDir() / "models");
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message().find("models: is a folder, not a file"), std::string::npos)
+      << m.error().message();
+  const std::string buffer = LoadEdited("buffer", "\"uri\": \"data:", "\"uri\": \".\", \"x\": \"");
+  EXPECT_NE(buffer.find("is a folder, not a file"), std::string::npos) << buffer;
+}
+
+TEST(Model, AnAccessorOffsetNear2To64IsOutOfItsBuffer) {
+  const std::string m = LoadEdited("offset", "\"bufferView\": 0,",
+                                   "\"bufferView\": 0, \"byteOffset\": 18446744073709551608,");
+  EXPECT_TRUE(
+      m.ends_with("kobito.gltf: node 'pelvis': a primitive needs float POSITION and "
+                  "NORMAL and indices"))
+      << m;
+}
+
+TEST(Model, AJointChainDeeperThanAnyCharacterIsRefused) {
+  // 200 000 nodes, each the only child of the one before.
+  std::string nodes;
+  for (int i = 0; i < 200'000; ++i)
+    nodes += fmt::format("{}{{\"children\": [{}]}}", i ? ", " : "", i + 1);
+  nodes += ", {}";
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("kobito_model_chain_" + std::to_string(::getpid()) + ".gltf");
+  std::ofstream(file) << R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],)"
+                      << " \"nodes\": [" << nodes << "]}";
+  auto m = LoadModel(file);
+  std::filesystem::remove(file);
+  ASSERT_FALSE(m);
+  EXPECT_EQ(m.error().message(),
+            file.string() + ": node 65: the joint chain is deeper than 64 joints");
 }
 
 }  // namespace

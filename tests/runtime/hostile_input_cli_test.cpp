@@ -48,6 +48,18 @@ TEST(HostileInput, ReplayOfWhatIsNotATrackFileIsRefusedBeforeReading) {
   std::filesystem::remove(big);
 }
 
+TEST(HostileInput, AModelThatIsAFolderIsNamed) {
+  const auto data = CopyOfData("model_folder");
+  Edit(data / "keyframes" / "kobito_space.toml", "model = \"../models/kobito.gltf\"",
+       "model = \".\"");
+  Output r = RunKobito("replay " + kTrack + " --headless --config " +
+                       (data / "installation.toml").string() + " --out " +
+                       Temp("model_folder_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito replay: .*keyframes/\\.: cannot load glTF: .*is a folder, not a file"))
+      << r.text;
+}
+
 TEST(HostileInput, ASiteFileThatIsASymlinkLoopOrANameTooLongIsNamedByTheConfigLine) {
   const auto data = CopyOfData("site_loop");
   std::filesystem::create_symlink(data / "loop.toml", data / "loop.toml");
