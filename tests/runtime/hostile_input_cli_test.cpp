@@ -80,5 +80,14 @@ TEST(HostileInput, ASiteFileThatIsASymlinkLoopOrANameTooLongIsNamedByTheConfigLi
   EXPECT_TRUE(Has(r, "d{300}: no such folder to write the layout to")) << r.text;
 }
 
+TEST(HostileInput, AbsurdFocalLengthIsRefusedBeforeTheSyntheticCameraRenders) {
+  const auto data = CopyOfData("focal");
+  Edit(data / "tracking" / "camera.toml", "fx_px = 910.0", "fx_px = 1e308");
+  Output r = RunKobito("demo --headless --seconds 0.1 --config " +
+                       (data / "installation.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "camera\\.toml:\\d+: fx_px: .*1e\\+308")) << r.text;
+}
+
 }  // namespace
 }  // namespace kobito

@@ -5,6 +5,9 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <regex>
+#include <tuple>
+#include <utility>
 
 #include "kobito/config/data_dir.hpp"
 
@@ -153,6 +156,60 @@ TEST(TrackingDef, YamlCameraErrorsNameFileAndField) {
   EXPECT_TRUE(load("image_width: [").starts_with(file + ": not an OpenCV FileStorage file"))
       << load("image_width: [");
   std::filesystem::remove_all(dir);
+}
+
+TEST(TrackingDef, YamlCameraRefusesWhatCameraTomlRefuses) {
+  const auto dir = CopyWith("camera.toml", "");
+  auto load = [&](const std::string& from, const std::string& to) {
+    std::string text = kOpenCvYaml;
+    if (!from.empty()) text.replace(text.find(from), from.size(), to);
+    std::ofstream(dir / "camera.yaml", std::ios::trunc) << text;
+    auto c = LoadCameraModel(dir / "camera.yaml");
+    return c ? std::string("loaded") : c.error().message();
+  };
+  const std::string file = (dir / "camera.yaml").string();
+  const std::string matrix = file + ": camera_matrix: ";
+  // OpenCV reads .nan with its sign bit set.
+  for (const auto& [bad, shown] : {std::pair{".nan", "-nan"}, std::pair{".inf", "inf"},
+                                   std::pair{"1e308", "1e+308"}, std::pair{"-1.", "-1"}})
+    EXPECT_EQ(load("640.25", bad),
+              matrix + "principal point cx = " + shown + " is outside the image (0..1280)");
+  EXPECT_EQ(load("358.75", "1e308"),
+            matrix + "principal point cy = 1e+308 is outside the image (0..720)");
+  EXPECT_EQ(load("905.5", "1e308"), matrix + "focal length fx = 1e+308 is outside (0, 100000]");
+  EXPECT_EQ(load("-0.11", ".nan"),
+            file + ": distortion_coefficients: coefficient 1 is -nan, outside -10..10");
+  EXPECT_EQ(load("-0.11", "1e308"),
+            file + ": distortion_coefficients: coefficient 1 is 1e+308, outside -10..10");
+  std::ofstream(dir / "camera.yaml", std::ios::trunc) << "%YAML:1.0\n---\n- 1\n- 2\n";
+  auto root_sequence = LoadCameraModel(dir / "camera.yaml");
+  ASSERT_FALSE(root_sequence);
+  EXPECT_EQ(root_sequence.error().message(),
+            file +
+                ": not a camera file: expected a map of image_width, image_height, "
+                "camera_matrix and distortion_coefficients at the top level");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrackingDef, CameraTomlRefusesAbsurdIntrinsics) {
+  std::string camera;
+  {
+    std::ifstream in(DefaultDataDir() / "tracking/camera.toml");
+    camera.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (const auto& [from, to, field] : {std::tuple{"fx_px = 910.0", "fx_px = 1e308", "fx_px"},
+                                        std::tuple{"cx_px = 641.3", "cx_px = 1e308", "cx_px"},
+                                        std::tuple{"cx_px = 641.3", "cx_px = -5.0", "cx_px"}}) {
+    std::string text = camera;
+    text.replace(text.find(from), std::string(from).size(), to);
+    const auto dir = CopyWith("camera.toml", text);
+    auto c = LoadCameraModel(dir / "camera.toml");
+    ASSERT_FALSE(c) << to;
+    EXPECT_TRUE(std::regex_search(c.error().message(),
+                                  std::regex(R"(camera\.toml:\d+: )" + std::string(field) + ": ")))
+        << c.error().message();
+    std::filesystem::remove_all(dir);
+  }
 }
 
 }  // namespace

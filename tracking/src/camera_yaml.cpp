@@ -4,12 +4,20 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <opencv2/core.hpp>
+#include <tuple>
+#include <utility>
+
+#include "kobito/config/reader.hpp"
+#include "kobito/config/regular_file.hpp"
 
 namespace kobito::tracking {
 
 Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
   const std::string where = file.string();
+  if (auto checked = CheckRegularFile(file, kMaxTomlBytes); !checked)
+    return std::unexpected(checked.error());
   cv::FileStorage fs;
   try {
     if (!fs.open(where, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
@@ -17,6 +25,10 @@ Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
   } catch (const cv::Exception& e) {
     return Fail(where, fmt::format("not an OpenCV FileStorage file: {}", e.err));
   }
+  if (!fs.root().isMap())
+    return Fail(where,
+                "not a camera file: expected a map of image_width, image_height, camera_matrix "
+                "and distortion_coefficients at the top level");
   auto field = [&](const char* name) { return where + ": " + name; };
   auto read_mat = [&](const char* name, cv::Mat& out) -> Result<void> {
     const cv::FileNode node = fs[name];
@@ -55,8 +67,19 @@ Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
   c.fy_px = K.at<double>(1, 1);
   c.cx_px = K.at<double>(0, 2);
   c.cy_px = K.at<double>(1, 2);
-  if (!(c.fx_px > 0 && c.fy_px > 0))
-    return Fail(field("camera_matrix"), "focal lengths fx, fy must be > 0");
+  // As camera.toml's fields (kMaxFocalPx, kMaxDistortion); NaN fails every comparison.
+  const std::pair<const char*, double> focal[] = {{"fx", c.fx_px}, {"fy", c.fy_px}};
+  for (const auto& [name, v] : focal)
+    if (!(v > 0 && v <= kMaxFocalPx))
+      return Fail(field("camera_matrix"),
+                  fmt::format("focal length {} = {} is outside (0, {}]", name, v, kMaxFocalPx));
+  const std::tuple<const char*, double, int> centre[] = {{"cx", c.cx_px, c.width_px},
+                                                         {"cy", c.cy_px, c.height_px}};
+  for (const auto& [name, v, size] : centre)
+    if (!(v >= 0 && v <= size))
+      return Fail(
+          field("camera_matrix"),
+          fmt::format("principal point {} = {} is outside the image (0..{})", name, v, size));
   // OpenCV's rational and thin-prism terms (entries 6..14) are not in the model; zeros are fine.
   const int n = int(D.total());
   if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
@@ -69,7 +92,14 @@ Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
                   fmt::format("coefficient {} is {} but this runtime's model has only k1, k2, "
                               "p1, p2, k3 (calibrate without the rational or thin-prism model)",
                               i + 1, d.at<double>(i)));
-  for (int i = 0; i < std::min(n, 5); ++i) c.distortion[size_t(i)] = d.at<double>(i);
+  for (int i = 0; i < std::min(n, 5); ++i) {
+    const double v = d.at<double>(i);
+    if (!(std::abs(v) <= kMaxDistortion))
+      return Fail(field("distortion_coefficients"),
+                  fmt::format("coefficient {} is {}, outside -{}..{}", i + 1, v, kMaxDistortion,
+                              kMaxDistortion));
+    c.distortion[size_t(i)] = v;
+  }
   return c;
 }
 

@@ -26,11 +26,12 @@ CameraModel ReadCameraModel(TableReader t) {
   CameraModel c;
   c.width_px = t.Integer("width_px", Between(16, 16384));
   c.height_px = t.Integer("height_px", Between(16, 16384));
-  c.fx_px = t.Number("fx_px", Positive());
-  c.fy_px = t.Number("fy_px", Positive());
-  c.cx_px = t.Number("cx_px");
-  c.cy_px = t.Number("cy_px");
-  std::vector<double> d = t.NumberList("distortion", Between(-10.0, 10.0));
+  const Range focal{.min = 0.0, .max = kMaxFocalPx, .min_open = true};
+  c.fx_px = t.Number("fx_px", focal);
+  c.fy_px = t.Number("fy_px", focal);
+  c.cx_px = t.Number("cx_px", Between(0, c.width_px));
+  c.cy_px = t.Number("cy_px", Between(0, c.height_px));
+  std::vector<double> d = t.NumberList("distortion", Between(-kMaxDistortion, kMaxDistortion));
   if (t.ok() && d.size() != 5)
     t.Error("distortion",
             fmt::format("expected 5 numbers [k1, k2, p1, p2, k3], found {}", d.size()));

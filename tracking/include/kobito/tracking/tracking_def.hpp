@@ -23,6 +23,13 @@ struct CameraModel {
   std::array<double, 5> distortion{};  // k1, k2, p1, p2, k3
 };
 
+// What every camera file (camera.toml, an OpenCV camera.yaml) is held to: focal lengths in
+// (0, kMaxFocalPx] (kMaxFocalPx is a field of view of about 1 degree at 2000 px), the principal
+// point in the image (0..width_px, 0..height_px) and distortion coefficients within
+// +-kMaxDistortion.
+inline constexpr double kMaxFocalPx = 1e5;
+inline constexpr double kMaxDistortion = 10.0;
+
 // One tag on an object. The tag frame has its origin at the tag's centre, x to the right of the
 // printed tag, y down it and z into the surface it is stuck on.
 struct TagPlacement {
