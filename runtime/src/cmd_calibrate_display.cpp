@@ -194,7 +194,8 @@ void AddCalibrateDisplayCommand(CLI::App& calibrate, int& exit_code) {
   cmd->add_option("--site", args->site,
                   "Site calibration file (TOML): its [display] table is written, the rest kept");
   cmd->add_flag("--list-monitors", args->list_monitors, "List the connected monitors and exit");
-  cmd->add_option("--monitor", args->monitor, "Monitor index (see --list-monitors)");
+  cmd->add_option("--monitor", args->monitor, "Monitor index (see --list-monitors)")
+      ->check(CLI::Range(0, 63));  // as the site file's [display] monitor
   cmd->add_option("--fullscreen", args->fullscreen, "true: fullscreen on the monitor");
   cmd->add_option("--rotation", args->rotation_deg, "0, 90, 180, 270: the image turned clockwise");
   cmd->add_option("--mirror", args->mirror, "none, horizontal (left-right) or vertical");

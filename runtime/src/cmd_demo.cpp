@@ -43,6 +43,12 @@ int RunDemo(const DemoArgs& args) {
     fmt::print(stderr, "kobito demo: {}\n", what);
     return code;
   };
+  const OutputFile outputs_asked[] = {{"--out", args.out},
+                                      {"--record", args.record},
+                                      {"--screenshot", args.screenshot},
+                                      {"--frame", args.frame}};
+  if (auto ok = CheckOutputFiles(outputs_asked); !ok)
+    return fail(kExitBadInput, ok.error().message());
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
   const tr::TrackingDef& def = inst->tracking;
@@ -87,7 +93,7 @@ int RunDemo(const DemoArgs& args) {
   std::optional<PartialFile>& state_log = outputs->state_log;
 
   tr::Tracker tracker(def);
-  const auto frames = std::int64_t(std::llround(args.seconds * scene->motion.fps));
+  const std::int64_t frames = StepsIn(args.seconds, scene->motion.fps);
   LiveLoop loop({.source_name = "synthetic camera",
                  .real_time = !args.headless,
                  .max_frames = frames,
@@ -166,7 +172,7 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* cmd = app.add_subcommand(
       "demo", "The installation on the embedded synthetic scene (no camera needed)");
-  cmd->add_option("--seconds", args->seconds, "How long to run")->check(CLI::PositiveNumber);
+  cmd->add_option("--seconds", args->seconds, "How long to run")->check(RunSeconds());
   cmd->add_option("--screenshot", args->screenshot, "Write the last frame as PNG");
   cmd->add_option("--out", args->out, "Write the state log (JSON Lines)");
   cmd->add_option("--record", args->record,

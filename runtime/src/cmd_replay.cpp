@@ -82,6 +82,10 @@ int RunReplay(const ReplayArgs& args) {
   auto track = tr::ReadTagTrack(args.track);
   if (!track) return fail(kExitBadInput, track.error().message());
   if (track->warning) fmt::print(stderr, "kobito replay: warning: {}\n", *track->warning);
+  if (track->frames.empty())
+    return fail(
+        kExitBadInput,
+        fmt::format("{}: no frames to replay (the track holds only its header)", args.track));
   auto recorded = tr::WithRecordedModels(inst->tracking, track->header);
   if (!recorded) return fail(kExitBadInput, recorded.error().message());
   auto pipeline = Pipeline::Create(inst->sim);

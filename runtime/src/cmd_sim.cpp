@@ -56,7 +56,7 @@ int RunSim(const SimArgs& args) {
   }
   std::ostream& log = file->stream();
   const double seconds = args.seconds > 0 ? args.seconds : (*scenario)->seconds;
-  const auto ticks = std::int64_t(std::llround(seconds * world_def->tick_hz));
+  const std::int64_t ticks = StepsIn(seconds, world_def->tick_hz);
   log << StateLogHeader(args.scenario, run->world(), args.seed) << '\n';
   SimStats stats;
   KobitoPoses poses(data->animation);
@@ -110,11 +110,12 @@ void AddSimCommand(CLI::App& app, int& exit_code) {
                   "Scenario name from scenarios.toml (push, trio, crowd, ...)")
       ->required();
   cmd->add_option("--seconds", args->seconds, "Simulated seconds (default: the scenario's)")
-      ->check(CLI::PositiveNumber);
+      ->check(RunSeconds());
   cmd->add_option("--out", args->out, "State log to write (JSON Lines)")->required();
   cmd->add_option("--count", args->count, "Number of Kobitos in a crowd scenario")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)");
+  cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--data", args->data_dir, "Data folder (default: config/default)");
   cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });
 }

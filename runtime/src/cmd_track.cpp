@@ -68,6 +68,8 @@ int RunTrack(const TrackArgs& args) {
     fmt::print(stderr, "kobito track: {}\n", what);
     return code;
   };
+  const OutputFile outputs[] = {{"--out", args.out}, {"--record", args.record}};
+  if (auto ok = CheckOutputFiles(outputs); !ok) return fail(kExitBadInput, ok.error().message());
   auto loaded = LoadTrackingConfig(args.config);
   if (!loaded) return fail(kExitBadInput, loaded.error().message());
   const std::filesystem::path& config = loaded->file;

@@ -3,6 +3,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -33,6 +39,29 @@ void AddCalibrateLayoutCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateCheckCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateActuatorCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateDisplayCommand(CLI::App& calibrate, int& exit_code);
+
+// --seconds of sim and demo: a finite duration > 0 of at most a week (NaN, infinity and 1e300
+// are refused at the option, exit 2).
+inline constexpr double kMaxRunSeconds = 7 * 24 * 3600.0;
+inline CLI::Validator RunSeconds() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double s = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0' || !std::isfinite(s) || s <= 0 ||
+            s > kMaxRunSeconds)
+          return fmt::format("{} is not a duration in seconds > 0 and at most {} (a week)", text,
+                             kMaxRunSeconds);
+        return {};
+      },
+      "SECONDS (0, 604800]");
+}
+
+// The whole ticks or frames at `rate_hz` in `seconds`, at least one: a run shorter than a tick
+// still runs one.
+inline std::int64_t StepsIn(double seconds, double rate_hz) {
+  return std::max<std::int64_t>(1, std::llround(seconds * rate_hz));
+}
 
 // --config FILE of demo, run and replay: the installation config (docs/installation.md).
 inline void AddConfigOption(CLI::App& cmd, std::string& config) {

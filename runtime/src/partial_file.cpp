@@ -45,6 +45,30 @@ Result<void> PartialFile::Commit() {
   return {};
 }
 
+Result<void> CheckOutputFiles(std::span<const OutputFile> outputs) {
+  namespace fs = std::filesystem;
+  auto resolved = [](const fs::path& p) {  // symlinks and ".." resolved where they exist
+    std::error_code ec;
+    fs::path r = fs::weakly_canonical(p, ec);
+    return ec ? p.lexically_normal() : r;
+  };
+  for (auto out = outputs.begin(); out != outputs.end(); ++out) {
+    if (out->path.empty()) continue;
+    const std::string where = fmt::format("{} {}", out->option, out->path.string());
+    std::error_code ec;
+    const fs::path folder = out->path.has_parent_path() ? out->path.parent_path() : ".";
+    if (!fs::is_directory(folder, ec))
+      return Fail(where, fmt::format("no folder {} to write into", folder.string()));
+    if (fs::is_directory(out->path, ec)) return Fail(where, "is a folder; give a file name");
+    const fs::path file = resolved(out->path);
+    for (auto earlier = outputs.begin(); earlier != out; ++earlier)
+      if (!earlier->path.empty() && resolved(earlier->path) == file)
+        return Fail(where, fmt::format("{} names the same file; give each output its own",
+                                       earlier->option));
+  }
+  return {};
+}
+
 Result<void> WriteFileAtomically(const std::filesystem::path& target, std::string_view text,
                                  std::string_view what) {
   auto file = PartialFile::Create(target, what);

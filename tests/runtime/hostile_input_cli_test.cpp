@@ -25,6 +25,20 @@ bool Has(const Output& r, const std::string& pattern) {
   return std::regex_search(r.text, std::regex(pattern));
 }
 
+// The committed demo track rewritten by `edit` (of its frames) as a new track `name`.
+std::filesystem::path EditedTrack(const std::string& name,
+                                  void (*edit)(std::vector<tracking::TagTrackFrame>&)) {
+  auto track = tracking::ReadTagTrack(kTrack);
+  EXPECT_TRUE(track) << track.error().message();
+  edit(track->frames);
+  const auto file = Temp(name);
+  std::filesystem::remove(file);
+  auto writer = tracking::TagTrackWriter::Create(file, track->header);
+  EXPECT_TRUE(writer) << writer.error().message();
+  for (const tracking::TagTrackFrame& f : track->frames) EXPECT_TRUE(writer->Append(f));
+  return file;
+}
+
 TEST(HostileInput, ReplayOfWhatIsNotATrackFileIsRefusedBeforeReading) {
   const auto fifo = Temp("replay.fifo");
   std::filesystem::remove(fifo);
@@ -87,6 +101,66 @@ TEST(HostileInput, AbsurdFocalLengthIsRefusedBeforeTheSyntheticCameraRenders) {
                        (data / "installation.toml").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(Has(r, "camera\\.toml:\\d+: fx_px: .*1e\\+308")) << r.text;
+}
+
+TEST(HostileInput, SimShorterThanATickRunsOneAndAbsurdSecondsOrSeedsAreRefused) {
+  const auto out = Temp("short.jsonl");
+  Output r = RunKobito("sim --scenario push --seconds 0.001 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_TRUE(Has(r, "1 ticks of")) << r.text;
+  for (const char* seconds : {"nan", "1e300", "inf", "0", "-1"}) {
+    r = RunKobito(std::string("sim --scenario push --seconds ") + seconds + " --out " +
+                  out.string());
+    EXPECT_EQ(r.exit_code, 2) << seconds << ": " << r.text;
+    EXPECT_TRUE(Has(r, "--seconds: .*not a duration in seconds > 0 and at most 604800")) << r.text;
+  }
+  r = RunKobito("sim --scenario push --seed -1 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--seed")) << r.text;
+}
+
+TEST(HostileInput, DemoShorterThanAFrameRunsOneAndAbsurdSecondsAreRefused) {
+  Output r = RunKobito("demo --headless --no-drive --seconds 0.01");
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_TRUE(Has(r, "demo: 1 frames")) << r.text;
+  for (const char* seconds : {"nan", "1e300"}) {
+    r = RunKobito(std::string("demo --headless --seconds ") + seconds);
+    EXPECT_EQ(r.exit_code, 2) << seconds << ": " << r.text;
+    EXPECT_TRUE(Has(r, "--seconds: ")) << r.text;
+  }
+}
+
+TEST(HostileInput, ReplayOfAHeaderOnlyTrackSaysThereIsNothingToReplay) {
+  const auto track = EditedTrack("header_only.ktt", [](auto& frames) { frames.clear(); });
+  Output r = RunKobito("replay " + track.string() + " --headless --out " +
+                       Temp("header_only_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "header_only\\.ktt: no frames to replay \\(the track holds only its header\\)"))
+      << r.text;
+}
+
+TEST(HostileInput, CalibrateDisplayOnANegativeMonitorIsABadArgument) {
+  Output r = RunKobito("calibrate display --monitor -1 --site " + Temp("site.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--monitor: Value -1 not in range 0 to 63")) << r.text;
+}
+
+TEST(HostileInput, DemoOutputsThatClashOrHaveNoFolderAreRefusedBeforeAnyWork) {
+  const auto file = Temp("clash.out");
+  std::filesystem::remove(file);
+  Output r = RunKobito("demo --headless --seconds 0.2 --out " + file.string() + " --record " +
+                       file.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito demo: --record " + file.string() +
+                         ": --out names the same file; give each output its own"))
+      << r.text;
+  EXPECT_FALSE(std::filesystem::exists(file));
+  const auto missing = Temp("no_such_folder") / "shot.png";
+  r = RunKobito("demo --headless --seconds 0.2 --screenshot " + missing.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito demo: --screenshot " + missing.string() + ": no folder .*" +
+                         "no_such_folder to write into"))
+      << r.text;
 }
 
 }  // namespace

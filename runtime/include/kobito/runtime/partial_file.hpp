@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -33,6 +34,18 @@ class PartialFile {
   std::ofstream out_;
   bool open_ = false;  // not yet committed (nor moved from)
 };
+
+// One file a command will write: the option that names it ("--out") and its path (empty: the
+// option was not given).
+struct OutputFile {
+  std::string_view option;
+  std::filesystem::path path;
+};
+
+// Checks before any work that every output can be written where the user asked: its folder
+// exists, it is not itself a folder, and no two options name the same file (the later would
+// replace the earlier). Errors name the option and the path.
+Result<void> CheckOutputFiles(std::span<const OutputFile> outputs);
 
 // Writes `text` to `target` through a PartialFile.
 Result<void> WriteFileAtomically(const std::filesystem::path& target, std::string_view text,
