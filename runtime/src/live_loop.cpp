@@ -180,7 +180,7 @@ Result<LiveLoopResult> LiveLoop::Run() {
     if (parts_.after_step) parts_.after_step(out);
     const StampNs poses_ns = SteadyNowNs();
     timing_[Stage::kPosesReady] = poses_ns - in_ns;
-    resets_.Observe(parts_.pipeline->world(), log, poses_ns);
+    resets_.Observe(*parts_.pipeline, log, poses_ns);
 
     // The CG over the very frame its poses came from.
     if (parts_.window) {
@@ -206,7 +206,7 @@ Result<LiveLoopResult> LiveLoop::Run() {
       break;
     }
   }
-  resets_.Flush(parts_.pipeline->world(), log);
+  resets_.Flush(*parts_.pipeline, log);
   result.wall_s = Seconds(SteadyNowNs() - start_ns);
   if (result.frames > 0) log.Info("timing of the run: {}", total_.Line());
   return result;

@@ -37,8 +37,13 @@ void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
   if (out.can) max_can_err_px_ = std::max(max_can_err_px_, out.can->err_px);
   sim::World& world = run_.mutable_world();
   const double t_s = double(out.stamp_ns - *first_stamp_ns_) * 1e-9;
-  const std::int64_t until = std::llround(t_s * data_->world.tick_hz) + 1;
-  const auto ticks = std::max<std::int64_t>(0, until - world.tick());
+  const std::int64_t until = std::llround(t_s * data_->world.tick_hz) + 1 - skipped_ticks_;
+  auto ticks = std::max<std::int64_t>(0, until - world.tick());
+  if (const auto most = std::llround(kMaxCatchUpS * data_->world.tick_hz); ticks > most) {
+    skipped_ticks_ += ticks - most;
+    jumps_ = {jumps_.count + 1, double(skipped_ticks_) / data_->world.tick_hz};
+    ticks = most;
+  }
   const Pose from = can_target_;
   if (out.prop.ever_seen) can_target_ = out.prop.T_table_can;
   // The coupling decides on the frame before the ticks it covers, at its exposure.
@@ -67,13 +72,27 @@ void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
   }
 }
 
-void ResetReporter::Observe(const sim::World& world, Logger& log, StampNs now_ns) {
-  const sim::ResetCounts& now = world.resets();
+void ResetReporter::Observe(const Pipeline& pipeline, Logger& log, StampNs now_ns) {
+  if (pipeline.jumps().count > 0 && !jump_reported_) {
+    jump_reported_ = true;
+    log.Warn(
+        "a gap of more than {:.0f} s between frames (a camera outage, a gap in the track): the "
+        "world jumped {:.3f} s ahead at {:.2f} s instead of catching up tick by tick; later "
+        "jumps are counted at the end",
+        Pipeline::kMaxCatchUpS, pipeline.jumps().skipped_s, pipeline.world().time_s());
+  }
+  const sim::ResetCounts& now = pipeline.world().resets();
   if (now.kobitos == reported_.kobitos && now.cans == reported_.cans) return;
-  if (throttle_.Ready(now_ns)) Flush(world, log);
+  if (throttle_.Ready(now_ns)) FlushResets(pipeline.world(), log);
 }
 
-void ResetReporter::Flush(const sim::World& world, Logger& log) {
+void ResetReporter::Flush(const Pipeline& pipeline, Logger& log) {
+  FlushResets(pipeline.world(), log);
+  if (const Pipeline::Jumps& jumps = pipeline.jumps(); jumps.count > 1)
+    log.Warn("the world jumped over {} frame gaps, {:.3f} s in all", jumps.count, jumps.skipped_s);
+}
+
+void ResetReporter::FlushResets(const sim::World& world, Logger& log) {
   const sim::ResetCounts& now = world.resets();
   if (now.kobitos == reported_.kobitos && now.cans == reported_.cans) return;
   log.Warn(

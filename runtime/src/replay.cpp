@@ -30,7 +30,7 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
     pipeline.Step(out, options.state_log, &timing);
     const StampNs poses_ns = SteadyNowNs();
     timing[Stage::kPosesReady] = poses_ns - in_ns;
-    if (options.log) resets.Observe(pipeline.world(), *options.log, poses_ns);
+    if (options.log) resets.Observe(pipeline, *options.log, poses_ns);
 
     const bool png = options.frames_every > 0 && result.frames % options.frames_every == 0;
     if (options.window && out.camera_known && (options.window_shown || png)) {
@@ -59,7 +59,7 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
       if (options.window->PollEvents()) break;
     }
   }
-  if (options.log) resets.Flush(pipeline.world(), *options.log);
+  if (options.log) resets.Flush(pipeline, *options.log);
   result.wall_s = double(SteadyNowNs() - start_ns) * 1e-9;
   return result;
 }

@@ -139,6 +139,24 @@ TEST(HostileInput, ReplayOfAHeaderOnlyTrackSaysThereIsNothingToReplay) {
       << r.text;
 }
 
+TEST(HostileInput, AStampGapOfYearsInATrackIsJumpedNotCaughtUpTickByTick) {
+  const auto track = EditedTrack("gap.ktt", [](auto& frames) {
+    for (size_t i = frames.size() / 2; i < frames.size(); ++i)
+      frames[i].stamp_ns += std::int64_t{1'000'000'000} * 3600 * 24 * 365 * 31;
+  });
+  const auto out = Temp("gap_out");
+  Output r = RunKobito("replay " + track.string() + " --headless --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  const std::regex jumped("the world jumped");
+  EXPECT_EQ(std::distance(std::sregex_iterator(r.text.begin(), r.text.end(), jumped),
+                          std::sregex_iterator()),
+            1)
+      << r.text;
+  EXPECT_TRUE(Has(r, "a gap of more than 1 s between frames .*: the world jumped 97761599\\d\\.\\d+ s "
+                     "ahead"))
+      << r.text;
+}
+
 TEST(HostileInput, CalibrateDisplayOnANegativeMonitorIsABadArgument) {
   Output r = RunKobito("calibrate display --monitor -1 --site " + Temp("site.toml").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;

@@ -33,12 +33,22 @@ class Pipeline {
   // Ticks the world from the last frame's time to this frame's stamp (tick_hz, counted from the
   // first frame's stamp), moving the can from its last target to the tracked pose over those
   // ticks (with the drive enabled, the world observes the tracked can first); animates the Kobitos
-  // and appends each tick's state-log line to `state_log` if given.
+  // and appends each tick's state-log line to `state_log` if given. A gap over kMaxCatchUpS since
+  // the last frame (a camera outage, a stamp gap in a track) is not caught up tick by tick: the
+  // world ticks kMaxCatchUpS and jumps the rest, counted in jumps().
   // With `timing`, adds the time spent to its kSim, kAnimation and (with a state log) kLog.
   void Step(const tracking::TrackOutput& out, std::ostream* state_log,
             FrameTiming* timing = nullptr);
 
+  // Frame gaps the world jumped over instead of simulating them.
+  struct Jumps {
+    std::int64_t count = 0;
+    double skipped_s = 0.0;
+  };
+  static constexpr double kMaxCatchUpS = 1.0;
+
   const sim::World& world() const { return run_.world(); }
+  const Jumps& jumps() const { return jumps_; }
   const KobitoPoses& poses() const { return poses_; }
   const SimStats& stats() const { return stats_; }
   double max_can_err_px() const { return max_can_err_px_; }
@@ -51,22 +61,27 @@ class Pipeline {
   SimStats stats_;
   Pose can_target_;
   std::optional<StampNs> first_stamp_ns_;
+  std::int64_t skipped_ticks_ = 0;  // of the jumps, behind the frames' stamps
+  Jumps jumps_;
   double max_can_err_px_ = 0.0;
   bool drive_ = false;
 };
 
 // Logs the world's resets after numerical blow-ups (shared/DESIGN.md, "Errors") at most once a
-// second: resets since the last line are gathered and reported together.
+// second: resets since the last line are gathered and reported together. The pipeline's first
+// jump over a frame gap is logged when it happens, the count of all of them at the end.
 class ResetReporter {
  public:
   // After a Step: counts new resets and logs them if the last line is a second old.
-  void Observe(const sim::World& world, Logger& log, StampNs now_ns);
-  // Logs resets not yet reported (at the end of a run).
-  void Flush(const sim::World& world, Logger& log);
+  void Observe(const Pipeline& pipeline, Logger& log, StampNs now_ns);
+  // Logs resets not yet reported and the jumps (at the end of a run).
+  void Flush(const Pipeline& pipeline, Logger& log);
 
  private:
+  void FlushResets(const sim::World& world, Logger& log);
   sim::ResetCounts reported_;
   Throttle throttle_;
+  bool jump_reported_ = false;
 };
 
 }  // namespace kobito::runtime
