@@ -77,6 +77,26 @@ TEST(Tracker, OneFaceOrPartOfItKeepsTheCanTracked) {
   }
 }
 
+TEST(Tracker, ThousandsOfDuplicateDetectionsCountAsTheTagOnce) {
+  DefaultData d = LoadDefaultData();
+  Tracker once(d.tracking), duplicated(d.tracking);
+  std::mt19937 rng(5);
+  const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  for (int i = 0; i < 3; ++i) {
+    const auto found = Detections(d, truth, rng, 0.2);
+    auto copies = found;
+    const auto can_tag =
+        std::ranges::find_if(found, [](const TagDetection& t) { return t.id < 10; });
+    ASSERT_NE(can_tag, found.end());
+    copies.insert(copies.end(), 4095, *can_tag);  // a broken detector or a crafted track
+    const auto& a = once.Update(StampNs(i) * kFrameNs, i, found, true).T_table_can_measured;
+    const auto& b = duplicated.Update(StampNs(i) * kFrameNs, i, copies, true).T_table_can_measured;
+    ASSERT_TRUE(a && b) << "frame " << i;
+    EXPECT_EQ(a->p, b->p) << "frame " << i;
+    EXPECT_EQ(a->q, b->q) << "frame " << i;
+  }
+}
+
 TEST(Tracker, AllTagsHiddenLosesTheCanAfterTheTimeoutAndReacquires) {
   DefaultData d = LoadDefaultData();
   Tracker tracker(d.tracking);

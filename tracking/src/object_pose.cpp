@@ -131,10 +131,18 @@ std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLa
   Correspondences all;
   std::vector<Candidate> candidates;
   if (priors.previous) candidates.push_back({*priors.previous});
+  // One detection per tag of the layout, the most reliable (a duplicated tag, or a track with the
+  // same detection thousands of times, costs no more than the tag once); kept in detection order.
+  std::vector<const TagDetection*> best(layout.tags.size(), nullptr);
+  for (const TagDetection& det : detections)
+    if (const TagPlacement* tag = layout.Find(det.id)) {
+      const TagDetection*& kept = best[size_t(tag - layout.tags.data())];
+      if (!kept || det.margin > kept->margin) kept = &det;
+    }
   int tags = 0;
   for (const TagDetection& det : detections) {
     const TagPlacement* tag = layout.Find(det.id);
-    if (!tag) continue;
+    if (!tag || best[size_t(tag - layout.tags.data())] != &det) continue;
     ++tags;
     const auto corners = TagCornersInTag(tag->size_m);
     std::vector<cv::Point3d> tag_pts;
