@@ -1,7 +1,25 @@
 // kobito: the runtime of the Kobito installation. `kobito --help` lists the subcommands.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
 
 #include "commands.hpp"
+
+namespace {
+
+// "kobito calibrate display": the program and the chain of subcommands the user ran.
+std::string CommandName(const CLI::App& app) {
+  std::string name = "kobito";
+  for (const CLI::App* cmd = &app; !cmd->get_subcommands().empty();) {
+    cmd = cmd->get_subcommands().front();
+    name += " " + cmd->get_name();
+  }
+  return name;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"kobito: the runtime of the Kobito installation"};
@@ -20,6 +38,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     int code = app.exit(e);
     return code == 0 ? 0 : kobito::runtime::kExitBadInput;
+  } catch (const std::exception& e) {
+    // A command's own failures are Errors; whatever is thrown still ends the job with a message
+    // naming the command, not an abort.
+    fmt::print(stderr, "{}: failed: {}\n", CommandName(app), e.what());
+    return kobito::runtime::kExitFailure;
   }
   return exit_code;
 }

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 
 #include "../run_kobito.hpp"
 #include "cli_fixture.hpp"
+#include "kobito/config/data_dir.hpp"
 #include "kobito/tracking/tag_track.hpp"
 
 namespace kobito {
@@ -37,6 +39,22 @@ std::filesystem::path EditedTrack(const std::string& name,
   EXPECT_TRUE(writer) << writer.error().message();
   for (const tracking::TagTrackFrame& f : track->frames) EXPECT_TRUE(writer->Append(f));
   return file;
+}
+
+TEST(HostileInput, WhatACommandThrowsEndsItWithExit1NamingTheCommand) {
+  // Its output onto a full disk: the print that finds stdout's buffer unwritable throws. The long
+  // (but valid) path fills the buffer.
+  std::string file = DefaultDataDir().string() + "/";
+  for (int i = 0; i < 1900; ++i) file += "./";
+  file += "keyframes/walk.toml";
+  const auto err = Temp("full.err");
+  const int status = std::system(
+      (std::string(KOBITO_EXE) + " keyframes check " + file + " >/dev/full 2>" + err.string())
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "kobito keyframes check: failed: cannot write to file: No space left on device\n");
 }
 
 TEST(HostileInput, ReplayOfWhatIsNotATrackFileIsRefusedBeforeReading) {
