@@ -38,6 +38,9 @@ int RunRun(const RunArgs& args) {
     fmt::print(stderr, "kobito run: {}\n", what);
     return code;
   };
+  const OutputFile outputs_asked[] = {{"--out", args.out}, {"--record", args.record}};
+  if (auto ok = CheckOutputFiles(outputs_asked); !ok)
+    return fail(kExitBadInput, ok.error().message());
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
   const tr::TrackingDef& def = inst->tracking;
@@ -146,7 +149,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--device", args->device,
                   "V4L2 camera, e.g. /dev/video2 (default: the config's)");
   cmd->add_option("--seconds", args->seconds, "Stop after this long (default: run until stopped)")
-      ->check(CLI::PositiveNumber);
+      ->check(RunSeconds());
   cmd->add_option("--out", args->out, "Write the state log (JSON Lines)");
   cmd->add_option("--record", args->record, "Record the tag detections as a tag track");
   cmd->add_flag("--headless", args->headless, "No window (tracking, sim and animation only)");

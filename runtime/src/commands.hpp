@@ -2,9 +2,9 @@
 // callback stores the process exit code in `exit_code`.
 #pragma once
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -40,7 +40,7 @@ void AddCalibrateCheckCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateActuatorCommand(CLI::App& calibrate, int& exit_code);
 void AddCalibrateDisplayCommand(CLI::App& calibrate, int& exit_code);
 
-// --seconds of sim and demo: a finite duration > 0 of at most a week (NaN, infinity and 1e300
+// --seconds of sim, demo and run: a finite duration > 0 of at most a week (NaN, infinity and 1e300
 // are refused at the option, exit 2).
 inline constexpr double kMaxRunSeconds = 7 * 24 * 3600.0;
 inline CLI::Validator RunSeconds() {

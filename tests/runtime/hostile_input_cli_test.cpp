@@ -54,7 +54,8 @@ TEST(HostileInput, WhatACommandThrowsEndsItWithExit1NamingTheCommand) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   std::ifstream in(err);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(text, "kobito keyframes check: failed: cannot write to file: No space left on device\n");
+  EXPECT_EQ(text,
+            "kobito keyframes check: failed: cannot write to file: No space left on device\n");
 }
 
 TEST(HostileInput, ReplayOfWhatIsNotATrackFileIsRefusedBeforeReading) {
@@ -115,8 +116,8 @@ TEST(HostileInput, ASiteFileThatIsASymlinkLoopOrANameTooLongIsNamedByTheConfigLi
 TEST(HostileInput, AbsurdFocalLengthIsRefusedBeforeTheSyntheticCameraRenders) {
   const auto data = CopyOfData("focal");
   Edit(data / "tracking" / "camera.toml", "fx_px = 910.0", "fx_px = 1e308");
-  Output r = RunKobito("demo --headless --seconds 0.1 --config " +
-                       (data / "installation.toml").string());
+  Output r =
+      RunKobito("demo --headless --seconds 0.1 --config " + (data / "installation.toml").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(Has(r, "camera\\.toml:\\d+: fx_px: .*1e\\+308")) << r.text;
 }
@@ -153,7 +154,8 @@ TEST(HostileInput, ReplayOfAHeaderOnlyTrackSaysThereIsNothingToReplay) {
   Output r = RunKobito("replay " + track.string() + " --headless --out " +
                        Temp("header_only_out").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
-  EXPECT_TRUE(Has(r, "header_only\\.ktt: no frames to replay \\(the track holds only its header\\)"))
+  EXPECT_TRUE(
+      Has(r, "header_only\\.ktt: no frames to replay \\(the track holds only its header\\)"))
       << r.text;
 }
 
@@ -170,8 +172,9 @@ TEST(HostileInput, AStampGapOfYearsInATrackIsJumpedNotCaughtUpTickByTick) {
                           std::sregex_iterator()),
             1)
       << r.text;
-  EXPECT_TRUE(Has(r, "a gap of more than 1 s between frames .*: the world jumped 97761599\\d\\.\\d+ s "
-                     "ahead"))
+  EXPECT_TRUE(Has(r,
+                  "a gap of more than 1 s between frames .*: the world jumped 97761599\\d\\.\\d+ s "
+                  "ahead"))
       << r.text;
 }
 
@@ -197,6 +200,17 @@ TEST(HostileInput, DemoOutputsThatClashOrHaveNoFolderAreRefusedBeforeAnyWork) {
   EXPECT_TRUE(Has(r, "kobito demo: --screenshot " + missing.string() + ": no folder .*" +
                          "no_such_folder to write into"))
       << r.text;
+}
+
+TEST(HostileInput, RunChecksItsSecondsAndOutputsBeforeOpeningTheCamera) {
+  Output r = RunKobito("run --headless --device /dev/kobito_no_such_camera --seconds nan");
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--seconds: nan is not a duration")) << r.text;
+  const auto file = Temp("run_clash.out");
+  r = RunKobito("run --headless --device /dev/kobito_no_such_camera --out " + file.string() +
+                " --record " + file.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito run: --record .*: --out names the same file")) << r.text;
 }
 
 }  // namespace
