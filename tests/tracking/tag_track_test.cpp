@@ -168,6 +168,22 @@ TEST(TagTrack, OutOfRangeRecordIsAnErrorNamingItsNumber) {
   std::filesystem::remove(path);
 }
 
+TEST(TagTrack, AHeaderCameraOutsideTheCameraFilesBoundsIsAnError) {
+  DefaultData d = LoadDefaultData();
+  const auto path = TempPath("focal.ktt");
+  TagTrackHeader header = HeaderFor(d.tracking);
+  header.camera.fx_px = 1e308;  // the synthetic renderer of replay --frames-every threw on it
+  ASSERT_TRUE(TagTrackWriter::Create(path, header));
+  auto r = ReadTagTrack(path);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("record 0 (byte 12): camera fx 1e+308 fy "),
+            std::string::npos)
+      << r.error().message();
+  EXPECT_NE(r.error().message().find("focal lengths must be in (0, 100000] px"), std::string::npos)
+      << r.error().message();
+  std::filesystem::remove(path);
+}
+
 // What the fuzz target (tag_track_fuzz.cpp, clang builds) does, deterministically: mutated
 // tracks give a track or an error, never a crash (the sanitizers watch).
 TEST(TagTrack, MutatedTracksNeverCrashTheReader) {
