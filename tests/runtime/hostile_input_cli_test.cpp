@@ -179,7 +179,8 @@ TEST(HostileInput, AStampGapOfYearsInATrackIsJumpedNotCaughtUpTickByTick) {
 }
 
 TEST(HostileInput, CalibrateDisplayOnANegativeMonitorIsABadArgument) {
-  Output r = RunKobito("calibrate display --monitor -1 --site " + Temp("site.toml").string());
+  const auto site = CopyOfData("monitor") / "site_calibration.toml";  // with what it names
+  Output r = RunKobito("calibrate display --monitor -1 --site " + site.string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(Has(r, "--monitor: Value -1 not in range 0 to 63")) << r.text;
 }

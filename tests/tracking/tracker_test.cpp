@@ -89,11 +89,13 @@ TEST(Tracker, ThousandsOfDuplicateDetectionsCountAsTheTagOnce) {
         std::ranges::find_if(found, [](const TagDetection& t) { return t.id < 10; });
     ASSERT_NE(can_tag, found.end());
     copies.insert(copies.end(), 4095, *can_tag);  // a broken detector or a crafted track
-    const auto& a = once.Update(StampNs(i) * kFrameNs, i, found, true).T_table_can_measured;
-    const auto& b = duplicated.Update(StampNs(i) * kFrameNs, i, copies, true).T_table_can_measured;
-    ASSERT_TRUE(a && b) << "frame " << i;
-    EXPECT_EQ(a->p, b->p) << "frame " << i;
-    EXPECT_EQ(a->q, b->q) << "frame " << i;
+    const TrackOutput& a = once.Update(StampNs(i) * kFrameNs, i, found, true);
+    const TrackOutput& b = duplicated.Update(StampNs(i) * kFrameNs, i, copies, true);
+    ASSERT_TRUE(a.can && b.can && a.T_table_can_measured && b.T_table_can_measured)
+        << "frame " << i;
+    EXPECT_EQ(b.can->tags, a.can->tags) << "frame " << i;  // the pose log's "tags"
+    EXPECT_EQ(b.T_table_can_measured->p, a.T_table_can_measured->p) << "frame " << i;
+    EXPECT_EQ(b.T_table_can_measured->q, a.T_table_can_measured->q) << "frame " << i;
   }
 }
 
