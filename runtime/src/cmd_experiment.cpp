@@ -94,9 +94,10 @@ Result<void> DrawSheet(const SimData& data, const ExperimentDef& def, const Cond
                            std::vector<std::uint8_t>(size_t(s.thumb_px.x * s.thumb_px.y), 176)};
   std::vector<cv::Mat> frames;
   ColorImage image;
-  const int every = std::max(1, int(std::lround(s.frame_every_s * 60.0)));
+  const double hz = data.world.tick_hz;
+  const int every = std::max(1, int(std::lround(s.frame_every_s * hz)));
   int tick = 0;
-  const int first_tick = int(std::lround(def.settle_s * 60.0));
+  const int first_tick = int(std::lround(def.settle_s * hz));
   auto drawn = RunCondition(data, def, c, seed, [&](const sim::World& w, const KobitoPoses& p) {
     const int t = tick++;
     if (t + 1 < first_tick || (t + 1 - first_tick) % every != 0 ||
@@ -111,7 +112,7 @@ Result<void> DrawSheet(const SimData& data, const ExperimentDef& def, const Cond
     window.ReadBack(image);
     cv::Mat m(image.height_px, image.width_px, CV_8UC3, image.bgr.data());
     frames.push_back(m.clone());
-    cv::putText(frames.back(), fmt::format("{:.1f} s", (t + 1 - first_tick) / 60.0), {4, 14},
+    cv::putText(frames.back(), fmt::format("{:.1f} s", (t + 1 - first_tick) / hz), {4, 14},
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, {40, 40, 40}, 1, cv::LINE_AA);
   });
   if (!drawn) return std::unexpected(drawn.error());
@@ -196,9 +197,7 @@ int RunForces(const ExperimentArgs& args) {
     const std::string pattern = PatternOf(f);
     timeouts += run->rested ? 0 : 1;
     std::string changed;
-    const std::string first_id =
-        fmt::format("h{}-l{}-d{:03.0f}-{}", c.first.height, c.first.lateral, c.first.direction_deg,
-                    c.first.strong ? "strong" : "weak");
+    const std::string first_id = ForceId(c.first);
     if (!c.second) {
       single_pattern[first_id] = pattern;
     } else {

@@ -87,18 +87,19 @@ Result<ExperimentDef> LoadExperimentDef(const std::filesystem::path& file) {
   return d;
 }
 
+std::string ForceId(const Force& f) {
+  return fmt::format("h{}-l{}-d{:03.0f}-{}", f.height, f.lateral, f.direction_deg,
+                     f.strong ? "strong" : "weak");
+}
+
 std::vector<Condition> ExperimentGrid(const ExperimentDef& def, bool doubles) {
   std::vector<Condition> out;
-  auto name = [&](const Force& f) {
-    return fmt::format("h{}-l{}-d{:03.0f}-{}", f.height, f.lateral, f.direction_deg,
-                       f.strong ? "strong" : "weak");
-  };
   for (int h = 0; h < int(def.heights.size()); ++h)
     for (int l = 0; l < int(def.lateral.size()); ++l)
       for (double dir : def.directions_deg)
         for (bool strong : {false, true}) {
           Force f{.height = h, .lateral = l, .direction_deg = dir, .strong = strong};
-          out.push_back({.id = "s-" + name(f), .first = f, .second = std::nullopt});
+          out.push_back({.id = "s-" + ForceId(f), .first = f, .second = std::nullopt});
         }
   if (!doubles) return out;
   // Doubles: first and second force at the middle height, on the centre line.
@@ -110,7 +111,7 @@ std::vector<Condition> ExperimentGrid(const ExperimentDef& def, bool doubles) {
           for (bool strong2 : def.second_strong) {
             Force a{.height = mid_h, .lateral = mid_l, .direction_deg = dir, .strong = strong};
             Force b{.height = mid_h, .lateral = mid_l, .direction_deg = dir2, .strong = strong2};
-            out.push_back({.id = fmt::format("d-{}-{:.1f}s-{}", name(a), interval, name(b)),
+            out.push_back({.id = fmt::format("d-{}-{:.1f}s-{}", ForceId(a), interval, ForceId(b)),
                            .first = a,
                            .second = b,
                            .interval_s = interval});

@@ -176,8 +176,7 @@ TEST(TagTrack, AHeaderCameraOutsideTheCameraFilesBoundsIsAnError) {
   ASSERT_TRUE(TagTrackWriter::Create(path, header));
   auto r = ReadTagTrack(path);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message().find("record 0 (byte 12): camera fx 1e+308 fy "),
-            std::string::npos)
+  EXPECT_NE(r.error().message().find("record 0 (byte 12): camera fx 1e+308 fy "), std::string::npos)
       << r.error().message();
   EXPECT_NE(r.error().message().find("focal lengths must be in (0, 100000] px"), std::string::npos)
       << r.error().message();

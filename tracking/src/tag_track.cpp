@@ -153,17 +153,16 @@ std::string DecodeHeader(In& in, TagTrackHeader& h, int& family_codes) {
   c.cx_px = in.Finite("cx");
   c.cy_px = in.Finite("cy");
   // The bounds of the camera files (tracking_def.hpp): a header is config too.
-  if (in.error.empty() && !(c.fx_px > 0 && c.fx_px <= kMaxFocalPx && c.fy_px > 0 &&
-                            c.fy_px <= kMaxFocalPx && c.cx_px >= 0 && c.cx_px <= c.width_px &&
-                            c.cy_px >= 0 && c.cy_px <= c.height_px))
+  if (in.error.empty() &&
+      !(c.fx_px > 0 && c.fx_px <= kMaxFocalPx && c.fy_px > 0 && c.fy_px <= kMaxFocalPx &&
+        c.cx_px >= 0 && c.cx_px <= c.width_px && c.cy_px >= 0 && c.cy_px <= c.height_px))
     in.Fail(fmt::format(
         "camera fx {} fy {} cx {} cy {}: focal lengths must be in (0, {}] px and the principal "
         "point in the image",
         c.fx_px, c.fy_px, c.cx_px, c.cy_px, kMaxFocalPx));
   for (double& d : c.distortion) d = in.Finite("distortion");
-  if (in.error.empty() && std::ranges::any_of(c.distortion, [](double d) {
-        return std::abs(d) > kMaxDistortion;
-      }))
+  if (in.error.empty() &&
+      std::ranges::any_of(c.distortion, [](double d) { return std::abs(d) > kMaxDistortion; }))
     in.Fail(fmt::format("camera distortion outside -{}..{}", kMaxDistortion, kMaxDistortion));
   const auto layouts = in.Get<std::uint32_t>();
   if (layouts > kMaxLayouts) in.Fail(fmt::format("{} layouts (at most {})", layouts, kMaxLayouts));

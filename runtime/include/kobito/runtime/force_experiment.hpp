@@ -56,6 +56,9 @@ struct Condition {
   double interval_s = 0.0;  // second force this long after the first
 };
 
+// A force's part of a condition id, e.g. "h1-l2-d090-weak"; a single force's id is "s-" + it.
+std::string ForceId(const Force& force);
+
 // Every single force (heights x lateral x directions x strengths), then, with `doubles`, the
 // double forces of [double]; in a fixed order.
 std::vector<Condition> ExperimentGrid(const ExperimentDef& def, bool doubles);
