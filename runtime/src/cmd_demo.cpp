@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "kobito/runtime/demo_drive.hpp"
 #include "kobito/runtime/demo_world.hpp"
+#include "kobito/runtime/faults.hpp"
 #include "kobito/runtime/installation.hpp"
 #include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/live_loop.hpp"
@@ -35,7 +36,9 @@ struct DemoArgs {
   std::string frame;   // the last camera frame, PNG
   std::string config;  // installation.toml; empty: the embedded default
   bool headless = false;
-  bool no_drive = false;  // the can rests where it is put (no simulated prop drive)
+  bool no_drive = false;   // the can rests where it is put (no simulated prop drive)
+  std::string faults;      // a fault spec (faults.hpp); empty: none
+  std::uint64_t seed = 1;  // of the faults' random draws
 };
 
 int RunDemo(const DemoArgs& args) {
@@ -49,6 +52,12 @@ int RunDemo(const DemoArgs& args) {
                                       {"--frame", args.frame}};
   if (auto ok = CheckOutputFiles(outputs_asked); !ok)
     return fail(kExitBadInput, ok.error().message());
+  std::optional<FaultPlan> plan;
+  if (!args.faults.empty()) {
+    auto parsed = ParseFaultSpec(args.faults, args.seed);
+    if (!parsed) return fail(kExitBadInput, parsed.error().message());
+    plan = std::move(*parsed);
+  }
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
   const tr::TrackingDef& def = inst->tracking;
@@ -59,6 +68,14 @@ int RunDemo(const DemoArgs& args) {
 
   auto source = tr::OpenSyntheticSource(def, *scene, inst->table_top_m(), 0);
   if (!source) return fail(kExitBadInput, source.error().message());
+  (*source)->EndAfter(StepsIn(args.seconds, scene->motion.fps));
+  // With --faults, the camera's frames and the prop drive's bytes go through the injector.
+  std::optional<FaultInjector> faults;
+  std::optional<FaultyFrameSource> faulty_source;
+  if (plan) {
+    faults.emplace(std::move(*plan), *log);
+    faulty_source.emplace(**source, *faults, !args.headless);
+  }
   auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
   auto pipeline = Pipeline::Create(inst->sim);
@@ -72,8 +89,9 @@ int RunDemo(const DemoArgs& args) {
   DemoWorld demo_world(*visitor, geometry);
   std::unique_ptr<DemoDrive> drive;
   if (!args.no_drive) {
-    auto created = DemoDrive::Create(inst->def.data.prop_drive, inst->sim.world,
-                                     demo_world.T_table_can(), *pipeline, *log);
+    auto created =
+        DemoDrive::Create(inst->def.data.prop_drive, inst->sim.world, demo_world.T_table_can(),
+                          *pipeline, *log, faults ? &*faults : nullptr);
     if (!created) return fail(kExitBadInput, created.error().message());
     drive = std::move(*created);
   }
@@ -93,39 +111,41 @@ int RunDemo(const DemoArgs& args) {
   std::optional<PartialFile>& state_log = outputs->state_log;
 
   tr::Tracker tracker(def);
-  const std::int64_t frames = StepsIn(args.seconds, scene->motion.fps);
-  LiveLoop loop({.source_name = "synthetic camera",
-                 .real_time = !args.headless,
-                 .max_frames = frames,
-                 .timing_every_s = inst->def.log.timing_every_s,
-                 .display_latency_ms = DisplayLatencyMs(*inst)},
-                {.source = source->get(),
-                 .detector = &*detector,
-                 .tracker = &tracker,
-                 .pipeline = &*pipeline,
-                 .log = &*log,
-                 .can_edge_m = inst->sim.world.can_size_m,
-                 .window = window ? &*window : nullptr,
-                 .window_shown = window && !args.headless,
-                 .recorder = recorder ? &*recorder : nullptr,
-                 .state_log = state_log ? &state_log->stream() : nullptr,
-                 .before_frame =
-                     [&](std::int64_t frame) {
-                       // A visitor at the window drags the can with the mouse (button held).
-                       if (window && !args.headless)
-                         demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable()
-                                                                     : std::nullopt);
-                       const sim::World& world = pipeline->world();
-                       for (int k = 0; k < world.kobito_count(); ++k)
-                         T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
-                       const double t_s = double(frame) / scene->motion.fps;
-                       (*source)->SetCanPose(drive ? drive->Film(demo_world, t_s, T_table_kobitos)
-                                                   : demo_world.Update(t_s, T_table_kobitos));
-                     },
-                 .after_step =
-                     [&](const tr::TrackOutput& out) {
-                       if (drive) drive->Command(out);
-                     }});
+  LiveLoop loop(
+      {.source_name = "synthetic camera",
+       .real_time = !args.headless,
+       .timing_every_s = inst->def.log.timing_every_s,
+       .display_latency_ms = DisplayLatencyMs(*inst)},
+      {.source = faulty_source ? &*faulty_source : static_cast<tr::FrameSource*>(source->get()),
+       .detector = &*detector,
+       .tracker = &tracker,
+       .pipeline = &*pipeline,
+       .log = &*log,
+       .can_edge_m = inst->sim.world.can_size_m,
+       .window = window ? &*window : nullptr,
+       .window_shown = window && !args.headless,
+       .recorder = recorder ? &*recorder : nullptr,
+       .state_log = state_log ? &state_log->stream() : nullptr,
+       .before_frame =
+           [&](std::int64_t) {
+             // A visitor at the window drags the can with the mouse (button held).
+             if (window && !args.headless)
+               demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable()
+                                                           : std::nullopt);
+             const sim::World& world = pipeline->world();
+             for (int k = 0; k < world.kobito_count(); ++k)
+               T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
+             const double t_s = double((*source)->next_stamp_ns()) * 1e-9;
+             (*source)->SetCanPose(drive ? drive->Film(demo_world, t_s, T_table_kobitos)
+                                         : demo_world.Update(t_s, T_table_kobitos));
+           },
+       .after_step =
+           [&](const tr::TrackOutput& out) {
+             if (drive) drive->Command(out);
+             if (!faults) return;
+             const PropDriveStatus status = drive ? drive->drive().Status() : PropDriveStatus{};
+             faults->AfterFrame(out, *pipeline, drive ? &status : nullptr);
+           }});
   auto ran = loop.Run();
   if (state_log) {
     if (auto committed = state_log->Commit(); !committed)
@@ -162,6 +182,14 @@ int RunDemo(const DemoArgs& args) {
   if (world.resets().kobitos + world.resets().cans > 0)
     fmt::print("  resets after numerical blow-ups: {} Kobitos, {} cans\n", world.resets().kobitos,
                world.resets().cans);
+  if (faults) {
+    const std::string summary = faults->Summary();
+    log->Info("faults injected/recovered: {}", summary);
+    fmt::print("  faults injected/recovered: {}\n", summary);
+    fmt::print(
+        "  frames more than 1 s apart with no injected outage: {} (stream), {} (wall clock)\n",
+        faults->unexplained_gaps(), faults->unexplained_wall_gaps());
+  }
   if (!args.screenshot.empty()) fmt::print("screenshot: {}\n", args.screenshot);
   return kExitOk;
 }
@@ -183,6 +211,11 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
                 "No visible window (a --screenshot is drawn off screen); runs as fast as it can");
   cmd->add_flag("--no-drive", args->no_drive,
                 "Without the simulated prop drive: the can stays where it is put");
+  cmd->add_option("--faults", args->faults,
+                  "Inject faults while running (docs/faults.md), e.g. "
+                  "'camera-unplug:every=60s,for=3s;garbage:p=0.01'");
+  cmd->add_option("--seed", args->seed, "Seed of the injected faults' random draws")
+      ->check(CLI::NonNegativeNumber);
   AddConfigOption(*cmd, args->config);
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });
 }

@@ -20,7 +20,8 @@ double YawOf(const glm::dquat& q) {
 
 Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path& prop_drive_file,
                                                      const WorldDef& world, const Pose& T_table_can,
-                                                     Pipeline& pipeline, Logger& log) {
+                                                     Pipeline& pipeline, Logger& log,
+                                                     FaultInjector* faults) {
   auto config = LoadPropDriveConfig(prop_drive_file);
   if (!config) return std::unexpected(config.error());
   auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
@@ -33,8 +34,12 @@ Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path
                                          SimBusOptions{.clock = [self] { return self->now_ns_; }});
   d->bus_->PlaceCan({T_table_can.p.x, T_table_can.p.z}, YawOf(T_table_can.q));
   d->can_ = T_table_can;
+  std::unique_ptr<PropTransport> transport = d->bus_->Transport();
+  if (faults)
+    transport = std::make_unique<FaultyPropTransport>(std::move(transport), *faults,
+                                                      [self] { return self->now_ns_; });
   auto drive =
-      PropDrive::Start(config->drive, *workspace, config->sim.T_table_stage, d->bus_->Transport(),
+      PropDrive::Start(config->drive, *workspace, config->sim.T_table_stage, std::move(transport),
                        PropDrive::Threading::kCallerSteps, LoggerPropLog(log));
   if (!drive) return std::unexpected(drive.error());
   d->loop_ = std::make_unique<PropLoop>(pipeline, std::move(*drive), *workspace);

@@ -112,12 +112,17 @@ SyntheticSource::SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef
                                  double can_edge_m, StampNs start_ns)
     : renderer_(std::move(renderer)), scene_(scene), can_edge_m_(can_edge_m), start_ns_(start_ns) {}
 
+StampNs SyntheticSource::next_stamp_ns() const {
+  return start_ns_ + StampNs(std::llround(double(index_) * 1e9 / scene_.motion.fps));
+}
+
 Result<SourceStatus> SyntheticSource::Next(Frame& out) {
+  if (end_ && index_ >= *end_) return SourceStatus::kEnd;
   truth_ = ScriptedTruth(scene_.motion, can_edge_m_, index_);
   if (can_override_) truth_->T_table_can = *can_override_;
   out.image = renderer_.Render(*truth_, std::uint64_t(index_) * 7919u + scene_.seed);
   out.index = index_;
-  out.stamp_ns = start_ns_ + StampNs(std::llround(double(index_) * 1e9 / scene_.motion.fps));
+  out.stamp_ns = next_stamp_ns();
   ++index_;
   return SourceStatus::kFrame;
 }

@@ -14,6 +14,7 @@
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/demo_world.hpp"
+#include "kobito/runtime/faults.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_drive_sim.hpp"
@@ -26,9 +27,11 @@ class DemoDrive {
  public:
   // The device from `prop_drive_file`'s [sim], mounted as the driver believes (no calibration
   // error), the can at `T_table_can` (the demo world's start). Enables the pipeline's coupling.
+  // With `faults`, the driver's link to the device is a FaultyPropTransport on the demo's clock.
   static Result<std::unique_ptr<DemoDrive>> Create(const std::filesystem::path& prop_drive_file,
                                                    const WorldDef& world, const Pose& T_table_can,
-                                                   Pipeline& pipeline, Logger& log);
+                                                   Pipeline& pipeline, Logger& log,
+                                                   FaultInjector* faults = nullptr);
 
   // Before the camera films the frame at `t_s` (non-decreasing): runs the device and the driver up
   // to it, then the demo world (DemoWorld::Update), and returns where the can is: the visitor's or

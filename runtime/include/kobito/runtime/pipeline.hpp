@@ -40,6 +40,9 @@ class Pipeline {
   void Step(const tracking::TrackOutput& out, std::ostream* state_log,
             FrameTiming* timing = nullptr);
 
+  // Pushes Kobito `kobito` from the next tick on (a fault injected into its state, faults.hpp).
+  void Push(int kobito, const sim::KobitoPush& push) { run_.mutable_world().Push(kobito, push); }
+
   // Frame gaps the world jumped over instead of simulating them.
   struct Jumps {
     std::int64_t count = 0;

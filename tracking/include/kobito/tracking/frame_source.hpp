@@ -43,6 +43,10 @@ class SyntheticSource final : public FrameSource {
   // From the next frame on, the can stands at T_table_can (table frame, centre of the cube)
   // instead of following the script: `kobito demo` moves it. The camera keeps its scripted motion.
   void SetCanPose(const Pose& T_table_can) { can_override_ = T_table_can; }
+  // The stamp the next frame will have.
+  StampNs next_stamp_ns() const;
+  // The source ends (kEnd) after `frames` frames in all.
+  void EndAfter(std::int64_t frames) { end_ = frames; }
 
  private:
   SceneRenderer renderer_;
@@ -52,6 +56,7 @@ class SyntheticSource final : public FrameSource {
   std::int64_t index_ = 0;
   std::optional<Pose> can_override_;
   std::optional<SceneTruth> truth_;
+  std::optional<std::int64_t> end_;
 };
 
 Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingDef& def,
