@@ -53,13 +53,14 @@ set_tests_properties(ReplayCli.FramesEveryWritesCameraSizedPngs PROPERTIES LABEL
 # and `kobito run`'s visual-only start.
 kobito_test(prop_loop_tests LABEL integration SOURCES prop_loop_test.cpp LIBS kobito::runtime)
 
-# The accelerated soak (docs/faults.md, "The soak"): five simulated minutes of the headless demo
+# The accelerated soak (docs/faults.md, "The soak"): three simulated minutes (about 8 CPU minutes
+# on the debug build; five would take 13) of the headless demo
 # under a dense fault schedule on this build; fails on a crash, a frame more than 1 s after the
 # last outside an injected outage, or an unplug not recovered from. RSS growth is not judged here:
 # ASan's quarantine grows for longer than the run (scripts/soak on the release build judges it).
-add_test(NAME Soak.FiveSimulatedMinutes
-         COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak --hours 0.0833334 --kobito $<TARGET_FILE:kobito>
+add_test(NAME Soak.ThreeSimulatedMinutes
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak --hours 0.05 --kobito $<TARGET_FILE:kobito>
                  --out ${CMAKE_CURRENT_BINARY_DIR}/soak.json --max-rss-growth 1000
                  --faults "camera-unplug:every=60s,for=3s;stall:every=50s,for=2s;drop:p=0.01;garbage:p=0.01;truncate:p=0.01;occlude:every=30s,for=5s;drive-unplug:every=90s,for=3s;drive-corrupt:p=0.001;drive-drop:p=0.001;drive-delay:every=70s,for=5s,ms=100;nan-body:every=40s;slow-frame:every=45s,ms=200")
 # The longest test: started first (COST), it runs beside the others.
-set_tests_properties(Soak.FiveSimulatedMinutes PROPERTIES LABELS soak TIMEOUT 1800 COST 100000)
+set_tests_properties(Soak.ThreeSimulatedMinutes PROPERTIES LABELS soak TIMEOUT 1800 COST 100000)
