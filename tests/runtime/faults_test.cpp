@@ -119,8 +119,9 @@ TEST(DemoFaults, TheCameraUnpluggedOrStalledComesBackAndTheDemoGoesOn) {
   EXPECT_NE(d.log.find("fault injected: camera-unplug at 3.00 s for 1.00 s (1 so far)"),
             std::string::npos)
       << d.log;
-  EXPECT_NE(d.log.find("fault recovered: camera-unplug at 4.00 s, 1.00 s after it was injected: "
-                       "frames again (1 of 1)"),
+  // The first unplug (3-4 s) ends inside the stall (4-4.5 s); the second comes back on time.
+  EXPECT_NE(d.log.find("fault recovered: camera-unplug at 7.00 s, 1.00 s after it was injected: "
+                       "frames again (2 of 2)"),
             std::string::npos)
       << d.log;
 }
