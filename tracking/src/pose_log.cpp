@@ -22,10 +22,13 @@ std::string PoseLogLine(const TrackOutput& out, double t_s,
   if (prop.ever_seen) {
     line += fmt::format(
         R"(, "can": {{{}, "v": [{}, {}, {}], "w": [{}, {}, {}], "tracked": {}, "held": {}, )"
-        R"("tags": {}, "err_px": {}}})",
+        R"("tags": {}, "err_px": {})",
         PQ(prop.T_table_can), prop.v_m_s.x, prop.v_m_s.y, prop.v_m_s.z, prop.w_rad_s.x,
         prop.w_rad_s.y, prop.w_rad_s.z, prop.tracked, prop.held, out.can ? out.can->tags : 0,
         out.can ? out.can->err_px : 0.0);
+    if (out.T_table_can_measured)
+      line += fmt::format(R"(, "measured": {{{}}})", PQ(*out.T_table_can_measured));
+    line += "}";
   }
   if (out.camera_known) {
     line += fmt::format(R"(, "camera": {{{}, "tags": {}, "err_px": {}}})", PQ(out.T_table_camera),

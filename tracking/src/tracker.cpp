@@ -50,6 +50,7 @@ void Tracker::UpdateCamera(std::span<const TagDetection> detections, bool full_f
 
 const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
                                    std::span<const TagDetection> detections, bool full_frame) {
+  if (out_.stamp_ns != 0 && stamp_ns > out_.stamp_ns) frame_interval_ns_ = stamp_ns - out_.stamp_ns;
   out_.stamp_ns = stamp_ns;
   out_.frame = frame;
   out_.full_frame = full_frame;
@@ -62,11 +63,11 @@ const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
   out_.camera_known = T_camera_table_.has_value();
   if (out_.camera_known) out_.T_table_camera = Inverse(*T_camera_table_);
 
-  // The filtered pose is the steadier prior for the planar ambiguity; the last raw pose when the
-  // prop state has none (camera unknown, or the can lost).
+  // The prop state carried to this exposure is the steadier prior for the planar ambiguity; the
+  // last raw pose when the prop state has none (camera unknown, or the can lost).
   std::optional<Pose> previous = last_T_camera_can_;
   if (T_camera_table_ && filter_.state().tracked)
-    previous = *T_camera_table_ * filter_.state().T_table_can;
+    previous = *T_camera_table_ * filter_.Predict(stamp_ns).T_table_can;
   PosePriors priors{.previous = previous,
                     .T_camera_table = T_camera_table_,
                     .resting_height_m = def_.can_edge_m / 2};
@@ -81,7 +82,7 @@ const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
 }
 
 void Tracker::AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
-                        std::span<const glm::dvec3> points) const {
+                        std::span<const glm::dvec3> points, double margin_px) const {
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
   for (const glm::dvec3& p : points) {
     const glm::dvec3 pc = T_camera_object * p;
@@ -90,7 +91,7 @@ void Tracker::AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
     x0 = std::min(x0, px.x), y0 = std::min(y0, px.y), x1 = std::max(x1, px.x),
     y1 = std::max(y1, px.y);
   }
-  const double m = def_.roi.margin_px;
+  const double m = margin_px;
   const double grow_x = std::max(0.0, def_.roi.min_size_px - (x1 - x0 + 2 * m)) / 2;
   const double grow_y = std::max(0.0, def_.roi.min_size_px - (y1 - y0 + 2 * m)) / 2;
   const int left = int(std::floor(x0 - m - grow_x)), top = int(std::floor(y0 - m - grow_y));
@@ -110,15 +111,24 @@ DetectionPlan Tracker::Plan() const {
       frames_since_full_ + 1 >= def_.roi.full_frame_interval)
     return plan;
   plan.full_frame = false;
-  // The can where it was last frame; the margin covers its motion over one frame.
-  AddRegion(plan, *last_T_camera_can_, can_corners_);
+  // The can where the prop state expects it at the next exposure; the margin grows with how
+  // unsure that is (a change of motion inflates it), projected at the can's distance.
+  const PropPrediction next = filter_.Predict(out_.stamp_ns + frame_interval_ns_);
+  const Pose T_camera_can = *T_camera_table_ * next.T_table_can;
+  const double reach_m =
+      next.sigma_m + next.sigma_rad * glm::length(can_corners_.front());  // a corner's motion
+  const double f_px = std::max(def_.camera.fx_px, def_.camera.fy_px);
+  const double margin_px = def_.roi.margin_px + def_.roi.margin_sigmas * f_px * reach_m /
+                                                    std::max(T_camera_can.p.z, 0.01);
+  AddRegion(plan, filter_.state().tracked ? T_camera_can : *last_T_camera_can_, can_corners_,
+            margin_px);
   // The table's tags while the camera pose is measured every frame.
   if (!camera_held) {
     for (const TagPlacement& tag : def_.table.tags) {
       std::vector<glm::dvec3> corners;
       for (const glm::dvec3& c : TagCornersInTag(tag.size_m))
         corners.push_back(tag.T_object_tag * c);
-      AddRegion(plan, *T_camera_table_, corners);
+      AddRegion(plan, *T_camera_table_, corners, def_.roi.margin_px);
     }
   }
   return plan;
@@ -130,11 +140,19 @@ const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Fra
   const auto start = std::chrono::steady_clock::now();
   detections = plan.full_frame ? detector.Detect(frame.image)
                                : detector.DetectInRegions(frame.image, plan.regions);
+  // The can not found where it was expected: look in the whole frame rather than lose it.
+  bool full_frame = plan.full_frame;
+  if (!full_frame && std::ranges::none_of(detections, [&](const TagDetection& d) {
+        return tracker.def().can.Find(d.id) != nullptr;
+      })) {
+    detections = detector.Detect(frame.image);
+    full_frame = true;
+  }
   if (detect_ns)
     *detect_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                      std::chrono::steady_clock::now() - start)
                      .count();
-  return tracker.Update(frame.stamp_ns, frame.index, detections, plan.full_frame);
+  return tracker.Update(frame.stamp_ns, frame.index, detections, full_frame);
 }
 
 }  // namespace kobito::tracking

@@ -114,6 +114,7 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
   TableReader roi = root.Table("roi");
   def.roi.enabled = roi.Bool("enabled");
   def.roi.margin_px = roi.Number("margin_px", NonNegative());
+  def.roi.margin_sigmas = roi.Number("margin_sigmas", NonNegative());
   def.roi.full_frame_interval = roi.Integer("full_frame_interval", Between(1, 100000));
   def.roi.min_size_px = roi.Number("min_size_px", Between(8, 4096));
 
@@ -134,9 +135,13 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
   TableReader prop = root.Table("prop");
   def.prop.hold_s = prop.Number("hold_s", NonNegative());
   def.prop.held_above_m = prop.Number("held_above_m", Positive());
-  def.prop.min_cutoff_hz = prop.Number("min_cutoff_hz", Positive());
-  def.prop.beta = prop.Number("beta", NonNegative());
-  def.prop.derivative_cutoff_hz = prop.Number("derivative_cutoff_hz", Positive());
+  def.prop.position_noise_m = prop.Number("position_noise_m", Positive());
+  def.prop.rotation_noise_rad = glm::radians(prop.Number("rotation_noise_deg", Positive()));
+  def.prop.acceleration_psd = prop.Number("acceleration_psd", Positive());
+  def.prop.angular_acceleration_psd = prop.Number("angular_acceleration_psd", Positive());
+  def.prop.innovation_gate = prop.Number("innovation_gate", {.min = 1.0});
+  def.prop.start_speed_m_s = prop.Number("start_speed_m_s", Positive());
+  def.prop.start_turn_rad_s = glm::radians(prop.Number("start_turn_deg_s", Positive()));
   if (auto err = doc->Finish()) return std::unexpected(*err);
 
   auto camera = LoadCameraModel(dir / camera_file);

@@ -1,5 +1,6 @@
 // The tracker's pose log (`kobito track --out`), JSON Lines as shared/DESIGN.md specifies: one
-// object per camera frame, `can` = T_table_can (filtered prop state), `camera` = T_table_camera,
+// object per camera frame, `can` = T_table_can (the prop state, at the frame's exposure; its
+// `measured` the raw measurement when there is one), `camera` = T_table_camera,
 // `truth` only for the synthetic source. Numbers are printed in their shortest exact form, so
 // equal poses give equal bytes.
 #pragma once

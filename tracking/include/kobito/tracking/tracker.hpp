@@ -41,15 +41,18 @@ class Tracker {
   // One frame's detections (live or replayed), `full_frame` as planned for it.
   const TrackOutput& Update(StampNs stamp_ns, std::int64_t frame,
                             std::span<const TagDetection> detections, bool full_frame);
-  // Where to detect in the next frame: regions predicted from the last poses, or the full frame
-  // on loss, before the camera pose is known, or every roi.full_frame_interval frames.
+  // Where to detect in the next frame: the can's region predicted from the prop state's velocity
+  // one frame interval ahead, its margin grown by the prediction's uncertainty (and the table
+  // tags' regions while the camera pose is measured), or the full frame on loss, before the
+  // camera pose is known, or every roi.full_frame_interval frames.
   DetectionPlan Plan() const;
   const TrackOutput& output() const { return out_; }
+  const TrackingDef& def() const { return def_; }
 
  private:
   void UpdateCamera(std::span<const TagDetection> detections, bool full_frame);
   void AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
-                 std::span<const glm::dvec3> points) const;
+                 std::span<const glm::dvec3> points, double margin_px) const;
 
   TrackingDef def_;
   PropFilter filter_;
@@ -61,10 +64,12 @@ class Tracker {
   std::optional<Pose> last_T_camera_can_;  // the last measurement, however old: a prior
   bool can_seen_last_frame_ = false;       // regions are predicted only from last frame's pose
   int frames_since_full_ = 0;
-  std::vector<glm::dvec3> can_corners_;  // the cube's corners, can frame
+  StampNs frame_interval_ns_ = 33'333'333;  // between the last two frames (30 frames/s at first)
+  std::vector<glm::dvec3> can_corners_;     // the cube's corners, can frame
 };
 
-// One live frame: detect where the tracker plans to (the regions or the full frame), then update.
+// One live frame: detect where the tracker plans to (the regions or the full frame, and the full
+// frame when the regions hold none of the can's tags), then update.
 // `detections` receives what was detected, for recording; `detect_ns`, if given, the time the
 // detection took (steady_clock ns; the rest of the call is the tracker's).
 const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,

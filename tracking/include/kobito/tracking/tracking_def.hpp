@@ -57,6 +57,7 @@ struct DetectorSettings {
 struct RoiSettings {
   bool enabled = true;
   double margin_px = 20;
+  double margin_sigmas = 4;  // the margin grows by this many predicted standard deviations
   int full_frame_interval = 30;
   double min_size_px = 48;
 };
@@ -79,9 +80,13 @@ struct PoseSettings {
 struct PropSettings {
   double hold_s = 0.25;
   double held_above_m = 0.015;
-  double min_cutoff_hz = 1.5;
-  double beta = 20.0;
-  double derivative_cutoff_hz = 10.0;
+  double position_noise_m = 1e-4;          // a measurement's standard deviation, per axis
+  double rotation_noise_rad = 8.7e-4;      // the same for rotation
+  double acceleration_psd = 1e-7;          // white acceleration, m^2/s^3
+  double angular_acceleration_psd = 1e-5;  // rad^2/s^3
+  double innovation_gate = 3.0;            // standard deviations; beyond, the motion changed
+  double start_speed_m_s = 1.0;            // velocity uncertainty when the filter (re)starts
+  double start_turn_rad_s = 3.0;
 };
 
 struct TrackingDef {
