@@ -1,0 +1,218 @@
+// Issue 14's defects as a hostile user meets them: every one is a clear message and exit 2 (bad
+// input, nothing run), or a run that ends; none an abort, a crash or a hang.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "../run_kobito.hpp"
+#include "cli_fixture.hpp"
+#include "kobito/config/data_dir.hpp"
+#include "kobito/tracking/tag_track.hpp"
+
+namespace kobito {
+namespace {
+
+using test_support::CopyOfData;
+using test_support::Edit;
+using test_support::kTrack;
+using test_support::Output;
+using test_support::RunKobito;
+using test_support::Temp;
+
+bool Has(const Output& r, const std::string& pattern) {
+  return std::regex_search(r.text, std::regex(pattern));
+}
+
+// The committed demo track rewritten by `edit` (of its frames) as a new track `name`.
+std::filesystem::path EditedTrack(const std::string& name,
+                                  void (*edit)(std::vector<tracking::TagTrackFrame>&)) {
+  auto track = tracking::ReadTagTrack(kTrack);
+  EXPECT_TRUE(track) << track.error().message();
+  edit(track->frames);
+  const auto file = Temp(name);
+  std::filesystem::remove(file);
+  auto writer = tracking::TagTrackWriter::Create(file, track->header);
+  EXPECT_TRUE(writer) << writer.error().message();
+  for (const tracking::TagTrackFrame& f : track->frames) EXPECT_TRUE(writer->Append(f));
+  return file;
+}
+
+TEST(HostileInput, WhatACommandThrowsEndsItWithExit1NamingTheCommand) {
+  // Its output onto a full disk: the print that finds stdout's buffer unwritable throws. The long
+  // (but valid) path fills the buffer.
+  std::string file = DefaultDataDir().string() + "/";
+  for (int i = 0; i < 1900; ++i) file += "./";
+  file += "keyframes/walk.toml";
+  const auto err = Temp("full.err");
+  const int status = std::system(
+      (std::string(KOBITO_EXE) + " keyframes check " + file + " >/dev/full 2>" + err.string())
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text,
+            "kobito keyframes check: failed: cannot write to file: No space left on device\n");
+}
+
+TEST(HostileInput, ReplayOfWhatIsNotATrackFileIsRefusedBeforeReading) {
+  const auto fifo = Temp("replay.fifo");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);  // opening it would block until a writer comes
+  const auto big = Temp("big.ktt");
+  std::ofstream(big).close();
+  std::filesystem::resize_file(big, tracking::kMaxTagTrackBytes + 1);  // sparse
+  const std::pair<std::string, std::string> cases[] = {
+      {Temp("").string(), "is a folder, not a file"},
+      {"/dev/zero", "is not a regular file \\(a FIFO, device or socket\\)"},
+      {fifo.string(), "is not a regular file"},
+      {big.string(), "1073741825 bytes is too large \\(at most 1024 MiB are read\\)"}};
+  for (const auto& [file, what] : cases) {
+    Output r = RunKobito("replay " + file + " --headless --out " + Temp("replay_out").string());
+    EXPECT_EQ(r.exit_code, 2) << r.text;
+    EXPECT_TRUE(Has(r, "kobito replay: " + file + ": " + what)) << r.text;
+  }
+  Output r = RunKobito("track --source track:/dev/zero");
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito track: /dev/zero: is not a regular file")) << r.text;
+  std::filesystem::remove(big);
+}
+
+TEST(HostileInput, AModelThatIsAFolderIsNamed) {
+  const auto data = CopyOfData("model_folder");
+  Edit(data / "keyframes" / "kobito_space.toml", "model = \"../models/kobito.gltf\"",
+       "model = \".\"");
+  Output r = RunKobito("replay " + kTrack + " --headless --config " +
+                       (data / "installation.toml").string() + " --out " +
+                       Temp("model_folder_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito replay: .*keyframes/\\.: cannot load glTF: .*is a folder, not a file"))
+      << r.text;
+}
+
+TEST(HostileInput, ASiteFileThatIsASymlinkLoopOrANameTooLongIsNamedByTheConfigLine) {
+  const auto data = CopyOfData("site_loop");
+  std::filesystem::create_symlink(data / "loop.toml", data / "loop.toml");
+  const std::pair<std::string, std::string> cases[] = {
+      {"loop.toml", "loop\\.toml: cannot read: Too many levels of symbolic links"},
+      {std::string(300, 's'), "s{300}: cannot read: File name too long"}};
+  for (const auto& [name, what] : cases) {
+    const auto config = data / ("installation_" + name.substr(0, 4) + ".toml");
+    std::filesystem::copy_file(data / "installation.toml", config);
+    Edit(config, "# file = \"site_calibration.toml\"", "file = \"" + name + "\"");
+    Output r = RunKobito("demo --headless --seconds 0.1 --config " + config.string());
+    EXPECT_EQ(r.exit_code, 2) << r.text;
+    EXPECT_TRUE(Has(r, "installation_.*\\.toml:\\d+: calibration\\.file: .*" + what)) << r.text;
+  }
+  Output r = RunKobito("calibrate layout --object can --source synthetic --out " +
+                       (Temp(std::string(300, 'd')) / "x.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "d{300}: no such folder to write the layout to")) << r.text;
+}
+
+TEST(HostileInput, AbsurdFocalLengthIsRefusedBeforeTheSyntheticCameraRenders) {
+  const auto data = CopyOfData("focal");
+  Edit(data / "tracking" / "camera.toml", "fx_px = 910.0", "fx_px = 1e308");
+  Output r =
+      RunKobito("demo --headless --seconds 0.1 --config " + (data / "installation.toml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "camera\\.toml:\\d+: fx_px: .*1e\\+308")) << r.text;
+}
+
+TEST(HostileInput, SimShorterThanATickRunsOneAndAbsurdSecondsOrSeedsAreRefused) {
+  const auto out = Temp("short.jsonl");
+  Output r = RunKobito("sim --scenario push --seconds 0.001 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_TRUE(Has(r, "1 ticks of")) << r.text;
+  for (const char* seconds : {"nan", "1e300", "inf", "0", "-1"}) {
+    r = RunKobito(std::string("sim --scenario push --seconds ") + seconds + " --out " +
+                  out.string());
+    EXPECT_EQ(r.exit_code, 2) << seconds << ": " << r.text;
+    EXPECT_TRUE(Has(r, "--seconds: .*not a duration in seconds > 0 and at most 604800")) << r.text;
+  }
+  r = RunKobito("sim --scenario push --seed -1 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--seed")) << r.text;
+}
+
+TEST(HostileInput, DemoShorterThanAFrameRunsOneAndAbsurdSecondsAreRefused) {
+  Output r = RunKobito("demo --headless --no-drive --seconds 0.01");
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_TRUE(Has(r, "demo: 1 frames")) << r.text;
+  for (const char* seconds : {"nan", "1e300"}) {
+    r = RunKobito(std::string("demo --headless --seconds ") + seconds);
+    EXPECT_EQ(r.exit_code, 2) << seconds << ": " << r.text;
+    EXPECT_TRUE(Has(r, "--seconds: ")) << r.text;
+  }
+}
+
+TEST(HostileInput, ReplayOfAHeaderOnlyTrackSaysThereIsNothingToReplay) {
+  const auto track = EditedTrack("header_only.ktt", [](auto& frames) { frames.clear(); });
+  Output r = RunKobito("replay " + track.string() + " --headless --out " +
+                       Temp("header_only_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(
+      Has(r, "header_only\\.ktt: no frames to replay \\(the track holds only its header\\)"))
+      << r.text;
+}
+
+TEST(HostileInput, AStampGapOfYearsInATrackIsJumpedNotCaughtUpTickByTick) {
+  const auto track = EditedTrack("gap.ktt", [](auto& frames) {
+    for (size_t i = frames.size() / 2; i < frames.size(); ++i)
+      frames[i].stamp_ns += std::int64_t{1'000'000'000} * 3600 * 24 * 365 * 31;
+  });
+  const auto out = Temp("gap_out");
+  Output r = RunKobito("replay " + track.string() + " --headless --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  const std::regex jumped("the world jumped");
+  EXPECT_EQ(std::distance(std::sregex_iterator(r.text.begin(), r.text.end(), jumped),
+                          std::sregex_iterator()),
+            1)
+      << r.text;
+  EXPECT_TRUE(Has(r,
+                  "a gap of more than 1 s between frames .*: the world jumped 97761599\\d\\.\\d+ s "
+                  "ahead"))
+      << r.text;
+}
+
+TEST(HostileInput, CalibrateDisplayOnANegativeMonitorIsABadArgument) {
+  const auto site = CopyOfData("monitor") / "site_calibration.toml";  // with what it names
+  Output r = RunKobito("calibrate display --monitor -1 --site " + site.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--monitor: Value -1 not in range 0 to 63")) << r.text;
+}
+
+TEST(HostileInput, DemoOutputsThatClashOrHaveNoFolderAreRefusedBeforeAnyWork) {
+  const auto file = Temp("clash.out");
+  std::filesystem::remove(file);
+  Output r = RunKobito("demo --headless --seconds 0.2 --out " + file.string() + " --record " +
+                       file.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito demo: --record " + file.string() +
+                         ": --out names the same file; give each output its own"))
+      << r.text;
+  EXPECT_FALSE(std::filesystem::exists(file));
+  const auto missing = Temp("no_such_folder") / "shot.png";
+  r = RunKobito("demo --headless --seconds 0.2 --screenshot " + missing.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito demo: --screenshot " + missing.string() + ": no folder .*" +
+                         "no_such_folder to write into"))
+      << r.text;
+}
+
+TEST(HostileInput, RunChecksItsSecondsAndOutputsBeforeOpeningTheCamera) {
+  Output r = RunKobito("run --headless --device /dev/kobito_no_such_camera --seconds nan");
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--seconds: nan is not a duration")) << r.text;
+  const auto file = Temp("run_clash.out");
+  r = RunKobito("run --headless --device /dev/kobito_no_such_camera --out " + file.string() +
+                " --record " + file.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito run: --record .*: --out names the same file")) << r.text;
+}
+
+}  // namespace
+}  // namespace kobito
