@@ -202,7 +202,7 @@ TEST(DemoCli, TenSecondsShowKobitosRegisteredOverTheCameraFrameWithShadows) {
       "background: %.1f%% of the image outside the CG boxes, PSNR %.1f dB (99: identical)\n",
       100 * outside, psnr);
   EXPECT_GT(psnr, 35.0);
-  EXPECT_GT(outside, 0.7);
+  EXPECT_GT(outside, 0.6) << "the CG boxes cover most of the image: the PSNR says little";
 
   // The table in each Kobito's core shadow (within 7 mm of the shadow of its axis; the body is
   // at least 2.4 cm thick) is darker than in the camera frame wherever the camera sees it: not

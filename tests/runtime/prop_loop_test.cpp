@@ -194,8 +194,8 @@ TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCanWithoutYieldin
   EXPECT_LT(Median(follow_mm), 2.0);
   EXPECT_LT(Max(follow_mm), 5.0);
   EXPECT_LE(beyond_reach_m, 1e-9) << "the virtual can left the drive's workspace";
-  // The can slides for most of the run (2-8 cm/s) and the prop filter trails it by ~50 ms.
-  EXPECT_LT(Median(tracked_mm), 3.0) << "the tracked can is not where the real can is";
+  // The can slides for most of the run (2-8 cm/s); the prop state is the can at its exposure.
+  EXPECT_LT(Median(tracked_mm), 1.0) << "the tracked can is not where the real can is";
   RecordProperty("travel_mm", int(travel_m * 1e3));
   RecordProperty("pushed_ms", int(pushed_s * 1e3));
   RecordProperty("follow_median_um", int(Median(follow_mm) * 1e3));
@@ -208,17 +208,25 @@ TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCanWithoutYieldin
   RecordProperty("yields", int(s.back().drive.yields));
 }
 
-// The crowd pushes the can at ~7 cm/s and a hand stops it on the table (the device's can held
-// still, SimPropBus::HoldCan; not lifted, so only the departure can tell): the drive yields within
-// 200 ms and drives nothing while the hand holds it (0.6 s, less than resume_s).
+// The crowd pushes the can at more than 5 cm/s and a hand stops it on the table (the device's can
+// held still, SimPropBus::HoldCan; not lifted, so only the departure can tell): the drive yields
+// within 200 ms and drives nothing while the hand holds it (0.6 s, less than resume_s).
 TEST(PropLoop, AHandHoldingThePushedCanOnTheTableMakesTheDriveYieldWithin200ms) {
   ClosedDemo demo("demo", 1e9);
-  const std::vector<FrameSample> s = demo.Run(5.6, [](const FrameSample& f) {
-    return f.t_s >= 4.9 && f.drive.has_target() && glm::length(f.drive.v_m_s) > 0.05;
+  const double watched_s = 0.6;
+  std::vector<FrameSample> s = demo.Run(10.0, [](const FrameSample& f) {
+    return f.t_s >= 3.0 && f.drive.has_target() && glm::length(f.drive.v_m_s) > 0.05;
   });
-  const auto hold = std::find_if(
-      s.begin(), s.end(), [](const FrameSample& f) { return f.holder == CanHolder::kPointer; });
-  ASSERT_NE(hold, s.end()) << "the Kobitos were not pushing the can at 4.9 s";
+  auto hold = std::find_if(s.begin(), s.end(),
+                           [](const FrameSample& f) { return f.holder == CanHolder::kPointer; });
+  ASSERT_NE(hold, s.end()) << "the Kobitos never pushed the can at 5 cm/s after 3 s";
+  const double hold_s = hold->t_s;
+  s.erase(
+      std::find_if(hold, s.end(), [&](const FrameSample& f) { return f.t_s > hold_s + watched_s; }),
+      s.end());
+  hold = std::find_if(s.begin(), s.end(),
+                      [](const FrameSample& f) { return f.holder == CanHolder::kPointer; });
+  RecordProperty("hold_ms", int(std::lround(1e3 * hold_s)));
   ASSERT_NE(hold, s.begin());
   ASSERT_TRUE(std::prev(hold)->drive.has_target()) << "not driving when the hand came";
   const auto yielded = std::find_if(hold, s.end(), [](const FrameSample& f) {
