@@ -96,6 +96,7 @@ std::vector<glm::dvec3> BoardPoints(const BoardDef& def, BoardKind kind) {
 struct BoardDetector::Impl {
   BoardDef def;
   BoardKind kind;
+  double edge_margin_px = 0;
   std::vector<glm::dvec3> points;
   std::optional<tracking::TagDetector> tags;
 };
@@ -107,10 +108,12 @@ BoardDetector& BoardDetector::operator=(BoardDetector&&) noexcept = default;
 
 BoardKind BoardDetector::kind() const { return impl_->kind; }
 
-Result<BoardDetector> BoardDetector::Create(const BoardDef& def, BoardKind kind) {
+Result<BoardDetector> BoardDetector::Create(const BoardDef& def, BoardKind kind,
+                                            double edge_margin_px) {
   auto impl = std::make_unique<Impl>();
   impl->def = def;
   impl->kind = kind;
+  impl->edge_margin_px = edge_margin_px;
   impl->points = BoardPoints(def, kind);
   if (kind == BoardKind::kAprilGrid) {
     tracking::DetectorSettings settings;
@@ -132,20 +135,31 @@ BoardView BoardDetector::Detect(const tracking::GrayImage& image) {
   };
   if (impl_->kind == BoardKind::kAprilGrid) {
     const AprilGridDef& g = impl_->def.aprilgrid;
+    const double m = impl_->edge_margin_px;
+    auto at_edge = [&](glm::dvec2 p) {
+      return p.x < m || p.y < m || p.x > image.width - 1 - m || p.y > image.height - 1 - m;
+    };
     for (const tracking::TagDetection& d : impl_->tags->Detect(image)) {
       const int index = d.id - g.first_id;
-      if (index < 0 || index >= g.TagCount()) continue;
-      for (int k = 0; k < 4; ++k) add(4 * index + k, d.corners_px[size_t(k)]);
+      if (index < 0 || index >= g.TagCount()) {
+        view.other_ids.push_back(d.id);
+      } else if (std::ranges::any_of(d.corners_px, at_edge)) {
+        ++view.edge_tags;
+      } else {
+        for (int k = 0; k < 4; ++k) add(4 * index + k, d.corners_px[size_t(k)]);
+      }
     }
+    std::ranges::sort(view.other_ids);
     return view;
   }
   const ChessboardDef& c = impl_->def.chessboard;
   std::vector<cv::Point2f> corners;
   const cv::Mat gray = tracking::View(image);
   try {
-    const bool found = cv::findChessboardCorners(
-        gray, cv::Size(c.inner_cols, c.inner_rows), corners,
-        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
+    // The sector-based detector: bounded time whatever the image (findChessboardCorners spends
+    // tens of seconds on an image whose board has another corner count).
+    const bool found = cv::findChessboardCornersSB(gray, cv::Size(c.inner_cols, c.inner_rows),
+                                                   corners, cv::CALIB_CB_NORMALIZE_IMAGE);
     if (!found || corners.size() != impl_->points.size()) return view;
     // The refinement window stays inside one square: a third of the closest corner spacing.
     double spacing = 1e9;

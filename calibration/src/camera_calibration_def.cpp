@@ -13,6 +13,11 @@ Result<CameraCalibrationDef> LoadCameraCalibrationDef(const std::filesystem::pat
   d.solve.min_points = solve.Integer("min_points", Between(4, 100000));
   d.solve.outlier_ratio = solve.Number("outlier_ratio", {.min = 1.0});
   d.solve.outlier_min_px = solve.Number("outlier_min_px", NonNegative());
+  d.solve.max_view_rms_px = solve.Number("max_view_rms_px", Between(0.01, 1000));
+  d.solve.tag_outlier_ratio = solve.Number("tag_outlier_ratio", Between(1.0, 1000));
+  d.solve.tag_outlier_min_px = solve.Number("tag_outlier_min_px", Between(0, 1000));
+  d.solve.max_rms_px = solve.Number("max_rms_px", Between(0.01, 1000));
+  d.edge_margin_px = doc->root().Table("detect").Number("edge_margin_px", Between(0, 100));
 
   TableReader cap = doc->root().Table("capture");
   CaptureSettings& c = d.capture;

@@ -52,9 +52,39 @@ struct Capture {
   std::vector<std::string> names;  // per captured view: the file or the frame it came from
   int width_px = 0, height_px = 0;
   int images = 0;  // images or frames looked at
+  // Folder: the images where only tags of other ids were seen, and those ids.
+  int foreign_images = 0;
+  std::vector<int> foreign_ids;  // sorted, each once
 };
 
-// Every image of the folder that shows the board; all must have one size, which sizes `guide`.
+// "N tags seen, none of the board's ids (board ids A-B, seen X-Y)" for tags of other ids.
+std::string ForeignTags(std::span<const int> ids, const cal::AprilGridDef& grid) {
+  return fmt::format("{} tag{} seen, none of the board's ids (board ids {}-{}, seen {}-{})",
+                     ids.size(), ids.size() == 1 ? "" : "s", grid.first_id,
+                     grid.first_id + grid.TagCount() - 1, std::ranges::min(ids),
+                     std::ranges::max(ids));
+}
+
+// What the detector made of one image: "140 board points (35 tags)", "no board found", ...
+std::string DescribeView(const cal::BoardView& view, cal::BoardKind kind,
+                         const cal::BoardDef& board, int min_points) {
+  std::string text;
+  if (view.empty())
+    text = view.other_ids.empty() ? "no board found" : ForeignTags(view.other_ids, board.aprilgrid);
+  else if (kind == cal::BoardKind::kChessboard)
+    text = fmt::format("{} corners", view.size());
+  else
+    text = fmt::format("{} board points ({} tags)", view.size(), view.size() / 4);
+  if (view.edge_tags > 0)
+    text += fmt::format(", {} tag{} at the image edge not used", view.edge_tags,
+                        view.edge_tags == 1 ? "" : "s");
+  if (!view.empty() && int(view.size()) < min_points)
+    text += fmt::format(": fewer than {}, skipped", min_points);
+  return text;
+}
+
+// Every image of the folder that shows the board, with a line per image as it is searched; all
+// must have one size, which sizes `guide`.
 Result<Capture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetector& detector,
                               const cal::CameraCalibrationDef& def, const cal::BoardDef& board,
                               cal::BoardKind kind, std::optional<cal::CaptureGuide>& guide) {
@@ -75,15 +105,18 @@ Result<Capture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetect
     ++c.images;
     const cal::BoardView view = detector.Detect(*image);
     const std::string name = file.filename().string();
-    if (int(view.size()) < def.solve.min_points) {
-      fmt::print(
-          "{}: {}\n", name,
-          view.empty() ? "no board" : fmt::format("only {} board points, skipped", view.size()));
-      continue;
+    fmt::print("image {}/{} {}: {}\n", c.images, files->size(), name,
+               DescribeView(view, kind, board, def.solve.min_points));
+    std::fflush(stdout);
+    if (view.empty() && !view.other_ids.empty()) {
+      ++c.foreign_images;
+      c.foreign_ids.insert(c.foreign_ids.end(), view.other_ids.begin(), view.other_ids.end());
+      std::ranges::sort(c.foreign_ids);
+      c.foreign_ids.erase(std::ranges::unique(c.foreign_ids).begin(), c.foreign_ids.end());
     }
+    if (int(view.size()) < def.solve.min_points) continue;
     guide->Add(view);
     c.names.push_back(name);
-    fmt::print("{}: {} board points\n", name, view.size());
   }
   return c;
 }
@@ -229,8 +262,9 @@ int RunCalibrateCamera(const CameraArgs& args) {
     return code;
   };
   const std::filesystem::path data = DefaultDataDir() / "calibration";
-  auto board = cal::LoadBoardDef(args.board_file.empty() ? data / "board.toml"
-                                                         : std::filesystem::path(args.board_file));
+  const std::filesystem::path board_file =
+      args.board_file.empty() ? data / "board.toml" : std::filesystem::path(args.board_file);
+  auto board = cal::LoadBoardDef(board_file);
   if (!board) return fail(kExitBadInput, board.error().message());
   auto def = cal::LoadCameraCalibrationDef(
       args.config.empty() ? data / "camera_calibration.toml" : std::filesystem::path(args.config));
@@ -238,7 +272,7 @@ int RunCalibrateCamera(const CameraArgs& args) {
   const cal::BoardKind kind =
       args.board == "chessboard" ? cal::BoardKind::kChessboard : cal::BoardKind::kAprilGrid;
   const std::string board_text = cal::DescribeBoard(*board, kind);
-  auto detector = cal::BoardDetector::Create(*board, kind);
+  auto detector = cal::BoardDetector::Create(*board, kind, def->edge_margin_px);
   if (!detector) return fail(kExitBadInput, detector.error().message());
   if (!args.save_views.empty()) {
     std::error_code ec;
@@ -247,7 +281,7 @@ int RunCalibrateCamera(const CameraArgs& args) {
       return fail(kExitBadInput,
                   fmt::format("{}: cannot create the folder: {}", args.save_views, ec.message()));
   }
-  fmt::print("board: {}\n", board_text);
+  fmt::print("board: {} ({})\n", board_text, board_file.string());
 
   // The views: a folder, a camera or the synthetic board camera.
   std::optional<cal::CaptureGuide> guide;
@@ -306,6 +340,13 @@ int RunCalibrateCamera(const CameraArgs& args) {
 
   // What to capture next, for any failure from here on.
   const std::string where = folder ? "images" : "frames";
+  if (guide->views().empty() && captured->foreign_images > 0)
+    return fail(kExitBadInput,
+                fmt::format("the board ({}) was not found in any of the {} {}: {} in {} of them. "
+                            "Check first_id, rows and cols in the board file against the print",
+                            board_text, captured->images, where,
+                            ForeignTags(captured->foreign_ids, board->aprilgrid),
+                            captured->foreign_images));
   if (guide->views().empty())
     return fail(kExitBadInput,
                 fmt::format("the board ({}) was not found in any of the {} {}: show the printed "
@@ -313,8 +354,11 @@ int RunCalibrateCamera(const CameraArgs& args) {
                             "matches it (aprilgrid or chessboard) and board.toml matches the "
                             "print",
                             board_text, captured->images, where));
-  auto result =
-      cal::CalibrateCamera(guide->views(), captured->width_px, captured->height_px, def->solve);
+  auto result = cal::CalibrateCamera(guide->views(), kind, captured->width_px, captured->height_px,
+                                     def->solve);
+  if (!result && result.error().where == cal::kBoardFileWhere)
+    return fail(kExitBadInput, fmt::format("{}: {}; no calibration written", board_file.string(),
+                                           result.error().what));
   if (!result) {
     const std::string missing = guide->Missing();
     return fail(kExitBadInput,
@@ -328,9 +372,13 @@ int RunCalibrateCamera(const CameraArgs& args) {
   for (size_t i = 0; i < r.used_views.size(); ++i)
     fmt::print("  {:<24} {:.3f} px\n", captured->names[size_t(r.used_views[i])], r.view_rms_px[i]);
   for (size_t i = 0; i < r.rejected_views.size(); ++i)
-    fmt::print("  {:<24} {:.3f} px: rejected (more than {} x the median)\n",
+    fmt::print("  {:<24} {:.3f} px: rejected (more than {} x the median, or {} px)\n",
                captured->names[size_t(r.rejected_views[i])], r.rejected_rms_px[i],
-               def->solve.outlier_ratio);
+               def->solve.outlier_ratio, def->solve.max_view_rms_px);
+  for (const cal::RejectedTag& t : r.rejected_tags)
+    fmt::print("  {:<24} tag {} dropped: {:.3f} px (more than {} x the median tag's)\n",
+               captured->names[size_t(t.view)], board->aprilgrid.first_id + t.id, t.rms_px,
+               def->solve.tag_outlier_ratio);
   const tr::CameraModel& c = r.camera;
   const auto& sd = r.std_dev;
   fmt::print("RMS reprojection error {:.3f} px\n", r.rms_px);

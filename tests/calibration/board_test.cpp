@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <ctime>
 #include <fstream>
 
+#include "fixture.hpp"
+#include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 
@@ -53,6 +56,40 @@ TEST(Board, GapsTooNarrowForTheWhiteBordersAndIdsBeyondTheFamilyAreErrors) {
                 ":7: aprilgrid.first_id: the board's ids 560-594 go beyond "
                 "tag36h11's last id 586");
   std::filesystem::remove(file);
+}
+
+double CpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// A board file whose chessboard has one column less than the print: no board in any view, in
+// bounded time. On these views (debug build) cv::findChessboardCorners spent 0.02-3.0 s of CPU
+// per image, 1.9 s on average, and "found" an 8x6 part of the 9x6 board in one of them;
+// findChessboardCornersSB about 0.7 s (0.2 s in a release build).
+TEST(Board, AChessboardWithAnotherCornerCountIsNotFoundInBoundedTime) {
+  const DefaultData d = LoadDefaultData();
+  auto renderer = BoardRenderer::Create(d.board, BoardKind::kChessboard, d.def.synthetic.camera,
+                                        d.def.synthetic.look);
+  ASSERT_TRUE(renderer) << renderer.error().message();
+  BoardDef wrong = d.board;
+  wrong.chessboard.inner_cols -= 1;
+  auto detector = BoardDetector::Create(wrong, BoardKind::kChessboard, d.def.edge_margin_px);
+  auto right = BoardDetector::Create(d.board, BoardKind::kChessboard, d.def.edge_margin_px);
+  ASSERT_TRUE(detector && right);
+  const auto poses =
+      ScriptedBoardPoses(d.def.synthetic.camera, d.board, BoardKind::kChessboard, 4, 21);
+  double cpu = 0;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const tracking::GrayImage image = renderer->Render(poses[i], i);
+    const double start = CpuSeconds();
+    EXPECT_TRUE(detector->Detect(image).empty()) << "view " << i;
+    cpu += CpuSeconds() - start;
+    EXPECT_EQ(right->Detect(image).size(), 54u) << "view " << i;
+  }
+  std::printf("wrong corner count: %.2f s of CPU per image\n", cpu / double(poses.size()));
+  EXPECT_LT(cpu / double(poses.size()), 1.5);
 }
 
 }  // namespace

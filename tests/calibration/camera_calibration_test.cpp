@@ -32,7 +32,7 @@ Views RenderViews(const Data& d, BoardKind kind, int count, std::uint32_t seed) 
   const tracking::CameraModel& truth = d.def.synthetic.camera;
   auto renderer = BoardRenderer::Create(d.board, kind, truth, d.def.synthetic.look);
   EXPECT_TRUE(renderer) << renderer.error().message();
-  auto detector = BoardDetector::Create(d.board, kind);
+  auto detector = BoardDetector::Create(d.board, kind, d.def.edge_margin_px);
   EXPECT_TRUE(detector) << detector.error().message();
   Views out;
   out.poses = ScriptedBoardPoses(truth, d.board, kind, count, seed);
@@ -92,7 +92,7 @@ void ExpectAccurate(BoardKind kind, int views) {
   const Views train = RenderViews(d, kind, views, 7);
   const Views held_out = RenderViews(d, kind, 6, 99);
   const tracking::CameraModel& t = d.def.synthetic.camera;
-  auto result = CalibrateCamera(train.views, t.width_px, t.height_px, d.def.solve);
+  auto result = CalibrateCamera(train.views, kind, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   const Accuracy a = Check(d, kind, *result, held_out);
   const tracking::CameraModel& c = result->camera;
@@ -139,7 +139,7 @@ TEST(CameraCalibration, AViewThatDoesNotFitIsRejectedAndTheRestSolvedAgain) {
   std::normal_distribution<double> smear(0.0, 3.0);
   for (glm::dvec2& p : views[5].image_px) p += glm::dvec2(smear(rng), smear(rng));
   const tracking::CameraModel& t = d.def.synthetic.camera;
-  auto result = CalibrateCamera(views, t.width_px, t.height_px, d.def.solve);
+  auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   EXPECT_EQ(result->rejected_views, std::vector<int>{5});
   ASSERT_EQ(result->rejected_rms_px.size(), 1u);
@@ -150,21 +150,141 @@ TEST(CameraCalibration, AViewThatDoesNotFitIsRejectedAndTheRestSolvedAgain) {
   EXPECT_NEAR(result->camera.fx_px, t.fx_px, 0.005 * t.fx_px);
 }
 
+TEST(CameraCalibration, ATagFarOffTheRestIsDroppedFromItsViewAndTheViewKept) {
+  const Data d = Load();
+  std::vector<BoardView> views = Projected(d, 14, 3);
+  // View 4: its first tag lifts off the board, its corners 2-3 px from where they belong.
+  BoardView& v = views[4];
+  const int tag = v.point_ids[0] / 4;
+  for (size_t k = 0; k < v.size() && v.point_ids[k] / 4 == tag; ++k)
+    v.image_px[k] += glm::dvec2(2.5, -1.5);
+  const tracking::CameraModel& t = d.def.synthetic.camera;
+  auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
+  ASSERT_TRUE(result) << result.error().message();
+  ASSERT_EQ(result->rejected_tags.size(), 1u);
+  EXPECT_EQ(result->rejected_tags[0].view, 4);
+  EXPECT_EQ(result->rejected_tags[0].id, tag);
+  EXPECT_GT(result->rejected_tags[0].rms_px, 2.0);
+  EXPECT_TRUE(result->rejected_views.empty());
+  EXPECT_EQ(result->used_views.size(), 14u);
+  EXPECT_LT(result->rms_px, 0.2);
+  EXPECT_NEAR(result->camera.fx_px, t.fx_px, 0.001 * t.fx_px);
+  EXPECT_NEAR(result->camera.fy_px, t.fy_px, 0.001 * t.fy_px);
+}
+
+TEST(CameraCalibration, ABoardFileThatDoesNotMatchTheViewsIsRefusedWithWhatToCheck) {
+  const Data d = Load();
+  // Views of the 5x7 board matched against a 4x6 board file: ids 0-23 are on both, in other
+  // places. Every view fits as badly as the others, so none is an outlier to them.
+  BoardDef small = d.board;
+  small.aprilgrid.rows = 4, small.aprilgrid.cols = 6;
+  const auto small_points = BoardPoints(small, BoardKind::kAprilGrid);
+  std::vector<BoardView> views;
+  for (const BoardView& v : Projected(d, 14, 3)) {
+    BoardView& w = views.emplace_back();
+    for (size_t k = 0; k < v.size(); ++k)
+      if (size_t(v.point_ids[k]) < small_points.size()) {
+        w.point_ids.push_back(v.point_ids[k]);
+        w.image_px.push_back(v.image_px[k]);
+        w.board_m.push_back(small_points[size_t(v.point_ids[k])]);
+      }
+  }
+  const tracking::CameraModel& t = d.def.synthetic.camera;
+  auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
+  ASSERT_FALSE(result) << "fx " << result->camera.fx_px << ", rms " << result->rms_px;
+  EXPECT_EQ(result.error().where, kBoardFileWhere);
+  const std::string& m = result.error().what;
+  EXPECT_TRUE(
+      m.starts_with("the board in the images does not fit it: the best fit over 14 views "
+                    "leaves "))
+      << m;
+  EXPECT_NE(m.find(" px RMS reprojection error (limit 1.5 px). Check its rows, cols, first_id, "
+                   "tag_size_m and spacing_m against the print"),
+            std::string::npos)
+      << m;
+}
+
+// Scripted poses moved sideways by 20-45 % of the image, towards an edge or a corner in turn:
+// the board overhangs the image border and tags touch it.
+std::vector<Pose> OverhangingPoses(const Data& d, int count, std::uint32_t seed) {
+  const tracking::CameraModel& c = d.def.synthetic.camera;
+  std::vector<Pose> poses = ScriptedBoardPoses(c, d.board, BoardKind::kAprilGrid, count, seed);
+  constexpr glm::dvec2 kDirections[] = {{1, 0}, {-1, 0}, {0, 1},  {0, -1},
+                                        {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const glm::dvec2 dir = kDirections[(i / 2) % 8];
+    const double shift = 0.2 + 0.05 * double(i % 6), z = poses[i].p.z;
+    poses[i].p.x += dir.x * shift * z * c.width_px / c.fx_px;
+    poses[i].p.y += dir.y * shift * z * c.height_px / c.fy_px;
+  }
+  return poses;
+}
+
+// The calibration from `images` found with `edge_margin_px`, its fx and fy error in percent.
+glm::dvec2 FocalErrorPercent(const Data& d, std::span<const tracking::GrayImage> images,
+                             double edge_margin_px, const SolveSettings& solve, int& edge_tags) {
+  const tracking::CameraModel& t = d.def.synthetic.camera;
+  auto detector = BoardDetector::Create(d.board, BoardKind::kAprilGrid, edge_margin_px);
+  EXPECT_TRUE(detector) << detector.error().message();
+  std::vector<BoardView> views;
+  edge_tags = 0;
+  for (const tracking::GrayImage& image : images) {
+    const BoardView& v = views.emplace_back(detector->Detect(image));
+    edge_tags += v.edge_tags;
+    // Every corner used is clear of the border by the margin.
+    for (const glm::dvec2& p : v.image_px) {
+      EXPECT_GE(std::min(p.x, p.y), edge_margin_px);
+      EXPECT_LE(p.x, t.width_px - 1 - edge_margin_px);
+      EXPECT_LE(p.y, t.height_px - 1 - edge_margin_px);
+    }
+  }
+  auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, solve);
+  EXPECT_TRUE(result) << result.error().message();
+  if (!result) return glm::dvec2(100);
+  return 100.0 * glm::dvec2(result->camera.fx_px / t.fx_px - 1, result->camera.fy_px / t.fy_px - 1);
+}
+
+TEST(CameraCalibration, AprilGridWithTagsAtTheImageEdgesWithinATenthOfAPercent) {
+  const Data d = Load();
+  auto renderer = BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.def.synthetic.camera,
+                                        d.def.synthetic.look);
+  ASSERT_TRUE(renderer) << renderer.error().message();
+  std::vector<tracking::GrayImage> images;
+  const std::vector<Pose> poses = OverhangingPoses(d, 14, 5);
+  for (size_t i = 0; i < poses.size(); ++i) images.push_back(renderer->Render(poses[i], 500 + i));
+
+  // Before: every tag found used, no tag judged on its own.
+  SolveSettings keep_tags = d.def.solve;
+  keep_tags.tag_outlier_min_px = 1e6;
+  int found_at_edge = 0, left_out = 0;
+  const glm::dvec2 before = FocalErrorPercent(d, images, 0.0, keep_tags, found_at_edge);
+  const glm::dvec2 after =
+      FocalErrorPercent(d, images, d.def.edge_margin_px, d.def.solve, left_out);
+  std::printf(
+      "tags at the image edge: fx %+.3f%%, fy %+.3f%% with them; %+.3f%%, %+.3f%% without "
+      "the %d within %.0f px of the border and the outlier tags\n",
+      before.x, before.y, after.x, after.y, left_out, d.def.edge_margin_px);
+  EXPECT_GE(left_out, 5);  // the views do put tags on the border
+  EXPECT_LT(std::abs(after.x), 0.1);
+  EXPECT_LT(std::abs(after.y), 0.1);
+}
+
 TEST(CameraCalibration, TooFewViewsSaysHowManyMoreToCapture) {
   const Data d = Load();
   std::vector<BoardView> views = Projected(d, 6, 3);
   views[2].point_ids.resize(3), views[2].image_px.resize(3), views[2].board_m.resize(3);
-  auto result = CalibrateCamera(views, 640, 480, d.def.solve);
+  auto result = CalibrateCamera(views, BoardKind::kAprilGrid, 640, 480, d.def.solve);
   ASSERT_FALSE(result);
   EXPECT_EQ(result.error().message(),
             "calibration: 5 usable views of the board, 8 needed: capture 3 more");
-  EXPECT_FALSE(CalibrateCamera({}, 640, 480, d.def.solve));
+  EXPECT_FALSE(CalibrateCamera({}, BoardKind::kAprilGrid, 640, 480, d.def.solve));
 }
 
 TEST(CameraCalibration, YamlIsReadBackByOpenCvAndByTheTracker) {
   const Data d = Load();
   const tracking::CameraModel& t = d.def.synthetic.camera;
-  auto result = CalibrateCamera(Projected(d, 10, 5), t.width_px, t.height_px, d.def.solve);
+  auto result = CalibrateCamera(Projected(d, 10, 5), BoardKind::kAprilGrid, t.width_px, t.height_px,
+                                d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   const std::string yaml = CameraYaml(*result, "aprilgrid 5x7", "2024-05-01T10:00:00Z");
   const auto file = std::filesystem::temp_directory_path() /

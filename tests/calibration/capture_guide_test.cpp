@@ -156,7 +156,7 @@ TEST(CaptureGuide, SharpnessSeparatesFocusedFromBlurredImages) {
   DefaultData d = LoadDefaultData();
   BoardLook look = d.def.synthetic.look;
   const Pose T = Facing(d, 0.33);
-  auto detector = BoardDetector::Create(d.board, BoardKind::kAprilGrid);
+  auto detector = BoardDetector::Create(d.board, BoardKind::kAprilGrid, d.def.edge_margin_px);
   look.blur_sigma_px = {0.8, 0.8};
   const auto sharp =
       BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.def.synthetic.camera, look)

@@ -66,19 +66,28 @@ struct BoardView {
   std::vector<glm::dvec2> image_px;  // OpenCV pixel coordinates (centre of pixel (0, 0) is 0, 0)
   std::vector<glm::dvec3> board_m;
 
+  // What else the detector saw (AprilGrid): board tags dropped because a corner lies within the
+  // edge margin of the image border (such corners are pulled off by the cut white border), and
+  // the ids of tags of the board's family that are not on the board.
+  int edge_tags = 0;
+  std::vector<int> other_ids;
+
   size_t size() const { return point_ids.size(); }
   bool empty() const { return point_ids.empty(); }
 };
 
 class BoardDetector {
  public:
-  static Result<BoardDetector> Create(const BoardDef& def, BoardKind kind);
+  // AprilGrid tags with a corner closer than `edge_margin_px` to the image border are dropped.
+  static Result<BoardDetector> Create(const BoardDef& def, BoardKind kind, double edge_margin_px);
   ~BoardDetector();
   BoardDetector(BoardDetector&&) noexcept;
   BoardDetector& operator=(BoardDetector&&) noexcept;
 
-  // The board's points in `image`: for the AprilGrid the corners of every board tag found (tags
-  // of other ids are ignored), for the chessboard all inner corners or none. Empty if not found.
+  // The board's points in `image`: for the AprilGrid the corners of every board tag found clear
+  // of the image border (tags of other ids are listed in other_ids), for the chessboard all
+  // inner corners or none (cv::findChessboardCornersSB: a wrong corner count fails in well under
+  // a second). Empty if not found.
   BoardView Detect(const tracking::GrayImage& image);
 
   BoardKind kind() const;

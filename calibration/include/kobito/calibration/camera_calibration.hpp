@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kobito/calibration/board.hpp"
@@ -17,30 +18,49 @@
 namespace kobito::calibration {
 
 struct SolveSettings {
-  int min_views = 8;            // fewer usable views is an error
-  int min_points = 16;          // a view with fewer board points is not used
-  double outlier_ratio = 3.0;   // a view whose RMS error exceeds ratio x the median is rejected...
-  double outlier_min_px = 0.5;  // ...if it also exceeds this (a sharp set has tiny medians)
+  int min_views = 8;             // fewer usable views is an error
+  int min_points = 16;           // a view with fewer board points is not used
+  double outlier_ratio = 3.0;    // a view whose RMS error exceeds ratio x the median is rejected...
+  double outlier_min_px = 0.5;   // ...if it also exceeds this (a sharp set has tiny medians)
+  double max_view_rms_px = 3.0;  // a view above this is rejected whatever the median
+  // AprilGrid: a tag whose corners' RMS error exceeds ratio x the median tag's (and min_px) is
+  // dropped from its view.
+  double tag_outlier_ratio = 4.0;
+  double tag_outlier_min_px = 1.0;
+  double max_rms_px = 1.5;  // a fit worse than this over all points is refused
+};
+
+inline constexpr std::string_view kBoardFileWhere = "board file";
+
+struct RejectedTag {
+  int view = 0;  // index into the views given
+  int id = 0;    // the tag's id - first_id (its index on the board)
+  double rms_px = 0;
 };
 
 struct CameraCalibration {
   tracking::CameraModel camera;
-  double rms_px = 0;                    // over all points of the used views
-  std::vector<int> used_views;          // indices into the views given, in order
-  std::vector<double> view_rms_px;      // per used view
-  std::vector<int> rejected_views;      // outliers, in the order they were rejected
-  std::vector<double> rejected_rms_px;  // their RMS error when rejected
-  int points = 0;                       // board points in the used views
+  double rms_px = 0;                       // over all points of the used views
+  std::vector<int> used_views;             // indices into the views given, in order
+  std::vector<double> view_rms_px;         // per used view
+  std::vector<int> rejected_views;         // outliers, in the order they were rejected
+  std::vector<double> rejected_rms_px;     // their RMS error when rejected
+  std::vector<RejectedTag> rejected_tags;  // AprilGrid tags dropped from views still used
+  int points = 0;                          // board points in the used views
   // One standard deviation of fx, fy, cx, cy (px) and k1, k2, p1, p2, k3.
   std::array<double, 9> std_dev{};
 };
 
-// Calibrates from `views` (each a board seen in one image of `width_px` x `height_px`): views with
-// fewer than min_points are skipped; solve, reject the worst outlier view, solve again, until
-// none is left. Errors: fewer than min_views usable views (before or after rejection), or a solve
-// that does not converge; the message says how many more views are needed.
-Result<CameraCalibration> CalibrateCamera(std::span<const BoardView> views, int width_px,
-                                          int height_px, const SolveSettings& settings);
+// Calibrates from `views` (each a board of `kind` seen in one image of `width_px` x `height_px`):
+// views with fewer than min_points are skipped; solve, then while the worst view is an outlier
+// (relative to the median, or above max_view_rms_px) reject it and solve again, then drop the
+// outlier tags (AprilGrid) and solve again, until nothing is rejected. Errors: fewer than
+// min_views usable views (before or after rejection; the message says how many more are needed),
+// a solve that does not converge, or a fit whose RMS error is above max_rms_px: an error at
+// kBoardFileWhere (the caller names the board file there) that says what to check in it.
+Result<CameraCalibration> CalibrateCamera(std::span<const BoardView> views, BoardKind kind,
+                                          int width_px, int height_px,
+                                          const SolveSettings& settings);
 
 // The pose of the board (T_camera_board) that fits `view` best through `camera`, and the errors
 // that remain: for checking a calibration on views it was not computed from, and for judging a

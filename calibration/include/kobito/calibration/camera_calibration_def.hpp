@@ -21,6 +21,8 @@ struct SyntheticViewsDef {
 };
 
 struct CameraCalibrationDef {
+  double edge_margin_px =
+      3;  // AprilGrid tags with a corner this close to the image border: dropped
   SolveSettings solve;
   CaptureSettings capture;
   SyntheticViewsDef synthetic;
