@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -94,14 +95,14 @@ TEST(CalibrateCli, SyntheticBoardCameraCapturesGuidedViewsAndWritesTheYaml) {
   std::filesystem::remove_all(dir);
 }
 
-// `count` rendered views of the AprilGrid as PNG files view_<first + i>.png in `dir`.
-void WriteViews(const std::filesystem::path& dir, int first, int count) {
+// `count` rendered views of the board as PNG files view_<first + i>.png in `dir`.
+void WriteViews(const std::filesystem::path& dir, int first, int count,
+                BoardKind kind = BoardKind::kAprilGrid) {
   const DefaultData d = LoadDefaultData();
-  auto renderer = BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.def.synthetic.camera,
-                                        d.def.synthetic.look);
+  auto renderer =
+      BoardRenderer::Create(d.board, kind, d.def.synthetic.camera, d.def.synthetic.look);
   ASSERT_TRUE(renderer);
-  const auto poses =
-      ScriptedBoardPoses(d.def.synthetic.camera, d.board, BoardKind::kAprilGrid, first + count, 21);
+  const auto poses = ScriptedBoardPoses(d.def.synthetic.camera, d.board, kind, first + count, 21);
   for (int i = first; i < first + count; ++i) {
     auto png = EncodePng(renderer->Render(poses[size_t(i)], std::uint64_t(i)));
     ASSERT_TRUE(png);
@@ -133,6 +134,92 @@ TEST(CalibrateCli, FolderOfImagesTooFewViewsSaysWhatToCaptureThenCalibrates) {
   EXPECT_TRUE(Has(ok.text, "calibrated from 10 views")) << ok.text;
   ExpectCloseToTheSyntheticCamera(out);
   EXPECT_FALSE(std::filesystem::exists(dir / "camera.yaml.partial"));
+  std::filesystem::remove_all(dir);
+}
+
+// The default board file with `from` replaced by `to` (one field of the print got wrong), in `dir`.
+std::filesystem::path EditedBoardFile(
+    const std::filesystem::path& dir, const std::string& name,
+    const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = Read(DefaultDataDir() / "calibration/board.toml");
+  for (const auto& [from, to] : edits) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  const auto file = dir / name;
+  std::ofstream(file) << text;
+  return file;
+}
+
+TEST(CalibrateCli, ABoardFileThatDoesNotMatchTheImagesIsRefusedWithWhatToCheck) {
+  const auto dir = TempDir("mismatch");
+  const auto images = dir / "images";
+  std::filesystem::create_directories(images);
+  WriteViews(images, 0, 10);  // the default 5x7 board
+  const auto out = dir / "camera.yaml";
+  auto run = [&](const std::filesystem::path& board) {
+    return RunKobito(fmt::format("calibrate camera --source {} --board-file {} --out {}",
+                                 images.string(), board.string(), out.string()));
+  };
+  // A 4x6 board file for the 5x7 board: its ids 100-123 are all on the print, in other places.
+  Output small = run(
+      EditedBoardFile(dir, "board_4x6.toml", {{"rows = 5", "rows = 4"}, {"cols = 7", "cols = 6"}}));
+  EXPECT_EQ(small.exit_code, 2) << small.text;
+  EXPECT_TRUE(Has(small.text, "image 1/10 view_00.png: ")) << small.text;
+  EXPECT_TRUE(Has(small.text, "image 10/10 view_09.png: ")) << small.text;
+  EXPECT_TRUE(Has(small.text, "kobito calibrate camera: " + (dir / "board_4x6.toml").string() +
+                                  ": the board in the images does not fit it: the best fit over "
+                                  "10 views leaves "))
+      << small.text;
+  EXPECT_TRUE(Has(small.text,
+                  " px RMS reprojection error (limit 1.5 px). Check its rows, cols, "
+                  "first_id, tag_size_m and spacing_m against the print"))
+      << small.text;
+  EXPECT_TRUE(Has(small.text, "; no calibration written")) << small.text;
+  EXPECT_FALSE(Has(small.text, "wrote ")) << small.text;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  // A board file with other ids: the tags are seen, and said to be.
+  Output ids = run(EditedBoardFile(dir, "board_200.toml", {{"first_id = 100", "first_id = 200"}}));
+  EXPECT_EQ(ids.exit_code, 2) << ids.text;
+  EXPECT_TRUE(Has(ids.text, "none of the board's ids (board ids 200-234, seen 100-134)"))
+      << ids.text;
+  EXPECT_TRUE(Has(ids.text,
+                  "kobito calibrate camera: the board (aprilgrid 5x7 tag36h11 ids "
+                  "200-234, tags 21.0 mm, gaps 10.5 mm) was not found in any of the 10 "
+                  "images: "))
+      << ids.text;
+  EXPECT_TRUE(Has(ids.text, "Check first_id, rows and cols in the board file against the print"))
+      << ids.text;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CalibrateCli, AChessboardWithAnotherCornerCountIsReportedImageByImage) {
+  const auto dir = TempDir("chess");
+  const auto images = dir / "images";
+  std::filesystem::create_directories(images);
+  WriteViews(images, 0, 3, BoardKind::kChessboard);  // 9x6 inner corners
+  const auto out = dir / "camera.yaml";
+  const auto board = EditedBoardFile(dir, "board_8x6.toml", {{"inner_cols = 9", "inner_cols = 8"}});
+  const auto start = std::chrono::steady_clock::now();
+  Output r =
+      RunKobito(fmt::format("calibrate camera --source {} --board chessboard --board-file "
+                            "{} --out {}",
+                            images.string(), board.string(), out.string()));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_TRUE(Has(r.text, fmt::format("image {}/3 view_{:02}.png: no board found", i + 1, i)))
+        << r.text;
+  EXPECT_TRUE(Has(r.text,
+                  "the board (chessboard 8x6 inner corners, squares 22.0 mm) was not "
+                  "found in any of the 3 images"))
+      << r.text;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  std::printf("3 images with the wrong corner count: %.2f s\n", seconds);
   std::filesystem::remove_all(dir);
 }
 
