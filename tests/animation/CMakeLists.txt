@@ -4,7 +4,13 @@ kobito_test(animation_tests LABEL unit
   LIBS kobito::animation)
 
 kobito_fuzz(keyframe_set_fuzz SOURCES keyframe_set_fuzz.cpp LIBS kobito::animation
-            CORPUS ${PROJECT_SOURCE_DIR}/config/default/keyframes)
+            CORPUS ${PROJECT_SOURCE_DIR}/config/default/keyframes
+            DICT ${PROJECT_SOURCE_DIR}/tests/fuzz/toml.dict)
+# glTF loading (the character model, keyframe poses): seeds the default model, kick.gltf and a
+# tiny .gltf and .glb (data/animation/gltf_corpus); the TOML files beside them are noise to it.
+kobito_fuzz(model_fuzz SOURCES model_fuzz.cpp LIBS kobito::animation
+            CORPUS ${PROJECT_SOURCE_DIR}/config/default/models ${PROJECT_SOURCE_DIR}/tests/data/animation
+            DICT ${PROJECT_SOURCE_DIR}/tests/fuzz/gltf.dict)
 
 
 # `kobito keyframes` through the built binary: the exit codes and messages a designer sees.

@@ -32,6 +32,10 @@ kobito_test(propdrive_hardware_tests LABEL hardware SOURCES prop_drive_hardware_
   LIBS kobito::propdrive)
 kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
   CORPUS ${PROJECT_SOURCE_DIR}/tests/data/propdrive/frame_corpus)
+# The typed loaders of every TOML file a user hands the program, seeded with config/default.
+kobito_fuzz(config_loaders_fuzz SOURCES config_loaders_fuzz.cpp
+  LIBS kobito::calibration kobito::propdrive kobito::window
+  CORPUS ${PROJECT_SOURCE_DIR}/config/default DICT ${PROJECT_SOURCE_DIR}/tests/fuzz/toml.dict)
 
 # Issue 5's acceptance of `kobito demo`: runs it for 10 s and checks its screenshot against its
 # state log and its camera frame. Needs a display (scripts/test provides Xvfb).

@@ -5,6 +5,9 @@ kobito_test(tracking_tests LABEL unit
 
 kobito_fuzz(tag_track_fuzz SOURCES tag_track_fuzz.cpp LIBS kobito::tracking
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/../data/tracking/tag_track_corpus)
+kobito_fuzz(camera_yaml_fuzz SOURCES camera_yaml_fuzz.cpp LIBS kobito::tracking
+  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/../data/tracking/camera_yaml_corpus
+  DICT ${PROJECT_SOURCE_DIR}/tests/fuzz/opencv_storage.dict)
 
 kobito_bench(tracking_bench SOURCES tracking_bench.cpp LIBS kobito::tracking)
 
