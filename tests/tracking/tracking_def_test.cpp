@@ -153,6 +153,19 @@ TEST(TrackingDef, YamlCameraErrorsNameFileAndField) {
   EXPECT_EQ(load(skew), file +
                             ": camera_matrix: expected [fx 0 cx; 0 fy cy; 0 0 1] (no skew: "
                             "this runtime's model has none)");
+  // OpenCV would allocate 3 x (2^31 - 1) numbers for a cols that is not a number (found by
+  // camera_yaml_fuzz), and a million for rows: 1000000.
+  const std::string too_large =
+      ": expected an !!opencv-matrix whose rows and cols are whole numbers from 1 to 14";
+  std::string cols_text = text;
+  cols_text.replace(cols_text.find("cols: 3"), 7, "cols:</data> 3");
+  EXPECT_EQ(load(cols_text), file + ": camera_matrix" + too_large);
+  std::string million = text;
+  million.replace(million.find("rows: 1"), 7, "rows: 1000000");
+  EXPECT_EQ(load(million), file + ": distortion_coefficients" + too_large);
+  std::string scalar = text;
+  scalar.replace(scalar.find("camera_matrix: !!opencv-matrix"), 30, "camera_matrix: 5\nx:");
+  EXPECT_EQ(load(scalar), file + ": camera_matrix" + too_large);
   EXPECT_TRUE(load("image_width: [").starts_with(file + ": not an OpenCV FileStorage file"))
       << load("image_width: [");
   std::filesystem::remove_all(dir);

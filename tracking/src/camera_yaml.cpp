@@ -13,6 +13,12 @@
 #include "kobito/config/regular_file.hpp"
 
 namespace kobito::tracking {
+namespace {
+
+// The longest side of a camera file's matrices: 14 distortion coefficients (OpenCV's longest).
+constexpr int kMaxMatSide = 14;
+
+}  // namespace
 
 Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
   const std::string where = file.string();
@@ -33,6 +39,15 @@ Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
   auto read_mat = [&](const char* name, cv::Mat& out) -> Result<void> {
     const cv::FileNode node = fs[name];
     if (node.empty()) return Fail(field(name), "missing");
+    // Checked before OpenCV reads it: OpenCV takes a rows or cols that is not a number for
+    // 2^31 - 1 and allocates rows x cols elements before it looks at the data.
+    const cv::FileNode rows = node.isMap() ? node["rows"] : cv::FileNode();
+    const cv::FileNode cols = node.isMap() ? node["cols"] : cv::FileNode();
+    if (!rows.isInt() || !cols.isInt() || int(rows) < 1 || int(rows) > kMaxMatSide ||
+        int(cols) < 1 || int(cols) > kMaxMatSide)
+      return Fail(field(name), fmt::format("expected an !!opencv-matrix whose rows and cols are "
+                                           "whole numbers from 1 to {}",
+                                           kMaxMatSide));
     try {
       node >> out;
     } catch (const cv::Exception& e) {
