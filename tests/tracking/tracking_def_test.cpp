@@ -166,6 +166,12 @@ TEST(TrackingDef, YamlCameraErrorsNameFileAndField) {
   std::string scalar = text;
   scalar.replace(scalar.find("camera_matrix: !!opencv-matrix"), 30, "camera_matrix: 5\nx:");
   EXPECT_EQ(load(scalar), file + ": camera_matrix" + too_large);
+  // An empty key makes OpenCV 4.6's YAML parser throw std::length_error (camera_yaml_fuzz).
+  std::string empty_key = text;
+  empty_key.replace(empty_key.find("cols: 5"), 7, ":clsM-uo 5");
+  EXPECT_EQ(load(empty_key), file +
+                                 ": not an OpenCV FileStorage file (OpenCV's reader failed: "
+                                 "basic_string::_M_create)");
   EXPECT_TRUE(load("image_width: [").starts_with(file + ": not an OpenCV FileStorage file"))
       << load("image_width: [");
   std::filesystem::remove_all(dir);

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <exception>
 #include <opencv2/core.hpp>
 #include <tuple>
 #include <utility>
@@ -30,6 +31,9 @@ Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
       return Fail(where, "cannot open the camera file");
   } catch (const cv::Exception& e) {
     return Fail(where, fmt::format("not an OpenCV FileStorage file: {}", e.err));
+  } catch (const std::exception& e) {  // OpenCV's parser lets some of its own through
+    return Fail(where, fmt::format("not an OpenCV FileStorage file (OpenCV's reader failed: {})",
+                                   e.what()));
   }
   if (!fs.root().isMap())
     return Fail(where,
