@@ -24,6 +24,7 @@ kobito_module(tracking SOURCES
   src/tracker.cpp
   src/tag_track.cpp
   src/pose_log.cpp
+  src/detection_log.cpp
   src/frame_source.cpp
   src/v4l2_source.cpp)
 target_link_libraries(kobito_tracking PUBLIC kobito::config PRIVATE kobito_opencv apriltag::apriltag)

@@ -7,6 +7,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <utility>
 
 #include "families.hpp"
@@ -257,59 +258,62 @@ Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHea
   return out;
 }
 
-TagTrackWriter::TagTrackWriter(std::FILE* file, std::filesystem::path path)
-    : file_(file), path_(std::move(path)) {}
-TagTrackWriter::~TagTrackWriter() {
-  if (file_) std::fclose(file_);
-}
-TagTrackWriter::TagTrackWriter(TagTrackWriter&& o) noexcept
-    : file_(std::exchange(o.file_, nullptr)),
-      path_(std::move(o.path_)),
-      buffer_(std::move(o.buffer_)) {}
-TagTrackWriter& TagTrackWriter::operator=(TagTrackWriter&& o) noexcept {
-  if (this != &o) {
-    if (file_) std::fclose(file_);
-    file_ = std::exchange(o.file_, nullptr);
-    path_ = std::move(o.path_);
-    buffer_ = std::move(o.buffer_);
-  }
-  return *this;
-}
+TagTrackWriter::TagTrackWriter(std::unique_ptr<std::ofstream> owned, std::ostream* out,
+                               std::filesystem::path path)
+    : owned_(std::move(owned)), out_(out), path_(std::move(path)) {}
+TagTrackWriter::~TagTrackWriter() = default;
+TagTrackWriter::TagTrackWriter(TagTrackWriter&& o) noexcept = default;
+TagTrackWriter& TagTrackWriter::operator=(TagTrackWriter&& o) noexcept = default;
 
 namespace {
-// One record: length, CRC, payload, written with one fwrite and flushed.
-bool WriteRecord(std::FILE* f, std::vector<std::uint8_t>& buffer, size_t payload_at) {
+// One record: length, CRC, payload, written with one write and flushed.
+bool WriteRecord(std::ostream& out, std::vector<std::uint8_t>& buffer, size_t payload_at) {
   const auto len = std::uint32_t(buffer.size() - payload_at);
   const std::uint32_t crc = Crc32(std::span(buffer).subspan(payload_at));
   std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes, &len, 4);
   std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes + 4, &crc, 4);
-  return std::fwrite(buffer.data(), 1, buffer.size(), f) == buffer.size() && std::fflush(f) == 0;
+  out.write(reinterpret_cast<const char*>(buffer.data()), std::streamsize(buffer.size()));
+  return bool(out.flush());
 }
 }  // namespace
 
 Result<TagTrackWriter> TagTrackWriter::Create(const std::filesystem::path& path,
                                               const TagTrackHeader& header) {
-  std::FILE* f = std::fopen(path.c_str(), "wbx");  // x: never over an existing file
-  if (!f) {
+  // noreplace: never over an existing file
+  auto file = std::make_unique<std::ofstream>(path, std::ios::binary | std::ios::noreplace);
+  if (!*file) {
     std::error_code ec;
     return Fail(path.string(), std::filesystem::exists(path, ec)
                                    ? "already exists; not overwriting it"
                                    : "cannot create the file");
   }
-  TagTrackWriter w(f, path);
-  w.buffer_.assign(kMagic, kMagic + sizeof(kMagic));
-  Out{w.buffer_}.Put(kVersion);
-  w.buffer_.resize(w.buffer_.size() + kRecordHeaderBytes);
-  const size_t at = w.buffer_.size();
-  EncodeHeader(header, w.buffer_);
-  if (!WriteRecord(f, w.buffer_, at)) return Fail(path.string(), "cannot write the header");
+  std::ostream* out = file.get();
+  TagTrackWriter w(std::move(file), out, path);
+  if (auto started = w.Start(header); !started) return std::unexpected(started.error());
   return w;
+}
+
+Result<TagTrackWriter> TagTrackWriter::Create(std::ostream& out, const std::filesystem::path& name,
+                                              const TagTrackHeader& header) {
+  TagTrackWriter w(nullptr, &out, name);
+  if (auto started = w.Start(header); !started) return std::unexpected(started.error());
+  return w;
+}
+
+Result<void> TagTrackWriter::Start(const TagTrackHeader& header) {
+  buffer_.assign(kMagic, kMagic + sizeof(kMagic));
+  Out{buffer_}.Put(kVersion);
+  buffer_.resize(buffer_.size() + kRecordHeaderBytes);
+  const size_t at = buffer_.size();
+  EncodeHeader(header, buffer_);
+  if (!WriteRecord(*out_, buffer_, at)) return Fail(path_.string(), "cannot write the header");
+  return {};
 }
 
 Result<void> TagTrackWriter::Append(const TagTrackFrame& frame) {
   buffer_.assign(kRecordHeaderBytes, 0);
   EncodeFrame(frame, buffer_);
-  if (!WriteRecord(file_, buffer_, kRecordHeaderBytes))
+  if (!WriteRecord(*out_, buffer_, kRecordHeaderBytes))
     return Fail(path_.string(), fmt::format("cannot write frame {}", frame.frame));
   return {};
 }

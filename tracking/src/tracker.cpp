@@ -15,8 +15,7 @@ Tracker::Tracker(const TrackingDef& def) : def_(def), filter_(def.prop, def.can_
 }
 
 void Tracker::UpdateCamera(std::span<const TagDetection> detections, bool full_frame) {
-  const bool holding = def_.pose.camera_mode == CameraMode::kStatic &&
-                       static_count_ >= def_.pose.static_refine_frames;
+  const bool holding = CameraHeld();
   // A held camera pose is checked on full-frame passes: a window that was moved starts over.
   PosePriors priors{.previous = T_camera_table_, .T_camera_table = std::nullopt};
   out_.table = holding && !full_frame
@@ -60,6 +59,7 @@ const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
 
   UpdateCamera(detections, full_frame);
   out_.camera_known = T_camera_table_.has_value();
+  out_.camera_held = CameraHeld();
   if (out_.camera_known) out_.T_table_camera = Inverse(*T_camera_table_);
 
   // The filtered pose is the steadier prior for the planar ambiguity; the last raw pose when the

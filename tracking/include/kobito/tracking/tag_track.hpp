@@ -4,8 +4,8 @@
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <span>
@@ -44,11 +44,16 @@ TagTrackHeader HeaderFor(const TrackingDef& def);
 // live run used. Fails when the track has no "table" or "can" layout or another family.
 Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHeader& header);
 
-// Appends frames to a new track file; each record is written and flushed whole, so a crash
-// loses at most the record being written. Never overwrites: creating over an existing file fails.
+// Appends frames to a track; each record is written and flushed whole, so a crash loses at most
+// the record being written. Create(path) makes a new file and never overwrites one (creating over
+// an existing file fails); Create(out) writes into a stream the caller owns and keeps open, e.g. a
+// file that replaces an older one when it is complete (kobito's PartialFile), `name` naming it in
+// errors.
 class TagTrackWriter {
  public:
   static Result<TagTrackWriter> Create(const std::filesystem::path& path,
+                                       const TagTrackHeader& header);
+  static Result<TagTrackWriter> Create(std::ostream& out, const std::filesystem::path& name,
                                        const TagTrackHeader& header);
   ~TagTrackWriter();
   TagTrackWriter(TagTrackWriter&&) noexcept;
@@ -57,8 +62,11 @@ class TagTrackWriter {
   Result<void> Append(const TagTrackFrame& frame);
 
  private:
-  TagTrackWriter(std::FILE* file, std::filesystem::path path);
-  std::FILE* file_ = nullptr;
+  TagTrackWriter(std::unique_ptr<std::ofstream> owned, std::ostream* out,
+                 std::filesystem::path path);
+  Result<void> Start(const TagTrackHeader& header);
+  std::unique_ptr<std::ofstream> owned_;  // Create(path)'s file
+  std::ostream* out_ = nullptr;
   std::filesystem::path path_;
   std::vector<std::uint8_t> buffer_;
 };

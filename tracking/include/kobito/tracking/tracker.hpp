@@ -18,10 +18,11 @@ namespace kobito::tracking {
 struct TrackOutput {
   StampNs stamp_ns = 0;
   std::int64_t frame = 0;
-  int detections = 0;                        // accepted detections of any layout
-  bool full_frame = true;                    // the detections came from a full-frame pass
-  bool camera_known = false;                 // a camera pose exists (this frame's or held)
-  Pose T_table_camera;                       // the camera in the table frame
+  int detections = 0;         // accepted detections of any layout
+  bool full_frame = true;     // the detections came from a full-frame pass
+  bool camera_known = false;  // a camera pose exists (this frame's or held)
+  bool camera_held = false;   // static camera: the mean pose is held, re-checked on full frames
+  Pose T_table_camera;        // the camera in the table frame
   std::optional<ObjectPose> table;           // this frame's measurement of T_camera_table, if any
   std::optional<ObjectPose> can;             // this frame's measurement of T_camera_can, if any
   std::optional<Pose> T_table_can_measured;  // the unfiltered can pose in the table frame
@@ -45,9 +46,15 @@ class Tracker {
   // on loss, before the camera pose is known, or every roi.full_frame_interval frames.
   DetectionPlan Plan() const;
   const TrackOutput& output() const { return out_; }
+  const TrackingDef& def() const { return def_; }
 
  private:
   void UpdateCamera(std::span<const TagDetection> detections, bool full_frame);
+  // Static camera: the mean of static_refine_frames measurements is held.
+  bool CameraHeld() const {
+    return def_.pose.camera_mode == CameraMode::kStatic &&
+           static_count_ >= def_.pose.static_refine_frames;
+  }
   void AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
                  std::span<const glm::dvec3> points) const;
 
