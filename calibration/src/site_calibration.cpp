@@ -206,6 +206,31 @@ Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def) {
   return {};
 }
 
+namespace {
+
+// Whether `line` is a table header; `in_section` becomes whether that table is [name] or one of
+// its subtables.
+void TrackSection(std::string_view line, std::string_view name, bool& in_section) {
+  const size_t start = line.find_first_not_of(" \t");
+  const std::string_view head =
+      start == std::string::npos ? std::string_view{} : line.substr(start);
+  if (!head.starts_with('[')) return;
+  const size_t close = head.find(']');
+  std::string table(head.substr(1, close == std::string::npos ? 0 : close - 1));
+  std::erase(table, ' ');
+  in_section = table == name || table.starts_with(std::string(name) + ".");
+}
+
+}  // namespace
+
+bool HasSiteSection(const std::filesystem::path& file, std::string_view name) {
+  std::ifstream in(file);
+  bool in_section = false;
+  for (std::string line; !in_section && std::getline(in, line);)
+    TrackSection(line, name, in_section);
+  return in_section;
+}
+
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section) {
   std::string kept;
@@ -216,15 +241,7 @@ Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view
     std::string line;
     bool in_section = false;
     while (std::getline(in, line)) {
-      const size_t start = line.find_first_not_of(" \t");
-      const std::string_view head =
-          start == std::string::npos ? std::string_view{} : std::string_view(line).substr(start);
-      if (head.starts_with('[')) {
-        const size_t close = head.find(']');
-        std::string table(head.substr(1, close == std::string::npos ? 0 : close - 1));
-        std::erase(table, ' ');
-        in_section = table == name || table.starts_with(std::string(name) + ".");
-      }
+      TrackSection(line, name, in_section);
       if (!in_section) kept += line + '\n';
     }
     while (kept.ends_with("\n\n")) kept.pop_back();

@@ -13,8 +13,10 @@
 
 #include "commands.hpp"
 #include "kobito/calibration/actuator_calibration.hpp"
+#include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/prop_drive.hpp"
 #include "kobito/runtime/prop_drive_sim.hpp"
 #include "kobito/tracking/detector.hpp"
@@ -41,6 +43,7 @@ struct ActuatorArgs {
   std::string out;
   std::string camera = "/dev/video0";
   std::string sim_mount = "0,0,0";  // degrees, metres, metres (the simulated device's truth)
+  bool force = false;               // replace an [actuator] section --out already has
 };
 
 // A stage and a camera: the simulated device with the synthetic camera, or the real ones.
@@ -257,6 +260,14 @@ int RunActuator(const ActuatorArgs& args) {
     return code;
   };
   if (args.out.empty()) return fail(kExitBadInput, "--out FILE is required");
+  // The output is the file's [actuator] section: the rest of the file is kept.
+  const OutputFile outputs[] = {{"--out", args.out}};
+  if (auto ok = CheckOutputFiles(outputs, true); !ok)
+    return fail(kExitBadInput, ok.error().message());
+  if (!args.force && cal::HasSiteSection(args.out, "actuator"))
+    return fail(kExitBadInput, fmt::format("--out {}: already has an [actuator] section; use "
+                                           "--force to replace it",
+                                           args.out));
   const std::filesystem::path data = DefaultDataDir();
   auto def = cal::LoadActuatorCalibrationDef(data / "calibration" / "actuator_calibration.toml");
   if (!def) return fail(kExitBadInput, def.error().message());
@@ -375,6 +386,7 @@ void AddCalibrateActuatorCommand(CLI::App& calibrate, int& exit_code) {
   cmd->add_option("--sim-mount", args->sim_mount,
                   "sim: the simulated stage's true mount DEG,X,Z (degrees, metres)")
       ->capture_default_str();
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunActuator(*args); });
 }
 

@@ -21,6 +21,7 @@
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/runtime/kobito_window.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
 
@@ -42,6 +43,7 @@ struct CameraArgs {
   int synthetic_poses = 0;  // 0: camera_calibration.toml's
   bool headless = false;    // no guide window
   bool window = false;      // the guide window even for the synthetic board camera
+  bool force = false;       // replace an existing --out and saved views
 };
 
 // Ctrl-C ends a live capture early; what was captured is calibrated.
@@ -228,6 +230,13 @@ int RunCalibrateCamera(const CameraArgs& args) {
     fmt::print(stderr, "kobito calibrate camera: {}\n", what);
     return code;
   };
+  const OutputFile outputs[] = {{"--out", args.out}};
+  if (auto ok = CheckOutputFiles(outputs, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
+  // An earlier capture's views (they are numbered from 1).
+  const std::string first_view[] = {"view_001.png"};
+  if (auto ok = CheckOutputFolder("--save-views", args.save_views, first_view, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   const std::filesystem::path data = DefaultDataDir() / "calibration";
   auto board = cal::LoadBoardDef(args.board_file.empty() ? data / "board.toml"
                                                          : std::filesystem::path(args.board_file));
@@ -391,6 +400,7 @@ void AddCalibrateCameraCommand(CLI::App& calibrate, int& exit_code) {
                 "show the guide window for the synthetic board camera too (a camera shows it "
                 "unless --headless)")
       ->excludes(headless);
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunCalibrateCamera(*args); });
 }
 

@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <fstream>
 
 #include "commands.hpp"
 #include "kobito/calibration/layout_calibration.hpp"
@@ -12,6 +11,7 @@
 #include "kobito/calibration/synthetic_capture.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -33,6 +33,7 @@ struct LayoutArgs {
   std::string synthetic_truth;
   int reference = -1;  // -1: the nominal layout's first tag
   int frames = 0;      // synthetic views; 0: layout.toml's
+  bool force = false;  // replace an existing --out
 };
 
 std::string TodayText() {
@@ -140,11 +141,9 @@ int RunCalibrateLayout(const LayoutArgs& args) {
     fmt::print(stderr, "kobito calibrate layout: {}\n", what);
     return code;
   };
-  const std::filesystem::path out_dir = std::filesystem::path(args.out).parent_path();
-  std::error_code not_a_folder;  // a symlink loop or a name too long is no folder either
-  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, not_a_folder))
-    return fail(kExitBadInput,
-                fmt::format("{}: no such folder to write the layout to", out_dir.string()));
+  const OutputFile outputs[] = {{"--out", args.out}};
+  if (auto ok = CheckOutputFiles(outputs, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   const std::filesystem::path data = DefaultDataDir();
   auto loaded = LoadTrackingConfig(args.config);
   if (!loaded) return fail(kExitBadInput, loaded.error().message());
@@ -192,20 +191,10 @@ int RunCalibrateLayout(const LayoutArgs& args) {
       "{}\nTag frame: x right, y down the printed tag, z into the surface.\nPer tag: views, RMS "
       "corner residual, change from the nominal layout.",
       args.object, TodayText(), result->frames_used, result->frames_total, args.source, frame);
-  const std::string partial = args.out + ".partial";
-  std::error_code ec;
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out << cal::LayoutToml(*result, header);
-    if (out.close(); !out) ec = std::make_error_code(std::errc::io_error);
-  }
-  if (!ec) std::filesystem::rename(partial, args.out, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
-    return fail(kExitFailure,
-                fmt::format("{}: cannot write the layout file: {}", args.out, ec.message()));
-  }
+  if (auto written =
+          WriteFileAtomically(args.out, cal::LayoutToml(*result, header), "the layout file");
+      !written)
+    return fail(kExitFailure, written.error().message());
   fmt::print("wrote {}\n", args.out);
   return kExitOk;
 }
@@ -236,6 +225,7 @@ void AddCalibrateLayoutCommand(CLI::App& calibrate, int& exit_code) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--synthetic-truth", args->synthetic_truth,
                   "synthetic: the layout the rendered object really has (default: the nominal)");
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunCalibrateLayout(*args); });
 }
 

@@ -36,6 +36,7 @@ struct DemoArgs {
   std::string config;  // installation.toml; empty: the embedded default
   bool headless = false;
   bool no_drive = false;  // the can rests where it is put (no simulated prop drive)
+  bool force = false;     // replace existing outputs
 };
 
 int RunDemo(const DemoArgs& args) {
@@ -47,7 +48,7 @@ int RunDemo(const DemoArgs& args) {
                                       {"--record", args.record},
                                       {"--screenshot", args.screenshot},
                                       {"--frame", args.frame}};
-  if (auto ok = CheckOutputFiles(outputs_asked); !ok)
+  if (auto ok = CheckOutputFiles(outputs_asked, args.force); !ok)
     return fail(kExitBadInput, ok.error().message());
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
@@ -89,7 +90,7 @@ int RunDemo(const DemoArgs& args) {
   }
   auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
-  std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
+  std::optional<TrackRecorder>& recorder = outputs->recorder;
   std::optional<PartialFile>& state_log = outputs->state_log;
 
   tr::Tracker tracker(def);
@@ -107,7 +108,7 @@ int RunDemo(const DemoArgs& args) {
                  .can_edge_m = inst->sim.world.can_size_m,
                  .window = window ? &*window : nullptr,
                  .window_shown = window && !args.headless,
-                 .recorder = recorder ? &*recorder : nullptr,
+                 .recorder = recorder ? &recorder->writer() : nullptr,
                  .state_log = state_log ? &state_log->stream() : nullptr,
                  .before_frame =
                      [&](std::int64_t frame) {
@@ -127,10 +128,8 @@ int RunDemo(const DemoArgs& args) {
                        if (drive) drive->Command(out);
                      }});
   auto ran = loop.Run();
-  if (state_log) {
-    if (auto committed = state_log->Commit(); !committed)
-      return fail(kExitFailure, committed.error().message());
-  }
+  if (auto committed = outputs->Commit(); !committed)
+    return fail(kExitFailure, committed.error().message());
   if (!ran) return fail(kExitFailure, ran.error().message());
   if (!args.screenshot.empty()) {
     if (auto saved = window->SaveScreenshot(args.screenshot); !saved)
@@ -184,6 +183,7 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-drive", args->no_drive,
                 "Without the simulated prop drive: the can stays where it is put");
   AddConfigOption(*cmd, args->config);
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });
 }
 

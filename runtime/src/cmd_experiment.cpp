@@ -27,6 +27,7 @@ struct ExperimentArgs {
   std::uint64_t seed = 0;
   std::string data_dir;
   bool no_sheets = false;
+  bool force = false;  // replace existing outputs in the folder
 };
 
 std::filesystem::path DataDir(const std::string& data) {
@@ -160,13 +161,18 @@ int RunForces(const ExperimentArgs& args) {
   auto settings = LoadWindowSettings(data_dir / "window.toml");
   if (!settings) return fail(kExitBadInput, settings.error().message());
   const std::filesystem::path dir = args.out_dir, logs = dir / "runs";
+  const std::vector<Condition> grid = ExperimentGrid(*def, args.doubles);
+  // An earlier experiment's files (its contact sheets are named after its own patterns).
+  std::vector<std::string> outputs = {"runs.csv", "patterns.md", "summary.json"};
+  for (const Condition& c : grid) outputs.push_back("runs/" + c.id + ".jsonl");
+  if (auto ok = CheckOutputFolder("--out", dir, outputs, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   std::error_code ec;
   std::filesystem::create_directories(logs, ec);
   if (ec)
     return fail(kExitBadInput,
                 fmt::format("{}: cannot create the folder: {}", logs.string(), ec.message()));
 
-  const std::vector<Condition> grid = ExperimentGrid(*def, args.doubles);
   std::map<std::string, std::string> single_pattern;  // first force's id -> its pattern
   struct PatternInfo {
     int count = 0;
@@ -304,6 +310,9 @@ int RunObserve(const ExperimentArgs& args) {
   auto def = LoadExperimentDef(data_dir / "experiment.toml");
   if (!def) return fail(kExitBadInput, def.error().message());
   const std::filesystem::path dir = args.out_dir;
+  const std::string report_name[] = {"observe.json"};
+  if (auto ok = CheckOutputFolder("--runs", dir, report_name, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   struct Trial {
     Force force;
     std::vector<double> x;
@@ -410,11 +419,13 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
                      "Jitter the Kobito's start with this seed (0: exactly as written)");
   forces->add_option("--data", args->data_dir, "Data folder (default: config/default)");
   forces->add_flag("--no-sheets", args->no_sheets, "Skip the contact sheets (no display needed)");
+  AddForceOption(*forces, args->force);
   forces->callback([args, &exit_code] { exit_code = RunForces(*args); });
   CLI::App* observe = group->add_subcommand(
       "observe", "Guess each force of the paper's 5.2 subset back from its run's state log");
   observe->add_option("--runs", args->out_dir, "The folder `experiment forces` wrote")->required();
   observe->add_option("--data", args->data_dir, "Data folder (default: config/default)");
+  AddForceOption(*observe, args->force);
   observe->callback([args, &exit_code] { exit_code = RunObserve(*args); });
 }
 

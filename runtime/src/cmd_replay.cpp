@@ -27,6 +27,7 @@ struct ReplayArgs {
   std::string config;
   bool headless = false;
   int frames_every = 0;
+  bool force = false;  // replace existing outputs in the folder
 };
 
 std::string Percentiles(const TimingStats& t, Stage s) {
@@ -86,6 +87,13 @@ int RunReplay(const ReplayArgs& args) {
     return fail(
         kExitBadInput,
         fmt::format("{}: no frames to replay (the track holds only its header)", args.track));
+  // What goes into the folder: the state log, the summary and the kept frames.
+  std::vector<std::string> outputs = {"state.jsonl", "summary.json"};
+  if (args.frames_every > 0)
+    for (size_t i = 0; i < track->frames.size(); i += size_t(args.frames_every))
+      outputs.push_back(fmt::format("frames/{:06}.png", track->frames[i].frame));
+  if (auto ok = CheckOutputFolder("--out", args.out_dir, outputs, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   auto recorded = tr::WithRecordedModels(inst->tracking, track->header);
   if (!recorded) return fail(kExitBadInput, recorded.error().message());
   auto pipeline = Pipeline::Create(inst->sim);
@@ -167,6 +175,7 @@ void AddReplayCommand(CLI::App& app, int& exit_code) {
                   "--headless)")
       ->check(CLI::PositiveNumber);
   AddConfigOption(*cmd, args->config);
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunReplay(*args); });
 }
 

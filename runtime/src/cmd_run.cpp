@@ -31,6 +31,7 @@ struct RunArgs {
   std::string record;  // tag track
   bool headless = false;
   bool no_drive = false;  // visual-only: do not look for the prop drive
+  bool force = false;     // replace existing outputs
 };
 
 int RunRun(const RunArgs& args) {
@@ -39,7 +40,7 @@ int RunRun(const RunArgs& args) {
     return code;
   };
   const OutputFile outputs_asked[] = {{"--out", args.out}, {"--record", args.record}};
-  if (auto ok = CheckOutputFiles(outputs_asked); !ok)
+  if (auto ok = CheckOutputFiles(outputs_asked, args.force); !ok)
     return fail(kExitBadInput, ok.error().message());
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
@@ -89,7 +90,7 @@ int RunRun(const RunArgs& args) {
   }
   auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
-  std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
+  std::optional<TrackRecorder>& recorder = outputs->recorder;
   std::optional<PartialFile>& state_log = outputs->state_log;
 
   std::unique_ptr<PropLoop> prop;
@@ -118,17 +119,15 @@ int RunRun(const RunArgs& args) {
                  .can_edge_m = inst->sim.world.can_size_m,
                  .window = window ? &*window : nullptr,
                  .window_shown = window.has_value(),
-                 .recorder = recorder ? &*recorder : nullptr,
+                 .recorder = recorder ? &recorder->writer() : nullptr,
                  .state_log = state_log ? &state_log->stream() : nullptr,
                  .after_step = [&](const tr::TrackOutput& out) {
                    if (prop) prop->Command(out, SteadyNowNs());
                  }});
   auto ran = loop.Run();
-  if (state_log) {
-    if (auto committed = state_log->Commit(); !committed) {
-      log->Error("{}", committed.error().message());
-      return kExitFailure;
-    }
+  if (auto committed = outputs->Commit(); !committed) {
+    log->Error("{}", committed.error().message());
+    return kExitFailure;
   }
   if (!ran) {
     log->Error("{}", ran.error().message());
@@ -155,6 +154,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--headless", args->headless, "No window (tracking, sim and animation only)");
   cmd->add_flag("--no-drive", args->no_drive,
                 "Visual-only: do not look for the prop drive (prop_drive.toml)");
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunRun(*args); });
 }
 

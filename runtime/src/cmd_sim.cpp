@@ -27,9 +27,15 @@ struct SimArgs {
   int count = 0;
   std::uint64_t seed = 0;
   std::string data_dir;
+  bool force = false;  // replace an existing state log
 };
 
 int RunSim(const SimArgs& args) {
+  const OutputFile outputs[] = {{"--out", args.out}};
+  if (auto ok = CheckOutputFiles(outputs, args.force); !ok) {
+    fmt::print(stderr, "kobito sim: {}\n", ok.error().message());
+    return kExitBadInput;
+  }
   auto data =
       LoadSimData(args.data_dir.empty() ? DefaultDataDir() : std::filesystem::path(args.data_dir));
   if (!data) {
@@ -117,6 +123,7 @@ void AddSimCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--data", args->data_dir, "Data folder (default: config/default)");
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });
 }
 

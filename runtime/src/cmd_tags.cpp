@@ -11,6 +11,7 @@
 #include "kobito/calibration/tag_sheet.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/partial_file.hpp"
 
 namespace kobito::runtime {
 namespace {
@@ -24,6 +25,7 @@ struct TagsArgs {
   std::string page = "a4";
   std::string layout;  // can, table: the layout file (default: the data folder's)
   std::string board;   // board, chessboard: board.toml (default: the data folder's)
+  bool force = false;  // replace existing sheets in the folder
 };
 
 int RunTagsPrint(const TagsArgs& args) {
@@ -69,6 +71,13 @@ int RunTagsPrint(const TagsArgs& args) {
     summary = cal::DescribeBoard(*board, kind);
   }
 
+  auto png_name = [&](size_t i) {
+    return sheets.size() == 1 ? name + ".png" : fmt::format("{}_{}.png", name, i + 1);
+  };
+  std::vector<std::string> outputs = {name + ".pdf", source.filename().string()};
+  for (size_t i = 0; i < sheets.size(); ++i) outputs.push_back(png_name(i));
+  if (auto ok = CheckOutputFolder("--out", args.out, outputs, args.force); !ok)
+    return fail(ok.error().message());
   const std::filesystem::path dir = args.out;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -84,9 +93,7 @@ int RunTagsPrint(const TagsArgs& args) {
   for (size_t i = 0; i < sheets.size(); ++i) {
     auto png = cal::EncodePng(cal::RenderSheet(sheets[i], args.dpi), args.dpi);
     if (!png) return fail(png.error().message());
-    const std::string file =
-        sheets.size() == 1 ? name + ".png" : fmt::format("{}_{}.png", name, i + 1);
-    auto w = write(dir / file,
+    auto w = write(dir / png_name(i),
                    std::string_view(reinterpret_cast<const char*>(png->data()), png->size()));
     if (!w) return fail(w.error().message());
   }
@@ -129,6 +136,7 @@ void AddTagsCommand(CLI::App& app, int& exit_code) {
   print->add_option("--board-file", args->board,
                     "board, chessboard: the board file (default: the data folder's "
                     "calibration/board.toml)");
+  AddForceOption(*print, args->force);
   print->callback([args, &exit_code] { exit_code = RunTagsPrint(*args); });
 }
 

@@ -70,6 +70,14 @@ inline void AddConfigOption(CLI::App& cmd, std::string& config) {
                  "Installation config (default: the embedded config/default/installation.toml)");
 }
 
+// --force of every command that writes files (README "Commands"): without it an existing output
+// is refused before any work (CheckOutputFiles); with it, it is replaced atomically.
+inline void AddForceOption(CLI::App& cmd, bool& force) {
+  cmd.add_flag("--force", force,
+               "Replace existing output files (each is written beside it as .partial, then renamed "
+               "over it); without --force an existing output is refused");
+}
+
 // What the commands that track without an installation (track, calibrate layout) load: the data
 // folder's world and a tracking config (`config`; empty: the data folder's tracking/tracking.toml).
 struct TrackingConfig {

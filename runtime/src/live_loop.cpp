@@ -39,12 +39,31 @@ double Seconds(StampNs ns) { return double(ns) * 1e-9; }
 
 }  // namespace
 
+Result<TrackRecorder> TrackRecorder::Create(const std::filesystem::path& file,
+                                            const tr::TagTrackHeader& header) {
+  auto partial = PartialFile::Create(file, "the tag track");
+  if (!partial) return std::unexpected(partial.error());
+  TrackRecorder r;
+  r.file_ = std::make_unique<PartialFile>(std::move(*partial));
+  auto writer = tr::TagTrackWriter::Create(r.file_->stream(), file, header);
+  if (!writer) return std::unexpected(writer.error());
+  r.writer_.emplace(std::move(*writer));
+  return r;
+}
+
+Result<void> LoopOutputs::Commit() {
+  Result<void> track = recorder ? recorder->Commit() : Result<void>{};
+  if (state_log)
+    if (auto committed = state_log->Commit(); !committed) return committed;
+  return track;
+}
+
 Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
                                     const std::string& state_log_file, const tr::TrackingDef& def,
                                     const sim::World& world) {
   LoopOutputs outputs;
   if (!record_file.empty()) {
-    auto created = tr::TagTrackWriter::Create(record_file, tr::HeaderFor(def));
+    auto created = TrackRecorder::Create(record_file, tr::HeaderFor(def));
     if (!created) return std::unexpected(created.error());
     outputs.recorder = std::move(*created);
   }
@@ -92,7 +111,7 @@ DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr
 }
 
 LiveLoop::LiveLoop(LiveLoopSettings settings, LiveLoopParts parts)
-    : settings_(std::move(settings)), parts_(std::move(parts)) {}
+    : settings_(std::move(settings)), parts_(std::move(parts)), repeated_(parts_.tracker->def()) {}
 
 Result<LiveLoopResult> LiveLoop::Run() {
   Logger& log = *parts_.log;
@@ -164,6 +183,7 @@ Result<LiveLoopResult> LiveLoop::Run() {
     const StampNs tracked_ns = SteadyNowNs();
     timing_[Stage::kDetect] = detect_ns;
     timing_[Stage::kTrack] = tracked_ns - now - detect_ns;
+    repeated_.Observe(found, frame.index, log);
     if (parts_.recorder) {
       auto appended = parts_.recorder->Append({.frame = frame.index,
                                                .stamp_ns = frame.stamp_ns,

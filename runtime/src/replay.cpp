@@ -18,6 +18,7 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
   tr::Tracker tracker(def);
   FrameTiming timing;
   ResetReporter resets;
+  RepeatedTagReporter repeated(def);
   DrawScratch scratch;
   tr::GrayImage background;
   const StampNs start_ns = SteadyNowNs();
@@ -30,7 +31,10 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
     pipeline.Step(out, options.state_log, &timing);
     const StampNs poses_ns = SteadyNowNs();
     timing[Stage::kPosesReady] = poses_ns - in_ns;
-    if (options.log) resets.Observe(pipeline, *options.log, poses_ns);
+    if (options.log) {
+      repeated.Observe(f.detections, f.frame, *options.log);
+      resets.Observe(pipeline, *options.log, poses_ns);
+    }
 
     const bool png = options.frames_every > 0 && result.frames % options.frames_every == 0;
     if (options.window && out.camera_known && (options.window_shown || png)) {

@@ -95,5 +95,7 @@ Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def);
 // table through this.
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section);
+// Whether the TOML file `file` (if it can be read) has a [name] table or one of its subtables.
+bool HasSiteSection(const std::filesystem::path& file, std::string_view name);
 
 }  // namespace kobito::calibration

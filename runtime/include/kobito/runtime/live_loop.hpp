@@ -2,7 +2,8 @@
 // V4L2 camera), shared/DESIGN.md "One frame, end to end". Per frame:
 //   1. before_frame: the demo moves its world (what the synthetic camera films)
 //   2. the source delivers a frame, stamped with its exposure
-//   3. TrackFrame: tag detection where the tracker plans, object poses, the prop state
+//   3. TrackFrame: tag detection where the tracker plans, object poses, the prop state (a layout
+//      tag seen twice in a frame is warned about, tag_reporter.hpp)
 //   4. the tag track record (--record)
 //   5. Pipeline::Step: the world ticks up to the frame's stamp, every Kobito is animated
 //   6. after_step: the prop drive takes the coupling's target (prop_loop.hpp)
@@ -14,6 +15,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -24,6 +26,7 @@
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/tag_reporter.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
@@ -66,11 +69,27 @@ struct LiveLoopParts {
   std::function<void(const tracking::TrackOutput& out)> after_step = {};
 };
 
+// A tag track (--record) written to TRACK.partial, each frame's record flushed whole; Commit()
+// renames it over TRACK (docs/tag-track-format.md).
+class TrackRecorder {
+ public:
+  static Result<TrackRecorder> Create(const std::filesystem::path& file,
+                                      const tracking::TagTrackHeader& header);
+  tracking::TagTrackWriter& writer() { return *writer_; }
+  Result<void> Commit() { return file_->Commit(); }
+
+ private:
+  std::unique_ptr<PartialFile> file_;  // where writer_ writes: it must not move
+  std::optional<tracking::TagTrackWriter> writer_;
+};
+
 // The loop's optional outputs, written while it runs: the tag track (--record) and the state log
-// (--out, committed by the caller when the run ends).
+// (--out), both committed by the caller when the run ends.
 struct LoopOutputs {
-  std::optional<tracking::TagTrackWriter> recorder;
+  std::optional<TrackRecorder> recorder;
   std::optional<PartialFile> state_log;
+  // Commits both; the track also after a failed run (its records are whole).
+  Result<void> Commit();
 };
 // Opens the outputs asked for (an empty path: not written); the state log gets its header line.
 Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
@@ -113,6 +132,7 @@ class LiveLoop {
   FrameTiming timing_;
   TimingStats total_, interval_;
   ResetReporter resets_;
+  RepeatedTagReporter repeated_;
   DrawScratch draw_;
 };
 

@@ -43,9 +43,15 @@ struct OutputFile {
 };
 
 // Checks before any work that every output can be written where the user asked: its folder
-// exists, it is not itself a folder, and no two options name the same file (the later would
-// replace the earlier). Errors name the option and the path.
-Result<void> CheckOutputFiles(std::span<const OutputFile> outputs);
+// exists, it is not itself a folder, no two options name the same file (the later would replace
+// the earlier), and it does not exist yet unless `force` (README "Commands": an existing output is
+// refused without --force; with it, it is replaced through a PartialFile). Errors name the option
+// and the path.
+Result<void> CheckOutputFiles(std::span<const OutputFile> outputs, bool force);
+// The same for the files `names` a command writes into `folder` (the folder `option` names,
+// created if missing): each one that exists is refused unless `force`.
+Result<void> CheckOutputFolder(std::string_view option, const std::filesystem::path& folder,
+                               std::span<const std::string> names, bool force);
 
 // Writes `text` to `target` through a PartialFile.
 Result<void> WriteFileAtomically(const std::filesystem::path& target, std::string_view text,

@@ -17,7 +17,7 @@ namespace kobito::runtime {
 
 struct ReplayOptions {
   std::ostream* state_log = nullptr;  // the state log's tick lines
-  Logger* log = nullptr;              // resets after blow-ups
+  Logger* log = nullptr;              // resets after blow-ups, layout tags seen twice
   double can_edge_m = 0.08;
   // Drawing: a track holds no images, so the background is the synthetic scene rendered from the
   // tracked camera and can poses. Frames before the camera's pose is known are not drawn.
