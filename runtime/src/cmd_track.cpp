@@ -1,6 +1,7 @@
 // `kobito track`: the tracker on a camera, a video or image folder, the synthetic scene or a
-// recorded tag track; writes the pose log (shared/DESIGN.md), optionally records a tag track,
-// and prints per-second rates, tag counts and reprojection errors.
+// recorded tag track; writes the pose log (shared/DESIGN.md), optionally records a tag track and
+// the detection log (docs/tracking.md), and prints per-second rates, tag counts and reprojection
+// errors.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,7 +15,11 @@
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/frame_timing.hpp"
+#include "kobito/runtime/live_loop.hpp"
+#include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/tag_reporter.hpp"
+#include "kobito/tracking/detection_log.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/pose_log.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -34,31 +39,40 @@ struct TrackArgs {
   std::string config;
   std::string record;
   std::string out;
-  int frames = 0;  // 0: until the source ends
+  std::string detections;  // the detection log; "-": stdout
+  int frames = 0;          // 0: until the source ends
+  bool force = false;      // replace existing outputs
 };
 
 // Ctrl-C ends a live run like the end of the source: the pose log is completed and renamed.
 volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void OnInterrupt(int) { g_interrupted = 1; }
 
-// Per-second figures for the console.
+// Per-second figures for the console. A held static camera pose (re-measured only on full-frame
+// passes) shows as "table held", with the tags of the checks since it is held if there were any.
 struct Second {
   int frames = 0, table_frames = 0, can_frames = 0, tracked = 0;
   double table_tags = 0, table_err = 0, can_tags = 0, can_err = 0;
+  bool held = false;  // at the last frame
 
   void Add(const tr::TrackOutput& out) {
     ++frames;
     tracked += out.prop.tracked ? 1 : 0;
+    if (out.camera_held != held) table_frames = 0, table_tags = table_err = 0;  // since then
+    held = out.camera_held;
     if (out.table) ++table_frames, table_tags += out.table->tags, table_err += out.table->err_px;
     if (out.can) ++can_frames, can_tags += out.can->tags, can_err += out.can->err_px;
   }
   std::string Line(double wall_s, double elapsed_s) const {
     auto mean = [](double sum, int n) { return n ? sum / n : 0.0; };
+    const std::string tags = fmt::format("{:4.1f} tags, {:.2f} px", mean(table_tags, table_frames),
+                                         mean(table_err, table_frames));
+    const std::string table = !held              ? tags
+                              : table_frames > 0 ? "held, checked: " + tags
+                                                 : std::string("held");
     return fmt::format(
-        "{:6.1f} s: {:5.1f} frames/s | table {:4.1f} tags, {:.2f} px | can {:4.1f} tags, "
-        "{:.2f} px, tracked {:3.0f}%",
-        elapsed_s, frames / wall_s, mean(table_tags, table_frames), mean(table_err, table_frames),
-        mean(can_tags, can_frames), mean(can_err, can_frames),
+        "{:6.1f} s: {:5.1f} frames/s | table {} | can {:4.1f} tags, {:.2f} px, tracked {:3.0f}%",
+        elapsed_s, frames / wall_s, table, mean(can_tags, can_frames), mean(can_err, can_frames),
         100.0 * tracked / std::max(frames, 1));
   }
 };
@@ -68,8 +82,14 @@ int RunTrack(const TrackArgs& args) {
     fmt::print(stderr, "kobito track: {}\n", what);
     return code;
   };
-  const OutputFile outputs[] = {{"--out", args.out}, {"--record", args.record}};
-  if (auto ok = CheckOutputFiles(outputs); !ok) return fail(kExitBadInput, ok.error().message());
+  const bool detections_to_stdout = args.detections == "-";
+  const OutputFile outputs[] = {{"--out", args.out},
+                                {"--record", args.record},
+                                {"--detections", detections_to_stdout ? "" : args.detections}};
+  if (auto ok = CheckOutputFiles(outputs, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
+  // With the detection log on stdout, the console's lines go to stderr.
+  std::FILE* console = detections_to_stdout ? stderr : stdout;
   auto loaded = LoadTrackingConfig(args.config);
   if (!loaded) return fail(kExitBadInput, loaded.error().message());
   const std::filesystem::path& config = loaded->file;
@@ -112,22 +132,30 @@ int RunTrack(const TrackArgs& args) {
                             s));
   }
 
-  std::optional<tr::TagTrackWriter> writer;
+  std::optional<TrackRecorder> recorder;
   if (!args.record.empty()) {
-    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(def));
+    auto created = TrackRecorder::Create(args.record, tr::HeaderFor(def));
     if (!created) return fail(kExitBadInput, created.error().message());
-    writer = std::move(*created);
+    recorder = std::move(*created);
   }
-  std::optional<PartialFile> log;
+  std::optional<PartialFile> log, detections_file;
   if (!args.out.empty()) {
     auto created = PartialFile::Create(args.out, "the pose log");
     if (!created) return fail(kExitBadInput, created.error().message());
     log.emplace(std::move(*created));
   }
+  if (!args.detections.empty() && !detections_to_stdout) {
+    auto created = PartialFile::Create(args.detections, "the detection log");
+    if (!created) return fail(kExitBadInput, created.error().message());
+    detections_file.emplace(std::move(*created));
+  }
+  std::FILE* detections_out = detections_to_stdout ? stdout : nullptr;
 
   auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
   tr::Tracker tracker(def);
+  Logger console_log;  // warnings: a layout tag seen twice in a frame
+  RepeatedTagReporter repeated(def);
   tr::Frame frame;
   std::vector<tr::TagDetection> found;
   std::optional<StampNs> first_stamp;
@@ -137,8 +165,20 @@ int RunTrack(const TrackArgs& args) {
   int done = 0;
   std::vector<double> truth_err_mm;
 
-  auto emit = [&](const tr::TrackOutput& out, const std::optional<tr::SceneTruth>& truth) {
+  // The detection log's line of a frame and the regions of its pass, if known.
+  const bool detection_log = detections_file || detections_out;
+  auto log_detections = [&](const tr::TagTrackFrame& f,
+                            std::optional<std::span<const tr::PixelRect>> regions) {
+    if (!first_stamp) first_stamp = f.stamp_ns;
+    const std::string line =
+        tr::DetectionLogLine(f, double(f.stamp_ns - *first_stamp) * 1e-9, regions);
+    if (detections_file) detections_file->stream() << line << '\n';
+    if (detections_out) fmt::print(detections_out, "{}\n", line);
+  };
+  auto emit = [&](const tr::TrackOutput& out, std::span<const tr::TagDetection> detections,
+                  const std::optional<tr::SceneTruth>& truth) {
     if (!first_stamp) first_stamp = out.stamp_ns;
+    repeated.Observe(detections, out.frame, console_log);
     if (log)
       log->stream() << tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth)
                     << '\n';
@@ -150,9 +190,9 @@ int RunTrack(const TrackArgs& args) {
     const auto now = std::chrono::steady_clock::now();
     const double wall_s = std::chrono::duration<double>(now - second_start).count();
     if (wall_s >= 1.0) {
-      fmt::print("{}\n",
+      fmt::print(console, "{}\n",
                  second.Line(wall_s, std::chrono::duration<double>(now - wall_start).count()));
-      std::fflush(stdout);
+      std::fflush(console);
       second = {};
       second_start = now;
     }
@@ -160,24 +200,41 @@ int RunTrack(const TrackArgs& args) {
 
   g_interrupted = 0;
   std::signal(SIGINT, OnInterrupt);
+  // A failed run keeps the tag track recorded so far (its records are whole).
+  auto failed = [&](const std::string& what) {
+    if (recorder) (void)recorder->Commit();
+    return fail(kExitFailure, what);
+  };
   if (replay) {
     for (const tr::TagTrackFrame& f : replay->frames) {
       if (frames > 0 && done >= frames) break;
-      emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), std::nullopt);
+      if (detection_log) {
+        // The track holds no regions: those the replaying tracker plans are the live run's when
+        // it plans the pass the track recorded (the same tracking settings).
+        const tr::DetectionPlan plan = tracker.Plan();
+        log_detections(f, plan.full_frame
+                              ? std::nullopt
+                              : std::optional<std::span<const tr::PixelRect>>(plan.regions));
+      }
+      emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), f.detections,
+           std::nullopt);
     }
   } else {
     while ((frames == 0 || done < frames) && !g_interrupted) {
       auto status = source->Next(frame);
-      if (!status) return fail(kExitFailure, status.error().message());
+      if (!status) return failed(status.error().message());
       if (*status == tr::SourceStatus::kEnd) break;
       if (*status == tr::SourceStatus::kWaiting) continue;
+      const tr::DetectionPlan plan = detection_log ? tracker.Plan() : tr::DetectionPlan{};
       const tr::TrackOutput& out = tr::TrackFrame(*detector, tracker, frame, found);
-      if (writer) {
-        auto appended = writer->Append({frame.index, frame.stamp_ns, frame.image.width,
-                                        frame.image.height, out.full_frame, found});
-        if (!appended) return fail(kExitFailure, appended.error().message());
+      const tr::TagTrackFrame recorded{frame.index,        frame.stamp_ns, frame.image.width,
+                                       frame.image.height, out.full_frame, found};
+      if (recorder) {
+        if (auto appended = recorder->writer().Append(recorded); !appended)
+          return failed(appended.error().message());
       }
-      emit(out, source->truth());
+      if (detection_log) log_detections(recorded, plan.regions);  // TrackFrame's plan
+      emit(out, found, source->truth());
     }
   }
 
@@ -185,20 +242,24 @@ int RunTrack(const TrackArgs& args) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double last_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - second_start).count();
-  if (second.frames > 0) fmt::print("{}\n", second.Line(std::max(last_s, 1e-9), wall_s));
-  fmt::print("{} frames in {:.1f} s ({:.1f} frames/s)\n", done, wall_s,
+  if (second.frames > 0) fmt::print(console, "{}\n", second.Line(std::max(last_s, 1e-9), wall_s));
+  fmt::print(console, "{} frames in {:.1f} s ({:.1f} frames/s)\n", done, wall_s,
              done / std::max(wall_s, 1e-9));
   if (!truth_err_mm.empty()) {
     std::ranges::sort(truth_err_mm);
     fmt::print(
+        console,
         "can vs ground truth: {} frames measured, position error median {:.3f} mm, p95 {:.3f} mm\n",
         truth_err_mm.size(), truth_err_mm[truth_err_mm.size() / 2],
         truth_err_mm[std::min(truth_err_mm.size() - 1, truth_err_mm.size() * 95 / 100)]);
   }
-  if (log) {
-    if (auto committed = log->Commit(); !committed)
+  for (std::optional<PartialFile>* file : {&log, &detections_file})
+    if (*file)
+      if (auto committed = (*file)->Commit(); !committed)
+        return failed(committed.error().message());
+  if (recorder)
+    if (auto committed = recorder->Commit(); !committed)
       return fail(kExitFailure, committed.error().message());
-  }
   return kExitOk;
 }
 
@@ -212,13 +273,16 @@ void AddTrackCommand(CLI::App& app, int& exit_code) {
       ->required();
   cmd->add_option("--config", args->config,
                   "tracking.toml (default: the data folder's tracking/tracking.toml)");
-  cmd->add_option("--record", args->record,
-                  "record a tag track to this new file (never overwritten)");
+  cmd->add_option("--record", args->record, "record a tag track to this file");
   cmd->add_option("--out", args->out, "write the pose log (JSON Lines) here");
+  cmd->add_option("--detections", args->detections,
+                  "write every frame's tag detections (JSON Lines) here; - for stdout (the "
+                  "console's lines then go to stderr)");
   cmd->add_option("--frames", args->frames,
                   fmt::format("stop after N frames (default: the source's end; synthetic: {})",
                               kSyntheticDefaultFrames))
       ->check(CLI::NonNegativeNumber);
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunTrack(*args); });
 }
 

@@ -8,7 +8,7 @@ kobito_fuzz(tag_track_fuzz SOURCES tag_track_fuzz.cpp LIBS kobito::tracking
 
 kobito_bench(tracking_bench SOURCES tracking_bench.cpp LIBS kobito::tracking)
 
-kobito_test(tracking_cli_tests LABEL integration SOURCES track_cli_test.cpp LIBS kobito::config)
+kobito_test(tracking_cli_tests LABEL integration SOURCES track_cli_test.cpp LIBS kobito::tracking)
 target_compile_definitions(tracking_cli_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(tracking_cli_tests kobito)
 

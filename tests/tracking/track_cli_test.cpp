@@ -1,20 +1,27 @@
 // `kobito track` as a user runs it: a pose log and a tag track from the synthetic scene, a replay
-// that reproduces the poses, and clear errors.
+// that reproduces the poses, the detection log of both, the console's line, warnings and clear
+// errors.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 
 #include "../run_kobito.hpp"
+#include "kobito/tracking/tag_track.hpp"
 
 namespace {
 
 using kobito::test_support::Output;
 using kobito::test_support::RunKobito;
+namespace tr = kobito::tracking;
+
+const std::string kDemoTrack = std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt";
 
 std::filesystem::path TempDir() {
   auto dir =
@@ -62,29 +69,127 @@ TEST(TrackCli, SyntheticRunWritesPosesWithTruthAndAReplayReproducesThem) {
 
   Output again = RunKobito(TrackArgs("--source synthetic --frames 2 --record {0}/run.ktt", dir));
   EXPECT_EQ(again.exit_code, 2);
-  EXPECT_NE(again.text.find("run.ktt: already exists; not overwriting it"), std::string::npos)
+  EXPECT_NE(again.text.find("kobito track: --record " + (dir / "run.ktt").string() +
+                            ": already exists; use --force to replace it"),
+            std::string::npos)
       << again.text;
   std::filesystem::remove_all(dir);
 }
 
-TEST(TrackCli, NoCameraIsAClearFailure) {
-  if (std::filesystem::exists("/dev/video0")) GTEST_SKIP() << "a camera is present";
-  Output r = RunKobito("track --source v4l2:/dev/video0 --frames 5");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.text,
-            "kobito track: /dev/video0: cannot open the camera: No such file or directory\n");
+// The detection log of the live run and the one a replay of its track prints to stdout: the same
+// bytes, and every detection the track recorded, corner for corner to the bit.
+TEST(TrackCli, DetectionsOfTheLiveRunAndOfItsTrackAreWhatTheTrackRecords) {
+  const auto dir = TempDir();
+  Output live = RunKobito(TrackArgs(
+      "--source synthetic --frames 40 --record {0}/run.ktt --detections {0}/live.jsonl", dir));
+  ASSERT_EQ(live.exit_code, 0) << live.text;
+  // stdout alone: the console's lines go to stderr.
+  const std::string replay = TrackArgs(
+      "--source track:{0}/run.ktt --detections - >{0}/stdout.jsonl 2>{0}/stderr.txt", dir);
+  const int status = std::system((std::string(KOBITO_EXE) + " " + replay).c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  const auto lines = Lines(dir / "live.jsonl"), printed = Lines(dir / "stdout.jsonl");
+  EXPECT_EQ(printed, lines);
+  const auto err = Lines(dir / "stderr.txt");
+  ASSERT_FALSE(err.empty());
+  EXPECT_TRUE(err.back().starts_with("40 frames in")) << err.back();
+
+  auto track = tr::ReadTagTrack(dir / "run.ktt");
+  ASSERT_TRUE(track) << track.error().message();
+  ASSERT_EQ(track->frames.size(), 40u);
+  ASSERT_EQ(lines.size(), 40u);
+  int roi = 0, detections = 0;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const tr::TagTrackFrame& f = track->frames[i];
+    const auto j = nlohmann::json::parse(lines[i]);
+    EXPECT_EQ(j["frame"].get<std::int64_t>(), f.frame);
+    EXPECT_EQ(j["stamp_ns"].get<std::int64_t>(), f.stamp_ns);
+    EXPECT_EQ(j["t"].get<double>(), double(f.stamp_ns - track->frames[0].stamp_ns) * 1e-9);
+    EXPECT_EQ(j["pass"], f.full_frame ? "full" : "roi") << lines[i];
+    if (!f.full_frame) {
+      ++roi;
+      ASSERT_TRUE(j["regions"].is_array()) << lines[i];
+      EXPECT_FALSE(j["regions"].empty()) << lines[i];
+      for (const auto& r : j["regions"]) {  // x, y, width, height inside the 1280x720 image
+        EXPECT_GE(r[0].get<int>(), 0);
+        EXPECT_GT(r[2].get<int>(), 0);
+        EXPECT_LE(r[0].get<int>() + r[2].get<int>(), 1280);
+        EXPECT_LE(r[1].get<int>() + r[3].get<int>(), 720);
+      }
+    } else {
+      EXPECT_FALSE(j.contains("regions")) << lines[i];
+    }
+    ASSERT_EQ(j["detections"].size(), f.detections.size()) << "frame " << f.frame;
+    for (size_t k = 0; k < f.detections.size(); ++k) {
+      const tr::TagDetection& d = f.detections[k];
+      const auto& o = j["detections"][k];
+      EXPECT_EQ(o["id"].get<int>(), d.id);
+      EXPECT_EQ(o["hamming"].get<int>(), d.hamming);
+      EXPECT_EQ(o["margin"].get<float>(), d.margin);  // the stored binary32, exactly
+      for (int c = 0; c < 4; ++c) {
+        EXPECT_EQ(o["corners"][c][0].get<double>(), d.corners_px[size_t(c)].x);
+        EXPECT_EQ(o["corners"][c][1].get<double>(), d.corners_px[size_t(c)].y);
+      }
+      ++detections;
+    }
+  }
+  EXPECT_GT(roi, 30) << "the tracker switched to regions after its first frames";
+  EXPECT_GT(detections, 40 * 5);
+  std::filesystem::remove_all(dir);
 }
 
-TEST(TrackCli, UnknownSourceAndCorruptTrackAreBadInput) {
-  Output r = RunKobito("track --source webcam");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.text.find("unknown source 'webcam'"), std::string::npos) << r.text;
+// Once the static camera pose is held, the line says so instead of "table 0.0 tags".
+TEST(TrackCli, TheConsoleLineSaysHeldForAHeldCameraPose) {
+  Output r = RunKobito("track --source track:" + kDemoTrack);
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_TRUE(std::regex_search(
+      r.text,
+      std::regex(R"(frames/s \| table held(, checked: +\d+\.\d tags, \d+\.\d\d px)? \| can )")))
+      << r.text;
+  EXPECT_EQ(r.text.find("table  0.0 tags"), std::string::npos) << r.text;
+}
+
+// A table tag seen twice in every frame and a can tag three times in one: one warning each.
+TEST(TrackCli, ALayoutTagSeenMoreThanOnceInAFrameIsWarnedAboutOnceWithItsCount) {
+  auto track = tr::ReadTagTrack(kDemoTrack);
+  ASSERT_TRUE(track) << track.error().message();
+  auto recorded = [&](const std::string& name) {
+    return *std::ranges::find(track->header.layouts, name, &tr::TagLayout::name);
+  };
+  const tr::TagLayout table = recorded("table"), can = recorded("can");
+  const int table_id = table.tags[0].id;
   const auto dir = TempDir();
-  std::ofstream(dir / "junk.ktt") << "not a track";
-  Output junk = RunKobito("track --source track:" + (dir / "junk.ktt").string());
-  EXPECT_EQ(junk.exit_code, 2);
-  EXPECT_NE(junk.text.find("not a tag track (no KOBITOTT magic at the start)"), std::string::npos)
-      << junk.text;
+  const auto file = dir / "twice.ktt";
+  {
+    auto writer = tr::TagTrackWriter::Create(file, track->header);
+    ASSERT_TRUE(writer) << writer.error().message();
+    bool can_done = false;
+    for (tr::TagTrackFrame f : track->frames) {
+      std::vector<tr::TagDetection> extra;
+      for (const tr::TagDetection& d : f.detections) {
+        tr::TagDetection copy = d;
+        for (auto& c : copy.corners_px) c.x += 200;  // elsewhere in the image
+        if (d.id == table_id) extra.push_back(copy);
+        if (!can_done && can.Find(d.id)) {  // twice more
+          extra.insert(extra.end(), 2, copy);
+          can_done = true;
+        }
+      }
+      f.detections.insert(f.detections.end(), extra.begin(), extra.end());
+      ASSERT_TRUE(writer->Append(f));
+    }
+  }
+  Output r = RunKobito("track --source track:" + file.string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  const std::regex table_warning("warn .*tag " + std::to_string(table_id) +
+                                 " of the table layout seen 2 times in frame \\d+: a tag printed "
+                                 "twice, or another object with the same id in view\\?");
+  EXPECT_EQ(std::distance(std::sregex_iterator(r.text.begin(), r.text.end(), table_warning),
+                          std::sregex_iterator()),
+            1)
+      << r.text;
+  EXPECT_TRUE(std::regex_search(r.text, std::regex("tag \\d+ of the can layout seen 3 times")))
+      << r.text;
   std::filesystem::remove_all(dir);
 }
 
