@@ -90,7 +90,8 @@ TEST_F(CalibrateLayoutCli, TagNeverSeenWithTheOthersIsRefusedAndNothingIsWritten
   });
   const auto out = dir_ / "can_tags.toml";
   std::ofstream(out) << "the technician's own file\n";
-  Output r = RunKobito(fmt::format("calibrate layout --object can --source {} --out {}",
+  // --force lets a good calibration replace it; this one is refused and leaves it alone.
+  Output r = RunKobito(fmt::format("calibrate layout --object can --source {} --force --out {}",
                                    track.string(), out.string()));
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_NE(r.text.find("kobito calibrate layout: can layout: tag 4 was seen in "),
@@ -132,7 +133,8 @@ TEST_F(CalibrateLayoutCli, UnknownObjectMissingSourceAndMissingFolderAreBadInput
   r = RunKobito(fmt::format("calibrate layout --object can --source synthetic --out {}",
                             (dir_ / "no" / "x.toml").string()));
   EXPECT_EQ(r.exit_code, 2) << r.text;
-  EXPECT_NE(r.text.find((dir_ / "no").string() + ": no such folder to write the layout to"),
+  EXPECT_NE(r.text.find("--out " + (dir_ / "no" / "x.toml").string() + ": no folder " +
+                        (dir_ / "no").string() + " to write into"),
             std::string::npos)
       << r.text;
 }

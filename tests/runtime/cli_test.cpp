@@ -22,7 +22,7 @@ using kobito::test_support::Temp;
 
 TEST(Cli, SimWritesTheStateLogAndASummary) {
   const auto out = Temp("push.jsonl");
-  Output r = RunKobito("sim --scenario push --seconds 2 --out " + out.string());
+  Output r = RunKobito("sim --scenario push --seconds 2 --force --out " + out.string());
   EXPECT_EQ(r.exit_code, 0) << r.text;
   EXPECT_NE(r.text.find("scenario push"), std::string::npos) << r.text;
   EXPECT_NE(r.text.find("kobito 0: walked"), std::string::npos) << r.text;
@@ -51,7 +51,9 @@ TEST(Cli, BadDataNamesFileAndFieldAndLeavesTheOldLogAlone) {
       << std::regex_replace(text, std::regex("mass = 4.0"), "mass = -4.0");
   const auto out = Temp("kept.jsonl");
   std::ofstream(out) << "precious\n";
-  Output r = RunKobito("sim --scenario push --data " + data.string() + " --out " + out.string());
+  // Even --force, which lets a good run replace it, leaves it alone when the run cannot start.
+  Output r =
+      RunKobito("sim --scenario push --force --data " + data.string() + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.text.find("kobito.toml:"), std::string::npos) << r.text;
   EXPECT_NE(r.text.find("body.mass: must be > 0 and <= 1000000 (got -4)"), std::string::npos)

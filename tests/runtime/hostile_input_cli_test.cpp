@@ -110,7 +110,7 @@ TEST(HostileInput, ASiteFileThatIsASymlinkLoopOrANameTooLongIsNamedByTheConfigLi
   Output r = RunKobito("calibrate layout --object can --source synthetic --out " +
                        (Temp(std::string(300, 'd')) / "x.toml").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
-  EXPECT_TRUE(Has(r, "d{300}: no such folder to write the layout to")) << r.text;
+  EXPECT_TRUE(Has(r, "--out .*d{300}/x\\.toml: no folder .*d{300} to write into")) << r.text;
 }
 
 TEST(HostileInput, AbsurdFocalLengthIsRefusedBeforeTheSyntheticCameraRenders) {
@@ -124,7 +124,7 @@ TEST(HostileInput, AbsurdFocalLengthIsRefusedBeforeTheSyntheticCameraRenders) {
 
 TEST(HostileInput, SimShorterThanATickRunsOneAndAbsurdSecondsOrSeedsAreRefused) {
   const auto out = Temp("short.jsonl");
-  Output r = RunKobito("sim --scenario push --seconds 0.001 --out " + out.string());
+  Output r = RunKobito("sim --scenario push --seconds 0.001 --force --out " + out.string());
   EXPECT_EQ(r.exit_code, 0) << r.text;
   EXPECT_TRUE(Has(r, "1 ticks of")) << r.text;
   for (const char* seconds : {"nan", "1e300", "inf", "0", "-1"}) {
@@ -165,7 +165,7 @@ TEST(HostileInput, AStampGapOfYearsInATrackIsJumpedNotCaughtUpTickByTick) {
       frames[i].stamp_ns += std::int64_t{1'000'000'000} * 3600 * 24 * 365 * 31;
   });
   const auto out = Temp("gap_out");
-  Output r = RunKobito("replay " + track.string() + " --headless --out " + out.string());
+  Output r = RunKobito("replay " + track.string() + " --headless --force --out " + out.string());
   EXPECT_EQ(r.exit_code, 0) << r.text;
   const std::regex jumped("the world jumped");
   EXPECT_EQ(std::distance(std::sregex_iterator(r.text.begin(), r.text.end(), jumped),
