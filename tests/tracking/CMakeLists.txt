@@ -11,7 +11,7 @@ kobito_fuzz(camera_yaml_fuzz SOURCES camera_yaml_fuzz.cpp LIBS kobito::tracking
 
 kobito_bench(tracking_bench SOURCES tracking_bench.cpp LIBS kobito::tracking)
 
-kobito_test(tracking_cli_tests LABEL integration SOURCES track_cli_test.cpp LIBS kobito::config)
+kobito_test(tracking_cli_tests LABEL integration SOURCES track_cli_test.cpp LIBS kobito::tracking)
 target_compile_definitions(tracking_cli_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(tracking_cli_tests kobito)
 
