@@ -5,6 +5,9 @@
 // parse error: in debug builds that assertion would abort on a user's typo. Use the library's
 // release behaviour (no assertions) in every build; its error paths are what we rely on.
 #define TOML_ASSERT(expr) static_assert(true)
+// Shortest round-trip floats in TomlFile::Text() (toml++ turns std::to_chars off for GCC, which has
+// it since GCC 11): 0.015 prints as 0.015, not 0.014999999999999999.
+#define TOML_FLOAT_CHARCONV 1
 #include "kobito/config/reader.hpp"
 
 #include <fmt/format.h>
@@ -15,6 +18,7 @@
 #include <cstdint>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "kobito/config/regular_file.hpp"
 
@@ -27,6 +31,7 @@ struct ReaderState {
   std::optional<kobito::Error> first_error;
   std::map<const toml::table*, std::set<std::string, std::less<>>> used;
   std::map<const toml::table*, std::string> table_paths;  // every table handed to a reader
+  std::map<std::string, std::string> resolved_paths;      // field path -> what Path() made of it
 };
 
 struct TableHandle {
@@ -113,16 +118,20 @@ TableReader::TableReader(std::shared_ptr<detail::ReaderState> state,
 
 bool TableReader::ok() const { return !state_->first_error; }
 
+// The file a node was written in: an overlay (LoadTomlOver) holds nodes of two files.
+static std::string FileOf(const toml::node& n, const detail::ReaderState& s) {
+  return n.source().path ? *n.source().path : s.path.string();
+}
+
 std::string TableReader::Where(std::string_view key) const {
   int line = 0;
-  if (table_->table) {
-    line = static_cast<int>(table_->table->source().begin.line);
-    if (!key.empty()) {
-      if (const toml::node* n = table_->table->get(key))
-        line = static_cast<int>(n->source().begin.line);
-    }
-  }
   std::string where = state_->path.string();
+  if (table_->table) {
+    const toml::node* n = table_->table;
+    if (!key.empty() && table_->table->get(key)) n = table_->table->get(key);
+    line = static_cast<int>(n->source().begin.line);
+    where = FileOf(*n, *state_);
+  }
   if (line > 0) where += fmt::format(":{}", line);
   std::string field = key.empty() ? table_->path : Join(table_->path, key);
   if (!field.empty()) where += ": " + field;
@@ -217,6 +226,17 @@ std::string TableReader::String(std::string_view key) {
   auto v = n->value_exact<std::string>();
   if (!v) Error(key, fmt::format("expected a string, found {}", TypeName(n)));
   return v.value_or(std::string{});
+}
+
+std::filesystem::path TableReader::Path(std::string_view key) {
+  const std::filesystem::path written = String(key);
+  if (!ok() || written.is_absolute()) return written;
+  const std::filesystem::path resolved =
+      std::filesystem::path(FileOf(*table_->table->get(key), *state_)).parent_path() / written;
+  std::error_code ec;  // absolute() fails only without a working directory: then as it is
+  const std::filesystem::path absolute = std::filesystem::absolute(resolved, ec);
+  state_->resolved_paths[Join(table_->path, key)] = (ec ? resolved : absolute).string();
+  return resolved;
 }
 
 std::string TableReader::Choice(std::string_view key, const std::vector<std::string>& choices) {
@@ -335,6 +355,17 @@ std::vector<TableReader> TableReader::TableArray(std::string_view key) {
 
 TomlFile::TomlFile(std::shared_ptr<detail::ReaderState> state) : state_(std::move(state)) {}
 
+std::string TomlFile::Text() const {
+  toml::table copy = state_->root;
+  for (const auto& [field, resolved] : state_->resolved_paths)
+    if (auto* s = toml::at_path(copy, field).as_string()) *s = resolved;
+  std::ostringstream out;
+  out << toml::toml_formatter(
+             copy, toml::toml_formatter::default_flags & ~toml::format_flags::allow_literal_strings)
+      << '\n';
+  return out.str();
+}
+
 const std::filesystem::path& TomlFile::path() const { return state_->path; }
 
 TableReader TomlFile::root() {
@@ -349,8 +380,8 @@ std::optional<Error> TomlFile::Finish() {
     const auto& used = state_->used[table];
     for (auto&& [k, v] : *table) {
       if (used.contains(k.str())) continue;
-      std::string where = fmt::format("{}:{}: {}", state_->path.string(), v.source().begin.line,
-                                      Join(path, k.str()));
+      std::string where =
+          fmt::format("{}:{}: {}", FileOf(v, *state_), v.source().begin.line, Join(path, k.str()));
       return kobito::Error{where, "unknown field (misspelt, or not used by this version)"};
     }
   }
@@ -409,6 +440,31 @@ Result<TomlFile> LoadToml(const std::filesystem::path& path) {
   auto text = ReadRegularFile(path, kMaxTomlBytes);
   if (!text) return std::unexpected(text.error());
   return ParseToml(*text, path);
+}
+
+// `over`'s fields replace `base`'s, tables merged field by field. Nodes are moved, not copied:
+// toml++ keeps a node's source (file, line) only when it is moved.
+static void Overlay(toml::table& base, toml::table& over) {
+  for (auto&& [key, node] : over) {
+    toml::node* below = base.get(key);
+    if (node.is_table() && below && below->is_table())
+      Overlay(*below->as_table(), *node.as_table());
+    else
+      base.insert_or_assign(key, std::move(node));
+  }
+}
+
+Result<TomlFile> LoadTomlOver(const std::filesystem::path& defaults,
+                              const std::filesystem::path& path) {
+  auto doc = LoadToml(path);
+  if (!doc) return doc;
+  std::error_code ec;
+  if (std::filesystem::equivalent(defaults, path, ec)) return doc;
+  auto base = LoadToml(defaults);
+  if (!base) return base;
+  Overlay(base->state_->root, doc->state_->root);
+  base->state_->path = path;
+  return base;
 }
 
 }  // namespace kobito

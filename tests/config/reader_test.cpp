@@ -2,6 +2,9 @@
 #include "kobito/config/reader.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
 
 namespace kobito {
 namespace {
@@ -141,6 +144,100 @@ TEST(Reader, CharactersTomlppMishandlesAreRefusedWithTheirPlace) {
   EXPECT_EQ(escaped->root().String("unit"), "\xC2\xB0");
   EXPECT_TRUE(ParseToml("name = \"Kobito \xE5\xB0\x8F\xE4\xBA\xBA\"\n",
                         "ok.toml"));  // most Unicode is fine
+}
+
+// A scratch folder with `files` (name, text) in it.
+std::filesystem::path Files(const std::vector<std::pair<std::string, std::string>>& files) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("kobito_reader_" +
+                    std::string(testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                    "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "user");
+  for (const auto& [name, text] : files) std::ofstream(dir / name) << text;
+  return dir;
+}
+
+constexpr const char* kDefaults = R"(camera = "camera.toml"
+[detector]
+family = "tag36h11"
+quad_decimate = 2.0
+[roi]
+margin_px = 20
+sizes = [1, 2, 3]
+)";
+
+TEST(Reader, OverlayInheritsWhatTheUserFileDoesNotName) {
+  const auto dir = Files({{"defaults.toml", kDefaults},
+                          {"user/mine.toml",
+                           "[detector]\nquad_decimate = 1.5\n[roi]\n"
+                           "sizes = [7]\n"}});
+  auto doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc) << doc.error().message();
+  TableReader root = doc->root();
+  TableReader det = root.Table("detector");
+  EXPECT_EQ(det.String("family"), "tag36h11");  // inherited
+  EXPECT_EQ(det.Number("quad_decimate"), 1.5);  // the user's
+  TableReader roi = root.Table("roi");
+  EXPECT_EQ(roi.Number("margin_px"), 20);                      // a table merged key by key
+  EXPECT_EQ(roi.NumberList("sizes"), std::vector<double>{7});  // an array replaced whole
+  EXPECT_EQ(root.Path("camera"), dir / "camera.toml");         // relative to the defaults' file
+  EXPECT_FALSE(doc->Finish());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Reader, OverlayReportsTheUsersTypoAtTheirFileAndLine) {
+  const auto dir = Files({{"defaults.toml", kDefaults},
+                          {"user/mine.toml",
+                           "camera = \"cam.yaml\"\n\n[detector]\n"
+                           "quad_decimat = 1.5\n"}});
+  auto doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc) << doc.error().message();
+  TableReader root = doc->root();
+  EXPECT_EQ(root.Path("camera"), dir / "user/cam.yaml");  // relative to the user's file
+  TableReader det = root.Table("detector");
+  det.String("family");
+  det.Number("quad_decimate");
+  root.Table("roi").Number("margin_px");
+  root.Table("roi").NumberList("sizes");
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->message(), (dir / "user/mine.toml").string() +
+                                ":4: detector.quad_decimat: unknown field (misspelt, or not used "
+                                "by this version)");
+  // A bad value is reported where it was written, too.
+  std::ofstream(dir / "user/mine.toml", std::ios::trunc) << "[roi]\nmargin_px = -3\n";
+  doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc);
+  doc->root().Table("roi").Number("margin_px", NonNegative());
+  err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->message(),
+            (dir / "user/mine.toml").string() + ":2: roi.margin_px: must be >= 0 (got -3)");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Reader, OverlayTextReloadsToTheSameValuesWithPathsMadeAbsolute) {
+  const auto dir =
+      Files({{"defaults.toml", kDefaults}, {"user/mine.toml", "[roi]\nmargin_px = 0.015\n"}});
+  auto doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc);
+  EXPECT_EQ(doc->root().Path("camera"), dir / "camera.toml");
+  const std::string text = doc->Text();
+  EXPECT_NE(text.find("camera = \"" + (dir / "camera.toml").string() + "\""), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("margin_px = 0.015\n"), std::string::npos) << text;  // not 0.01499999...
+  auto again = ParseToml(text, "printed.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  TableReader root = again->root();
+  EXPECT_EQ(root.Path("camera"), dir / "camera.toml");
+  EXPECT_EQ(root.Table("detector").String("family"), "tag36h11");
+  EXPECT_EQ(root.Table("detector").Number("quad_decimate"), 2.0);
+  EXPECT_EQ(root.Table("roi").Number("margin_px"), 0.015);
+  EXPECT_EQ(root.Table("roi").NumberList("sizes"), (std::vector<double>{1, 2, 3}));
+  EXPECT_FALSE(again->Finish());
+  EXPECT_EQ(again->Text(), text);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -53,6 +53,9 @@ class TableReader {
   int Integer(std::string_view key, Range range = {});
   bool Bool(std::string_view key);
   std::string String(std::string_view key);
+  // A file name: a relative one is made relative to the folder of the file the field is written
+  // in (with LoadTomlOver, the user's file or the defaults').
+  std::filesystem::path Path(std::string_view key);
   // One of `choices`; anything else is an error that lists them.
   std::string Choice(std::string_view key, const std::vector<std::string>& choices);
   glm::dvec2 Vec2(std::string_view key);
@@ -87,9 +90,14 @@ class TomlFile {
   // The first error recorded by any reader of this file, then unknown fields; nullopt if clean.
   std::optional<kobito::Error> Finish();
   const std::filesystem::path& path() const;
+  // The whole document as TOML (an overlay's effective one), the fields read by Path() written as
+  // the paths they resolved to, so that the text means the same wherever it is saved.
+  std::string Text() const;
 
  private:
   friend Result<TomlFile> LoadToml(const std::filesystem::path& path);
+  friend Result<TomlFile> LoadTomlOver(const std::filesystem::path& defaults,
+                                       const std::filesystem::path& path);
   friend Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name);
   explicit TomlFile(std::shared_ptr<detail::ReaderState> state);
   std::shared_ptr<detail::ReaderState> state_;
@@ -101,6 +109,12 @@ inline constexpr std::uintmax_t kMaxTomlBytes = std::uintmax_t{16} << 20;
 // Parses a file (a regular file of at most kMaxTomlBytes: regular_file.hpp); a syntax error names
 // file:line:column.
 Result<TomlFile> LoadToml(const std::filesystem::path& path);
+// A file that names only what differs from `defaults`: its fields replace the defaults' key by key,
+// tables merged recursively, arrays (and arrays of tables) replaced whole. Errors name the file and
+// line a field was written in, so a typo in `path` is reported there. `path` the same file as
+// `defaults` is read alone.
+Result<TomlFile> LoadTomlOver(const std::filesystem::path& defaults,
+                              const std::filesystem::path& path);
 // Parses text as if it came from file `name` (tests, embedded data).
 Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name);
 
