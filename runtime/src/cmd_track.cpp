@@ -35,6 +35,7 @@ struct TrackArgs {
   std::string record;
   std::string out;
   int frames = 0;  // 0: until the source ends
+  bool print_config = false;
 };
 
 // Ctrl-C ends a live run like the end of the source: the pose log is completed and renamed.
@@ -68,6 +69,15 @@ int RunTrack(const TrackArgs& args) {
     fmt::print(stderr, "kobito track: {}\n", what);
     return code;
   };
+  if (args.print_config) {
+    auto world = LoadWorldDef(DefaultDataDir() / "world.toml");
+    if (!world) return fail(kExitBadInput, world.error().message());
+    auto text = tr::EffectiveTrackingConfig(TrackingConfigFile(args.config), world->can_size_m);
+    if (!text) return fail(kExitBadInput, text.error().message());
+    fmt::print("{}", *text);
+    return kExitOk;
+  }
+  if (args.source.empty()) return fail(kExitBadInput, "--source is required");
   const OutputFile outputs[] = {{"--out", args.out}, {"--record", args.record}};
   if (auto ok = CheckOutputFiles(outputs); !ok) return fail(kExitBadInput, ok.error().message());
   auto loaded = LoadTrackingConfig(args.config);
@@ -83,7 +93,7 @@ int RunTrack(const TrackArgs& args) {
   int frames = args.frames;
   const std::string& s = args.source;
   if (s == "synthetic") {
-    auto scene = tr::LoadSyntheticSceneDef(config.parent_path() / "synthetic.toml");
+    auto scene = tr::LoadSyntheticSceneDef(SyntheticSceneFile(config));
     if (!scene) return fail(kExitBadInput, scene.error().message());
     auto opened = tr::OpenSyntheticSource(def, *scene, table_top, SteadyNowNs());
     if (!opened) return fail(kExitBadInput, opened.error().message());
@@ -208,8 +218,10 @@ void AddTrackCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = app.add_subcommand("track", "track the table and the can from AprilTags");
   cmd->add_option("--source", args->source,
-                  "synthetic | v4l2:/dev/videoN | file:VIDEO_OR_IMAGE_FOLDER | track:TAG_TRACK")
-      ->required();
+                  "synthetic | v4l2:/dev/videoN | file:VIDEO_OR_IMAGE_FOLDER | track:TAG_TRACK "
+                  "(required but with --print-config)");
+  cmd->add_flag("--print-config", args->print_config,
+                "print the effective tracking config (--config over the defaults) as TOML, exit");
   cmd->add_option("--config", args->config,
                   "tracking.toml (default: the data folder's tracking/tracking.toml)");
   cmd->add_option("--record", args->record,

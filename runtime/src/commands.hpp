@@ -77,18 +77,26 @@ struct TrackingConfig {
   WorldDef world;
   tracking::TrackingDef def;
 };
+inline std::filesystem::path TrackingConfigFile(const std::string& config) {
+  return config.empty() ? tracking::DefaultTrackingFile() : std::filesystem::path(config);
+}
 inline Result<TrackingConfig> LoadTrackingConfig(const std::string& config) {
-  const std::filesystem::path data = DefaultDataDir();
-  auto world = LoadWorldDef(data / "world.toml");
+  auto world = LoadWorldDef(DefaultDataDir() / "world.toml");
   if (!world) return std::unexpected(world.error());
-  TrackingConfig out{
-      config.empty() ? data / "tracking" / "tracking.toml" : std::filesystem::path(config),
-      std::move(*world),
-      {}};
+  TrackingConfig out{TrackingConfigFile(config), std::move(*world), {}};
   auto def = tracking::LoadTrackingDef(out.file, out.world.can_size_m);
   if (!def) return std::unexpected(def.error());
   out.def = std::move(*def);
   return out;
+}
+
+// The synthetic scene `--source synthetic` renders: synthetic.toml beside the tracking config, or,
+// when that folder has none (a user's small tracking.toml), the data folder's.
+inline std::filesystem::path SyntheticSceneFile(const std::filesystem::path& tracking_toml) {
+  const std::filesystem::path beside = tracking_toml.parent_path() / "synthetic.toml";
+  std::error_code ec;
+  return std::filesystem::exists(beside, ec) ? beside
+                                             : DefaultDataDir() / "tracking" / "synthetic.toml";
 }
 
 }  // namespace kobito::runtime

@@ -83,6 +83,85 @@ q = [1.0, 0.0, 0.0, 0.0]
   std::filesystem::remove_all(dir);
 }
 
+// A user's own folder: their camera and layouts (copies of the defaults' under other names) and a
+// tracking.toml of `text`.
+std::filesystem::path UserFolder(const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("kobito_user_tracking_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "layouts");
+  const auto data = DefaultDataDir() / "tracking";
+  std::filesystem::copy_file(data / "camera.toml", dir / "my_camera.toml");
+  std::filesystem::copy_file(data / "table_tags.toml", dir / "layouts/table.toml");
+  std::filesystem::copy_file(data / "can_tags.toml", dir / "layouts/can.toml");
+  std::ofstream(dir / "tracking.toml") << text;
+  return dir;
+}
+
+constexpr const char* kFourLines = R"(# my installation
+camera = "my_camera.toml"
+table_layout = "layouts/table.toml"
+can_layout = "layouts/can.toml"
+)";
+
+TEST(TrackingDef, AFourLineUserFileInheritsEverythingElse) {
+  const auto dir = UserFolder(kFourLines);
+  auto mine = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  ASSERT_TRUE(mine) << mine.error().message();
+  auto full = LoadTrackingDef(DefaultTrackingFile(), 0.08);
+  ASSERT_TRUE(full) << full.error().message();
+  EXPECT_EQ(mine->camera.fx_px, full->camera.fx_px);
+  EXPECT_EQ(mine->table.tags.size(), 8u);
+  EXPECT_EQ(mine->can.tags.size(), 5u);
+  EXPECT_EQ(mine->detector.family, full->detector.family);
+  EXPECT_EQ(mine->detector.roi_decimate, full->detector.roi_decimate);
+  EXPECT_EQ(mine->pose.max_turn_rad, full->pose.max_turn_rad);
+  EXPECT_EQ(mine->prop.hold_s, full->prop.hold_s);
+  // The effective configs are the same but for the files named.
+  auto text = EffectiveTrackingConfig(dir / "tracking.toml", 0.08);
+  ASSERT_TRUE(text) << text.error().message();
+  EXPECT_NE(text->find("camera = \"" + (dir / "my_camera.toml").string() + "\""), std::string::npos)
+      << *text;
+  EXPECT_NE(text->find("[detector]"), std::string::npos) << *text;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrackingDef, AUsersTypoIsRefusedNamingTheirFileAndLine) {
+  const auto dir = UserFolder(std::string(kFourLines) + "\n[pose]\nmax_err_pxx = 2.0\n");
+  auto def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  ASSERT_FALSE(def);
+  EXPECT_EQ(def.error().message(), (dir / "tracking.toml").string() +
+                                       ":7: pose.max_err_pxx: unknown field (misspelt, or not "
+                                       "used by this version)");
+  std::ofstream(dir / "tracking.toml", std::ios::trunc) << "camera = \"no_such_camera.toml\"\n";
+  def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  ASSERT_FALSE(def);
+  EXPECT_TRUE(def.error().message().starts_with((dir / "no_such_camera.toml").string()))
+      << def.error().message();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrackingDef, ThePrintedConfigReloadsToTheSameConfig) {
+  const auto dir = UserFolder(std::string(kFourLines) + "[detector]\nquad_decimate = 1.25\n");
+  auto text = EffectiveTrackingConfig(dir / "tracking.toml", 0.08);
+  ASSERT_TRUE(text) << text.error().message();
+  // Saved anywhere else, the printed text is the same config.
+  const auto elsewhere = std::filesystem::temp_directory_path() /
+                         ("kobito_printed_tracking_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(elsewhere) << *text;
+  auto printed = EffectiveTrackingConfig(elsewhere, 0.08);
+  ASSERT_TRUE(printed) << printed.error().message();
+  EXPECT_EQ(*printed, *text);
+  auto a = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  auto b = LoadTrackingDef(elsewhere, 0.08);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(b->detector.quad_decimate, 1.25);
+  EXPECT_EQ(b->camera.cx_px, a->camera.cx_px);
+  EXPECT_EQ(b->can.tags[3].T_object_tag.q, a->can.tags[3].T_object_tag.q);
+  std::filesystem::remove(elsewhere);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace kobito::tracking
 

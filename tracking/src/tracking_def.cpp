@@ -7,6 +7,7 @@
 
 #include "camera_yaml.hpp"
 #include "families.hpp"
+#include "kobito/config/data_dir.hpp"
 #include "kobito/config/reader.hpp"
 
 namespace kobito::tracking {
@@ -89,14 +90,16 @@ Result<void> CheckLayouts(const TrackingDef& def, const std::string& where) {
   return {};
 }
 
-Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m) {
-  auto doc = LoadToml(tracking_toml);
-  if (!doc) return std::unexpected(doc.error());
-  TableReader root = doc->root();
-  const std::filesystem::path dir = tracking_toml.parent_path();
-  std::string camera_file = root.String("camera");
-  std::string table_file = root.String("table_layout");
-  std::string can_file = root.String("can_layout");
+std::filesystem::path DefaultTrackingFile() {
+  return DefaultDataDir() / "tracking" / "tracking.toml";
+}
+
+// The tracking config `doc` (a user's file over the defaults) and the files it names.
+static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
+  TableReader root = doc.root();
+  const std::filesystem::path camera_file = root.Path("camera");
+  const std::filesystem::path table_file = root.Path("table_layout");
+  const std::filesystem::path can_file = root.Path("can_layout");
 
   TrackingDef def;
   def.can_edge_m = can_edge_m;
@@ -138,20 +141,34 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
   def.prop.min_cutoff_hz = prop.Number("min_cutoff_hz", Positive());
   def.prop.beta = prop.Number("beta", NonNegative());
   def.prop.derivative_cutoff_hz = prop.Number("derivative_cutoff_hz", Positive());
-  if (auto err = doc->Finish()) return std::unexpected(*err);
+  if (auto err = doc.Finish()) return std::unexpected(*err);
 
-  auto camera = LoadCameraModel(dir / camera_file);
+  auto camera = LoadCameraModel(camera_file);
   if (!camera) return std::unexpected(camera.error());
   def.camera = *camera;
-  auto table = LoadTagLayout(dir / table_file);
+  auto table = LoadTagLayout(table_file);
   if (!table) return std::unexpected(table.error());
   def.table = std::move(*table);
-  auto can = LoadTagLayout(dir / can_file);
+  auto can = LoadTagLayout(can_file);
   if (!can) return std::unexpected(can.error());
   def.can = std::move(*can);
-  if (auto checked = CheckLayouts(def, tracking_toml.string()); !checked)
+  if (auto checked = CheckLayouts(def, doc.path().string()); !checked)
     return std::unexpected(checked.error());
   return def;
+}
+
+Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m) {
+  auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
+  if (!doc) return std::unexpected(doc.error());
+  return ReadTrackingDef(*doc, can_edge_m);
+}
+
+Result<std::string> EffectiveTrackingConfig(const std::filesystem::path& tracking_toml,
+                                            double can_edge_m) {
+  auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
+  if (!doc) return std::unexpected(doc.error());
+  if (auto def = ReadTrackingDef(*doc, can_edge_m); !def) return std::unexpected(def.error());
+  return doc->Text();
 }
 
 }  // namespace kobito::tracking
