@@ -2,6 +2,7 @@
 # OpenCV comes from Debian's split -dev packages (no OpenCVConfig.cmake there), so the few
 # libraries used are found one by one.
 find_package(apriltag REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)  # apriltag_ros tag bundles
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
 add_library(kobito_opencv INTERFACE)
 target_include_directories(kobito_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
@@ -12,6 +13,7 @@ endforeach()
 
 kobito_module(tracking SOURCES
   src/tracking_def.cpp
+  src/layout_file.cpp
   src/camera_yaml.cpp
   src/tag_pattern.cpp
   src/camera_math.cpp
@@ -26,7 +28,8 @@ kobito_module(tracking SOURCES
   src/pose_log.cpp
   src/frame_source.cpp
   src/v4l2_source.cpp)
-target_link_libraries(kobito_tracking PUBLIC kobito::config PRIVATE kobito_opencv apriltag::apriltag)
+target_link_libraries(kobito_tracking PUBLIC kobito::config PRIVATE kobito_opencv apriltag::apriltag
+                                                               PkgConfig::YAML)
 target_include_directories(kobito_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cv)
 
 # OpenCV views of the tracking types (cv/kobito/tracking/cv_util.hpp) for modules that use OpenCV

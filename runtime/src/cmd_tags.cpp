@@ -1,6 +1,7 @@
 // `kobito tags print`: printable sheets of the can's tags, the table's tags and the calibration
 // boards (PDF, and PNG at a given resolution), with the layout or board file that matches what
-// was printed (docs/calibration.md).
+// was printed (docs/calibration.md). `kobito tags import`: a layout file from another tool's
+// description of the tags (apriltag_ros's tag bundles, docs/tracking.md).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "kobito/calibration/tag_sheet.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/tracking/layout_file.hpp"
 
 namespace kobito::runtime {
 namespace {
@@ -104,11 +106,42 @@ int RunTagsPrint(const TagsArgs& args) {
   return kExitOk;
 }
 
+struct ImportArgs {
+  std::string from;
+  std::string file;
+  std::string out;
+  std::string bundle;
+  std::string family = "tag36h11";
+  std::string name;
+};
+
+int RunTagsImport(const ImportArgs& args) {
+  auto fail = [](const std::string& what) {
+    fmt::print(stderr, "kobito tags import: {}\n", what);
+    return kExitBadInput;
+  };
+  auto layout = tracking::ImportAprilTagRosBundle(args.file, args.bundle, args.family, args.name);
+  if (!layout) return fail(layout.error().message());
+  const std::string header = fmt::format(
+      "Tags of the {} layout, imported by `kobito tags import --from apriltag_ros` from\n{}.\n"
+      "apriltag_ros's tag frame (x right, y up the printed tag, z out of it) turned by 180 deg\n"
+      "about x into this project's: x right, y down the printed tag, z into the surface.",
+      layout->name, args.file);
+  if (auto w = cal::WriteFileAtomically(args.out, tracking::TagLayoutToml(*layout, header)); !w)
+    return fail(w.error().message());
+  std::vector<int> ids;
+  for (const tracking::TagPlacement& t : layout->tags) ids.push_back(t.id);
+  fmt::print("{} layout: {} tags of {} (ids {})\nwrote {}\n", layout->name, ids.size(),
+             layout->family, fmt::join(ids, ", "), args.out);
+  return kExitOk;
+}
+
 }  // namespace
 
 void AddTagsCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<TagsArgs>();
-  CLI::App* cmd = app.add_subcommand("tags", "printable AprilTag sheets");
+  CLI::App* cmd =
+      app.add_subcommand("tags", "printable AprilTag sheets; layouts from other tools' tag files");
   cmd->require_subcommand(1);
   CLI::App* print = cmd->add_subcommand(
       "print",
@@ -130,6 +163,26 @@ void AddTagsCommand(CLI::App& app, int& exit_code) {
                     "board, chessboard: the board file (default: the data folder's "
                     "calibration/board.toml)");
   print->callback([args, &exit_code] { exit_code = RunTagsPrint(*args); });
-}
+
+  auto import_args = std::make_shared<ImportArgs>();
+  CLI::App* import = cmd->add_subcommand(
+      "import",
+      "a layout file (tracking.toml's can_layout, table_layout) from another tool's tags");
+  import->add_option("--from", import_args->from, "the other tool's format: apriltag_ros")
+      ->required()
+      ->check(CLI::IsMember({"apriltag_ros"}));
+  import
+      ->add_option("file", import_args->file,
+                   "apriltag_ros: the tags.yaml with tag_bundles (config/tags.yaml)")
+      ->required();
+  import->add_option("--out", import_args->out, "the layout file to write (TOML)")->required();
+  import->add_option("--bundle", import_args->bundle,
+                     "the bundle to import (default: the file's only one)");
+  import->add_option("--family", import_args->family,
+                     "the tags' family (apriltag_ros keeps it in settings.yaml; default tag36h11)");
+  import->add_option("--name", import_args->name, "the layout's name (default: the bundle's)");
+  import->callback([import_args, &exit_code] { exit_code = RunTagsImport(*import_args);
+});
+}  // namespace kobito::runtime
 
 }  // namespace kobito::runtime

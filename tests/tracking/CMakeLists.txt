@@ -1,6 +1,7 @@
 kobito_test(tracking_tests LABEL unit
   SOURCES detector_test.cpp accuracy_test.cpp tracker_test.cpp tag_track_test.cpp
           frame_source_test.cpp v4l2_source_test.cpp prop_filter_test.cpp tracking_def_test.cpp
+          layout_file_test.cpp
   LIBS kobito::tracking kobito_opencv)
 
 kobito_fuzz(tag_track_fuzz SOURCES tag_track_fuzz.cpp LIBS kobito::tracking
@@ -8,7 +9,7 @@ kobito_fuzz(tag_track_fuzz SOURCES tag_track_fuzz.cpp LIBS kobito::tracking
 
 kobito_bench(tracking_bench SOURCES tracking_bench.cpp LIBS kobito::tracking)
 
-kobito_test(tracking_cli_tests LABEL integration SOURCES track_cli_test.cpp LIBS kobito::config)
+kobito_test(tracking_cli_tests LABEL integration SOURCES track_cli_test.cpp LIBS kobito::tracking)
 target_compile_definitions(tracking_cli_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
 add_dependencies(tracking_cli_tests kobito)
 

@@ -8,8 +8,11 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <vector>
 
 #include "../run_kobito.hpp"
+#include "apriltag_ros_fixture.hpp"
+#include "kobito/config/data_dir.hpp"
 
 namespace {
 
@@ -85,6 +88,104 @@ TEST(TrackCli, UnknownSourceAndCorruptTrackAreBadInput) {
   EXPECT_EQ(junk.exit_code, 2);
   EXPECT_NE(junk.text.find("not a tag track (no KOBITOTT magic at the start)"), std::string::npos)
       << junk.text;
+  std::filesystem::remove_all(dir);
+}
+
+// The pose log of `kobito track --source synthetic` with `config` (empty: the default), but for
+// the stamps, which come from the clock.
+std::vector<std::string> SyntheticPoses(const std::filesystem::path& dir, const std::string& config,
+                                        const std::string& name) {
+  const auto out = dir / (name + ".jsonl");
+  Output r = RunKobito(TrackArgs("--source synthetic --frames 40 --out " + out.string() +
+                                     (config.empty() ? "" : " --config " + config),
+                                 dir));
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  std::vector<std::string> lines = Lines(out);
+  for (std::string& line : lines)
+    line = std::regex_replace(line, std::regex(R"("stamp_ns": \d+)"), "");
+  EXPECT_EQ(lines.size(), 40u) << name;
+  return lines;
+}
+
+// A user's folder: their camera and layout files (copies of the defaults') and `tracking` naming
+// them.
+std::filesystem::path UserFolder(const std::string& tracking) {
+  const auto dir = TempDir() / "user";
+  std::filesystem::create_directories(dir);
+  const auto data = kobito::DefaultDataDir() / "tracking";
+  std::filesystem::copy_file(data / "camera.toml", dir / "cam.toml",
+                             std::filesystem::copy_options::overwrite_existing);
+  for (const char* f : {"table_tags.toml", "can_tags.toml"})
+    std::filesystem::copy_file(data / f, dir / f,
+                               std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(dir / "tracking.toml") << tracking;
+  return dir;
+}
+
+TEST(TrackCli, AFourLineConfigTracksLikeTheFullDefaultAndPrintsItsEffectiveConfig) {
+  const auto dir = TempDir();
+  const auto user = UserFolder(
+      "# mine\ncamera = \"cam.toml\"\ntable_layout = \"table_tags.toml\"\n"
+      "can_layout = \"can_tags.toml\"\n");
+  const auto full = SyntheticPoses(dir, "", "full");
+  const auto mine = SyntheticPoses(dir, (user / "tracking.toml").string(), "mine");
+  ASSERT_EQ(mine.size(), full.size());
+  for (size_t i = 0; i < full.size(); ++i) EXPECT_EQ(mine[i], full[i]) << "line " << i;
+
+  Output printed = RunKobito("track --print-config --config " + (user / "tracking.toml").string());
+  ASSERT_EQ(printed.exit_code, 0) << printed.text;
+  EXPECT_TRUE(printed.text.starts_with("camera = \"" + (user / "cam.toml").string() + "\"\n"))
+      << printed.text;
+  EXPECT_NE(printed.text.find("\n[detector]\n"), std::string::npos) << printed.text;
+  EXPECT_NE(printed.text.find("camera_mode = \"static\""), std::string::npos) << printed.text;
+  std::ofstream(dir / "printed.toml") << printed.text;
+  Output again = RunKobito("track --print-config --config " + (dir / "printed.toml").string());
+  ASSERT_EQ(again.exit_code, 0) << again.text;
+  EXPECT_EQ(again.text, printed.text);
+
+  std::ofstream(user / "tracking.toml", std::ios::app) << "\n[roi]\nmargn_px = 30\n";
+  Output typo = RunKobito("track --print-config --config " + (user / "tracking.toml").string());
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_EQ(typo.text, "kobito track: " + (user / "tracking.toml").string() +
+                           ":7: roi.margn_px: unknown field (misspelt, or not used by this "
+                           "version)\n");
+  Output no_source = RunKobito("track --frames 3");
+  EXPECT_EQ(no_source.exit_code, 2);
+  EXPECT_EQ(no_source.text, "kobito track: --source is required\n");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrackCli, AnAprilTagRosBundleImportsAndTracksLikeTheHandWrittenLayout) {
+  const auto dir = TempDir();
+  auto can = kobito::tracking::LoadTagLayout(kobito::DefaultDataDir() / "tracking/can_tags.toml");
+  ASSERT_TRUE(can) << can.error().message();
+  std::ofstream(dir / "tags.yaml") << kobito::tracking::AprilTagRosYaml(*can, "can");
+  const auto user = UserFolder("can_layout = \"imported.toml\"\n");
+  Output r = RunKobito("tags import --from apriltag_ros " + (dir / "tags.yaml").string() +
+                       " --out " + (user / "imported.toml").string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_EQ(r.text, "can layout: 5 tags of tag36h11 (ids 0, 1, 2, 3, 4)\nwrote " +
+                        (user / "imported.toml").string() + "\n");
+  auto imported = kobito::tracking::LoadTagLayout(user / "imported.toml");
+  ASSERT_TRUE(imported) << imported.error().message();
+  for (size_t i = 0; i < can->tags.size(); ++i) {
+    EXPECT_LT(glm::length(imported->tags[i].T_object_tag.p - can->tags[i].T_object_tag.p), 1e-9);
+    const glm::dquat a = imported->tags[i].T_object_tag.q, b = can->tags[i].T_object_tag.q;
+    EXPECT_NEAR(std::abs(glm::dot(a, b)), 1.0, 1e-9) << i;
+  }
+  const auto full = SyntheticPoses(dir, "", "full");
+  const auto mine = SyntheticPoses(dir, (user / "tracking.toml").string(), "imported");
+  ASSERT_EQ(mine.size(), full.size());
+  for (size_t i = 0; i < full.size(); ++i) EXPECT_EQ(mine[i], full[i]) << "line " << i;
+
+  std::ofstream(dir / "bad.yaml")
+      << "tag_bundles: [{name: can, layout: [{id: 0, size: 0.06, qw: x}]}]\n";
+  Output bad = RunKobito("tags import --from apriltag_ros " + (dir / "bad.yaml").string() +
+                         " --out " + (dir / "bad.toml").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.text, "kobito tags import: " + (dir / "bad.yaml").string() +
+                          ":1: tag_bundles[0].layout[0].qw: expected a finite number, found 'x'\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.toml"));
   std::filesystem::remove_all(dir);
 }
 
