@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <glm/gtx/quaternion.hpp>
@@ -12,8 +14,10 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <set>
 
 #include "kobito/config/reader.hpp"
+#include "kobito/tracking/layout_file.hpp"
 #include "kobito/tracking/object_pose.hpp"
 #include "kobito/tracking/projection.hpp"
 
@@ -350,26 +354,53 @@ Result<std::vector<double>> AlignToTable(const TagLayout& nominal,
   if (glm::dot(normal, outward) < 0) normal = -normal;
   const glm::dvec3 up(0, 1, 0);
   const glm::dvec3 centre(mean.x(), mean.y(), mean.z());
-  const glm::dquat level = glm::rotation(glm::normalize(normal), up);
-  glm::dvec3 nominal_centre(0);
-  for (const TagPlacement& t : nominal.tags) nominal_centre += t.T_object_tag.p / double(n);
-  // In the plane: the turn about y by atan2(B, A) maximises the sum of n . R m over the centred
-  // nominal (n) and measured (m) centres.
-  double A = 0, B = 0;
+  const Pose level{{0, 0, 0}, glm::rotation(glm::normalize(normal), up)};
+  std::vector<glm::dvec3> levelled, nominal_centres;
   for (size_t i = 0; i < n; ++i) {
-    const glm::dvec3 m = level * (T_object_tag[i].p - centre);
-    const glm::dvec3 c = nominal.tags[i].T_object_tag.p - nominal_centre;
-    A += c.x * m.x + c.z * m.z;
-    B += c.x * m.z - c.z * m.x;
+    levelled.push_back(level * T_object_tag[i].p);
+    nominal_centres.push_back(nominal.tags[i].T_object_tag.p);
   }
-  const glm::dquat align = glm::angleAxis(std::atan2(B, A), up) * level;
+  const Pose align = FitRigid(levelled, nominal_centres, up) * level;
   std::vector<double> off_plane(n);
   for (size_t i = 0; i < n; ++i) {
-    const glm::dvec3 m = align * (T_object_tag[i].p - centre);
-    off_plane[i] = std::abs(m.y);
-    T_object_tag[i] = {m + nominal_centre, glm::normalize(align * T_object_tag[i].q)};
+    off_plane[i] = std::abs((level * (T_object_tag[i].p - centre)).y);
+    T_object_tag[i] = align * T_object_tag[i];
+    T_object_tag[i].q = glm::normalize(T_object_tag[i].q);
   }
   return off_plane;
+}
+
+// Every tag's corners, T_object_tag[i] placing nominal tag i.
+std::vector<glm::dvec3> Corners(const TagLayout& nominal, const std::vector<Pose>& T_object_tag) {
+  std::vector<glm::dvec3> out;
+  for (size_t i = 0; i < nominal.tags.size(); ++i)
+    for (const glm::dvec3& c : tracking::TagCornersInTag(nominal.tags[i].size_m))
+      out.push_back(T_object_tag[i] * c);
+  return out;
+}
+
+// Places the tags (in the order of problem.nominal) in the object frame problem.frame defines;
+// returns each tag's distance from the table's plane (kTablePlane), else zeros.
+Result<std::vector<double>> PlaceInFrame(const LayoutProblem& problem, int reference,
+                                         std::vector<Pose>& T_object_tag) {
+  const TagLayout& nominal = problem.nominal;
+  if (problem.frame == ObjectFrame::kTablePlane) return AlignToTable(nominal, T_object_tag);
+  Pose T_frame;
+  if (problem.frame == ObjectFrame::kReferenceTag) {
+    T_frame = nominal.tags[reference].T_object_tag * tracking::Inverse(T_object_tag[reference]);
+  } else {
+    std::vector<Pose> nominal_poses;
+    for (const TagPlacement& t : nominal.tags) nominal_poses.push_back(t.T_object_tag);
+    T_frame = FitRigid(Corners(nominal, T_object_tag), Corners(nominal, nominal_poses));
+  }
+  for (Pose& T : T_object_tag) T = {T_frame * T.p, glm::normalize(T_frame.q * T.q)};
+  return std::vector<double>(T_object_tag.size(), 0.0);
+}
+
+int IndexOf(const TagLayout& layout, int id) {
+  for (size_t i = 0; i < layout.tags.size(); ++i)
+    if (layout.tags[i].id == id) return int(i);
+  return -1;
 }
 
 }  // namespace
@@ -389,6 +420,10 @@ Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::pat
   d.synthetic.frames = synthetic.Integer("frames", Between(1, 10000));
   d.synthetic.can_distance_m = synthetic.Number("can_distance_m", Between(0.1, 3.0));
   d.synthetic.table_height_m = synthetic.Number("table_height_m", Between(0.1, 3.0));
+  TableReader checks = root.Table("checks");
+  d.checks.max_change_mm = checks.Number("max_change_mm", Positive());
+  d.checks.max_change_deg = checks.Number("max_change_deg", Between(0.01, 180));
+  d.checks.max_edge_error = checks.Number("max_edge_error_percent", Between(0.01, 50)) / 100;
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return d;
 }
@@ -398,9 +433,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
                                           const LayoutSolverSettings& settings) {
   const TagLayout& nominal = problem.nominal;
   const std::string where = fmt::format("{} layout", nominal.name);
-  int reference = -1;
-  for (size_t i = 0; i < nominal.tags.size(); ++i)
-    if (nominal.tags[i].id == problem.reference_id) reference = int(i);
+  const int reference = IndexOf(nominal, problem.reference_id);
   if (reference < 0)
     return Fail(where,
                 fmt::format("the reference tag {} is not in the layout", problem.reference_id));
@@ -485,12 +518,10 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
     }
   }
   result.rms_px = std::sqrt(sum_sq / (4.0 * double(kept.size())));
-  if (problem.frame == ObjectFrame::kTablePlane) {
-    auto off_plane = AlignToTable(nominal, T_object_tag);
-    if (!off_plane) return std::unexpected(off_plane.error());
-    for (size_t i = 0; i < off_plane->size(); ++i)
-      result.tags[i].off_plane_mm = 1000 * (*off_plane)[i];
-  }
+  auto off_plane = PlaceInFrame(problem, reference, T_object_tag);
+  if (!off_plane) return std::unexpected(off_plane.error());
+  for (size_t i = 0; i < off_plane->size(); ++i)
+    result.tags[i].off_plane_mm = 1000 * (*off_plane)[i];
   for (size_t i = 0; i < nominal.tags.size(); ++i) {
     TagReport& r = result.tags[i];
     r.rms_px = std::sqrt(tag_sum_sq[i] / (4.0 * r.views));
@@ -503,32 +534,142 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
   return result;
 }
 
-std::string LayoutToml(const LayoutCalibration& result, const std::string& header) {
-  // Positions to 0.1 um, quaternions (w >= 0) to 1e-12, without negative zeros.
-  auto num = [](double v, int digits) {
-    const double scale = std::pow(10.0, digits);
-    return fmt::format("{:.{}f}", std::round(v * scale) / scale + 0.0, digits);
-  };
-  std::string out;
-  size_t start = 0;
-  while (start <= header.size()) {
-    const size_t end = std::min(header.find('\n', start), header.size());
-    out += fmt::format("# {}\n", header.substr(start, end - start));
-    start = end + 1;
+Pose FitRigid(std::span<const glm::dvec3> from, std::span<const glm::dvec3> to,
+              std::optional<glm::dvec3> axis) {
+  glm::dvec3 from_mean(0), to_mean(0);
+  for (size_t i = 0; i < from.size(); ++i) {
+    from_mean += from[i] / double(from.size());
+    to_mean += to[i] / double(to.size());
   }
-  out += fmt::format("name = \"{}\"\nfamily = \"{}\"\n", result.layout.name, result.layout.family);
-  for (size_t i = 0; i < result.layout.tags.size(); ++i) {
-    const TagPlacement& t = result.layout.tags[i];
-    const TagReport& r = result.tags[i];
-    const glm::dquat q = t.T_object_tag.q.w < 0 ? -t.T_object_tag.q : t.T_object_tag.q;
-    out += fmt::format(
-        "\n[[tag]]  # {} views, RMS {:.2f} px (max {:.2f}); {:.2f} mm, {:.2f} deg from the "
-        "nominal{}\nid = {}\nsize_m = {}\np = [{}, {}, {}]\nq = [{}, {}, {}, {}]\n",
-        r.views, r.rms_px, r.max_px, r.moved_mm, r.turned_deg, r.suspect ? "; SUSPECT" : "", t.id,
-        t.size_m, num(t.T_object_tag.p.x, 7), num(t.T_object_tag.p.y, 7),
-        num(t.T_object_tag.p.z, 7), num(q.w, 12), num(q.x, 12), num(q.y, 12), num(q.z, 12));
+  glm::dquat R(1, 0, 0, 0);
+  if (axis) {
+    // R about u by angle a turns m into m_par + cos(a) m_perp + sin(a) u x m: the sum of
+    // c . R m is largest at a = atan2(sum c . (u x m), sum c . m_perp).
+    const glm::dvec3 u = glm::normalize(*axis);
+    double cos_sum = 0, sin_sum = 0;
+    for (size_t i = 0; i < from.size(); ++i) {
+      const glm::dvec3 m = from[i] - from_mean, c = to[i] - to_mean;
+      cos_sum += glm::dot(c, m - u * glm::dot(u, m));
+      sin_sum += glm::dot(c, glm::cross(u, m));
+    }
+    R = glm::angleAxis(std::atan2(sin_sum, cos_sum), u);
+  } else {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    for (size_t i = 0; i < from.size(); ++i) {
+      const glm::dvec3 m = from[i] - from_mean, c = to[i] - to_mean;
+      H += Eigen::Vector3d(m.x, m.y, m.z) * Eigen::Vector3d(c.x, c.y, c.z).transpose();
+    }
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+    const Eigen::Quaterniond q(svd.matrixV() * D * svd.matrixU().transpose());
+    R = glm::normalize(glm::dquat(q.w(), q.x(), q.y(), q.z()));
   }
+  return {to_mean - R * from_mean, R};
+}
+
+Result<TagLayout> InObjectFrame(const LayoutProblem& problem, const TagLayout& layout) {
+  TagLayout out = problem.nominal;
+  std::vector<Pose> T_object_tag;
+  for (const TagPlacement& t : problem.nominal.tags) {
+    const TagPlacement* u = layout.Find(t.id);
+    if (!u) return Fail(layout.name + " layout", fmt::format("tag {} is missing", t.id));
+    T_object_tag.push_back(u->T_object_tag);
+  }
+  const int reference = IndexOf(problem.nominal, problem.reference_id);
+  if (reference < 0)
+    return Fail(problem.nominal.name + " layout",
+                fmt::format("the reference tag {} is not in the layout", problem.reference_id));
+  if (auto placed = PlaceInFrame(problem, reference, T_object_tag); !placed)
+    return std::unexpected(placed.error());
+  for (size_t i = 0; i < out.tags.size(); ++i) out.tags[i].T_object_tag = T_object_tag[i];
   return out;
+}
+
+std::optional<double> OppositeFaceSpacing(const TagLayout& nominal, const TagLayout& measured) {
+  auto inward = [](const TagPlacement& t) { return t.T_object_tag.q * glm::dvec3(0, 0, 1); };
+  double sum = 0;
+  int pairs = 0;
+  for (size_t i = 0; i < nominal.tags.size(); ++i)
+    for (size_t j = i + 1; j < nominal.tags.size(); ++j) {
+      if (glm::dot(inward(nominal.tags[i]), inward(nominal.tags[j])) > -0.99) continue;
+      const TagPlacement* a = measured.Find(nominal.tags[i].id);
+      const TagPlacement* b = measured.Find(nominal.tags[j].id);
+      if (!a || !b || glm::dot(inward(*a), inward(*b)) > -0.99) continue;
+      const glm::dvec3 axis = glm::normalize(inward(*a) - inward(*b));  // from a's face to b's
+      sum += glm::dot(b->T_object_tag.p - a->T_object_tag.p, axis);
+      ++pairs;
+    }
+  if (pairs == 0) return std::nullopt;
+  return sum / pairs;
+}
+
+Result<void> CheckMeasuredLayout(const LayoutCalibration& result, const TagLayout& nominal,
+                                 std::optional<double> can_edge_m, const LayoutChecks& checks) {
+  const std::string where = fmt::format("{} layout", nominal.name);
+  std::vector<std::string> beyond;
+  bool turned = false;  // a wrong tag size scales the layout but turns no tag
+  for (const TagReport& t : result.tags)
+    if (t.moved_mm > checks.max_change_mm || t.turned_deg > checks.max_change_deg) {
+      turned = turned || t.turned_deg > checks.max_change_deg;
+      beyond.push_back(
+          fmt::format("tag {} moved {:.1f} mm, turned {:.1f} deg", t.id, t.moved_mm, t.turned_deg));
+    }
+  const std::optional<double> spacing =
+      can_edge_m ? OppositeFaceSpacing(nominal, result.layout) : std::nullopt;
+  if (!turned && spacing && std::abs(*spacing / *can_edge_m - 1) > checks.max_edge_error) {
+    // A wrong tag size scales the whole measurement: the size that fits scales it back.
+    const double scale = *can_edge_m / *spacing;
+    std::set<double> sizes;
+    for (const TagPlacement& t : nominal.tags) sizes.insert(t.size_m);
+    std::vector<std::string> fits;
+    for (const TagPlacement& t : nominal.tags)
+      if (sizes.size() > 1) fits.push_back(fmt::format("tag {} {:.4f}", t.id, t.size_m * scale));
+    const std::string fit =
+        sizes.size() == 1
+            ? fmt::format(
+                  "the tags are {:.1f} mm, not {:.1f} mm: set size_m = {:.4f} in the "
+                  "layout",
+                  1000 * *sizes.begin() * scale, 1000 * *sizes.begin(), *sizes.begin() * scale)
+            : fmt::format("the sizes that fit are: {}", fmt::join(fits, ", "));
+    return Fail(where,
+                fmt::format("tags on opposite faces measure {:.2f} mm apart but the cube's edge is "
+                            "{:.2f} mm (world.toml can_size_m, more than {:g} % off): the tag size "
+                            "in the layout is wrong; {} (measure a printed tag's black square), or "
+                            "the can's edge is not {:.2f} mm",
+                            1000 * *spacing, 1000 * *can_edge_m, 100 * checks.max_edge_error, fit,
+                            1000 * *can_edge_m));
+  }
+  if (beyond.empty()) return {};
+  return Fail(
+      where,
+      fmt::format("{} from the nominal layout: more than a tag re-stuck by hand (limits {:g} "
+                  "mm, {:g} deg: layout.toml [checks]). The tags probably sit elsewhere "
+                  "than the layout says (other faces, other ids), or the layout is another "
+                  "object's (a forgotten or wrong --config?)",
+                  fmt::join(beyond, "; "), checks.max_change_mm, checks.max_change_deg));
+}
+
+std::string LayoutToml(const LayoutCalibration& result, const std::string& header) {
+  // Positions to 0.1 um, quaternions to 1e-12: the solve's precision, not its rounding noise.
+  auto rounded = [](double v, int digits) {
+    const double scale = std::pow(10.0, digits);
+    return std::round(v * scale) / scale;
+  };
+  TagLayout layout = result.layout;
+  std::vector<std::string> notes;
+  for (size_t i = 0; i < layout.tags.size(); ++i) {
+    Pose& T = layout.tags[i].T_object_tag;
+    const glm::dquat q = T.q.w < 0 ? -T.q : T.q;
+    T = {{rounded(T.p.x, 7), rounded(T.p.y, 7), rounded(T.p.z, 7)},
+         glm::dquat(rounded(q.w, 12), rounded(q.x, 12), rounded(q.y, 12), rounded(q.z, 12))};
+    const TagReport& r = result.tags[i];
+    notes.push_back(fmt::format(
+        "{} views, RMS {:.2f} px (max {:.2f}); {:.2f} mm, {:.2f} deg from "
+        "the nominal{}",
+        r.views, r.rms_px, r.max_px, r.moved_mm, r.turned_deg, r.suspect ? "; SUSPECT" : ""));
+  }
+  return tracking::TagLayoutToml(layout, header, notes);
 }
 
 }  // namespace kobito::calibration

@@ -31,8 +31,9 @@ struct LayoutArgs {
   std::string config;
   std::string site;
   std::string synthetic_truth;
-  int reference = -1;  // -1: the nominal layout's first tag
+  int reference = -1;  // -1: the can's frame by the fit of all tags, the table's by its plane
   int frames = 0;      // synthetic views; 0: layout.toml's
+  bool accept_large_changes = false;
 };
 
 std::string TodayText() {
@@ -97,7 +98,7 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
         return std::unexpected(ok.error());
     }
     capture.truth = ObjectLayout(scene, args.object);
-    auto look = tr::LoadSyntheticSceneDef(config.parent_path() / "synthetic.toml");
+    auto look = tr::LoadSyntheticSceneDef(SyntheticSceneFile(config));
     if (!look) return std::unexpected(look.error());
     cal::SyntheticCaptureDef motion = synthetic;
     if (args.frames > 0) motion.frames = args.frames;
@@ -124,9 +125,13 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
   return capture;
 }
 
-void PrintReport(const cal::LayoutCalibration& r, int reference, bool table) {
-  fmt::print("{} layout: {} of {} frames used, reference tag {}, RMS {:.3f} px\n", r.layout.name,
-             r.frames_used, r.frames_total, reference, r.rms_px);
+void PrintReport(const cal::LayoutCalibration& r, const cal::LayoutProblem& problem, bool table) {
+  fmt::print("{} layout: {} of {} frames used, {}, RMS {:.3f} px\n", r.layout.name, r.frames_used,
+             r.frames_total,
+             problem.frame == cal::ObjectFrame::kNominalFit
+                 ? fmt::format("frame fitted onto all {} nominal tags", problem.nominal.tags.size())
+                 : fmt::format("reference tag {}", problem.reference_id),
+             r.rms_px);
   fmt::print("  tag  views  rms px  max px  moved mm  turned deg{}\n",
              table ? "  off-plane mm" : "");
   for (const cal::TagReport& t : r.tags)
@@ -160,11 +165,12 @@ int RunCalibrateLayout(const LayoutArgs& args) {
   problem.camera = def.camera;
   problem.nominal = ObjectLayout(def, args.object);
   problem.reference_id = args.reference >= 0 ? args.reference : problem.nominal.tags.front().id;
-  problem.frame =
-      args.object == "table" ? cal::ObjectFrame::kTablePlane : cal::ObjectFrame::kReferenceTag;
+  problem.frame = args.object == "table" ? cal::ObjectFrame::kTablePlane
+                  : args.reference >= 0  ? cal::ObjectFrame::kReferenceTag
+                                         : cal::ObjectFrame::kNominalFit;
   auto result = cal::CalibrateLayout(problem, capture->frames, settings->solver);
   if (!result) return fail(kExitBadInput, result.error().message());
-  PrintReport(*result, problem.reference_id, args.object == "table");
+  PrintReport(*result, problem, args.object == "table");
   for (const cal::TagReport& t : result->tags)
     if (t.suspect)
       fmt::print(stderr,
@@ -172,19 +178,38 @@ int RunCalibrateLayout(const LayoutArgs& args) {
                  "RMS (more than {:.2f}): is it flat, firmly stuck and the right size?\n",
                  t.id, t.rms_px, settings->solver.warn_tag_rms_px);
   if (capture->truth) {
+    // The truth in the frame the calibration defines (for the can by default: fitted onto the
+    // nominal layout, as the measurement is).
+    auto truth_layout = cal::InObjectFrame(problem, *capture->truth);
+    if (!truth_layout) return fail(kExitBadInput, truth_layout.error().message());
     double mm = 0, deg = 0;
     for (const tr::TagPlacement& t : result->layout.tags) {
-      const tr::TagPlacement* truth = capture->truth->Find(t.id);
+      const tr::TagPlacement* truth = truth_layout->Find(t.id);
       mm = std::max(mm, 1000 * glm::length(t.T_object_tag.p - truth->T_object_tag.p));
       deg = std::max(deg, glm::degrees(tr::AngleBetween(t.T_object_tag.q, truth->T_object_tag.q)));
     }
     fmt::print("vs the synthetic truth: every tag within {:.3f} mm and {:.3f} deg\n", mm, deg);
+  }
+  if (auto plausible = cal::CheckMeasuredLayout(
+          *result, problem.nominal,
+          args.object == "can" ? std::optional(world.can_size_m) : std::nullopt, settings->checks);
+      !plausible) {
+    if (!args.accept_large_changes)
+      return fail(kExitBadInput, fmt::format("{}. Nothing written: check the layout and the "
+                                             "config, or pass --accept-large-changes to write it",
+                                             plausible.error().message()));
+    fmt::print(stderr, "kobito calibrate layout: warning: {} (written: --accept-large-changes)\n",
+               plausible.error().message());
   }
 
   const std::string frame =
       args.object == "table"
           ? "The table frame: the tags' fitted plane is the table top (y up); in it the tags are\n"
             "fitted onto the nominal layout's, which places the origin and the axes."
+      : problem.frame == cal::ObjectFrame::kNominalFit
+          ? std::string(
+                "The can frame: the tags' corners rigidly fitted onto the nominal "
+                "layout's (least squares).")
           : fmt::format("The can frame: reference tag {} kept at its nominal pose.",
                         problem.reference_id);
   const std::string header = fmt::format(
@@ -230,8 +255,12 @@ void AddCalibrateLayoutCommand(CLI::App& calibrate, int& exit_code) {
   cmd->add_option("--site", args->site,
                   "site calibration whose camera and layouts to use instead of the config's");
   cmd->add_option("--reference", args->reference,
-                  "id of the tag that defines the object frame (default: the layout's first)")
+                  "can: id of the tag whose nominal pose defines the can frame (default: the "
+                  "best rigid fit of all tags onto the nominal layout)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--accept-large-changes", args->accept_large_changes,
+                "write the layout even if a tag moved or turned beyond layout.toml's [checks] or "
+                "the can's opposite faces measure other than its edge");
   cmd->add_option("--frames", args->frames, "synthetic: number of views (default: layout.toml's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--synthetic-truth", args->synthetic_truth,

@@ -57,16 +57,41 @@ class CalibrateLayoutCli : public testing::Test {
     return path;
   }
 
+  // `truth` as the synthetic scene's can (`--synthetic-truth`).
+  std::filesystem::path TruthFile(const tracking::TagLayout& truth) {
+    LayoutCalibration file;
+    file.layout = truth;
+    file.tags.resize(truth.tags.size());
+    const auto path = dir_ / "truth.toml";
+    std::ofstream(path) << LayoutToml(file, "the can as the synthetic scene draws it");
+    return path;
+  }
+  // `calibrate layout` of the can rendered as `truth`, 12 views, writing dir_/can_tags.toml.
+  Output CalibrateRendered(const tracking::TagLayout& truth, const std::string& more = "") {
+    return RunKobito(fmt::format(
+        "calibrate layout --object can --source synthetic --frames 12 --synthetic-truth {} --out "
+        "{} {}",
+        TruthFile(truth).string(), (dir_ / "can_tags.toml").string(), more));
+  }
+
   std::filesystem::path dir_;
 };
+
+// The truth as the calibration places it by default: fitted onto the nominal layout.
+TagLayout NominalFit(const TagLayout& nominal, const TagLayout& truth) {
+  auto placed = InObjectFrame({{}, nominal, nominal.tags[0].id, ObjectFrame::kNominalFit}, truth);
+  EXPECT_TRUE(placed) << placed.error().message();
+  return *placed;
+}
 
 TEST_F(CalibrateLayoutCli, LayoutFromATagTrackIsWrittenAsTrackingReadsIt) {
   const tracking::DefaultData d = tracking::LoadDefaultData();
   const tracking::TagLayout truth = Perturbed(d.tracking.can, 0);
   const auto track = RecordCan(truth);
   const auto out = dir_ / "can_tags.toml";
-  Output r = RunKobito(fmt::format("calibrate layout --object can --source {} --out {}",
-                                   track.string(), out.string()));
+  Output r =
+      RunKobito(fmt::format("calibrate layout --object can --source {} --out {} --reference 0",
+                            track.string(), out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.text;
   EXPECT_TRUE(std::regex_search(
       r.text, std::regex(R"(can layout: 2\d of 24 frames used, reference tag 0, RMS 0\.2\d\d px)")))
@@ -154,7 +179,7 @@ TEST_F(CalibrateLayoutCli, SyntheticCaptureIsRenderedDetectedAndRecoversTheRende
       << r.text;
   auto layout = tracking::LoadTagLayout(out);
   ASSERT_TRUE(layout) << layout.error().message();
-  const Worst w = Compare(*layout, truth.layout);
+  const Worst w = Compare(*layout, NominalFit(d.tracking.can, truth.layout));
   EXPECT_LT(w.mm, 1.0);
   EXPECT_LT(w.deg, 0.5);
 }
@@ -181,7 +206,7 @@ TEST_F(CalibrateLayoutCli, LayoutFromAFolderOfImages) {
   EXPECT_NE(r.text.find("can layout: 12 of 12 frames used"), std::string::npos) << r.text;
   auto layout = tracking::LoadTagLayout(out);
   ASSERT_TRUE(layout) << layout.error().message();
-  const Worst w = Compare(*layout, scene.can);
+  const Worst w = Compare(*layout, NominalFit(d.tracking.can, scene.can));
   std::printf("can from 12 rendered images: worst tag %.3f mm, %.3f deg from the truth\n", w.mm,
               w.deg);
   EXPECT_LT(w.mm, 1.0);
@@ -219,6 +244,98 @@ TEST_F(CalibrateLayoutCli, CheckPrintsTheDefaultSiteCalibration) {
   r = RunKobito("calibrate check " + site + " --camera-size 1280");
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_NE(r.text.find("--camera-size: '1280' is not WIDTHxHEIGHT"), std::string::npos) << r.text;
+}
+
+TEST_F(CalibrateLayoutCli, AMisplacedFirstTagNoLongerCarriesTheCanFrame) {
+  const tracking::DefaultData d = tracking::LoadDefaultData();
+  // The first tag (the top's) stuck 3 mm off and turned 1.5 deg; the others where they belong.
+  TagLayout truth = d.tracking.can;
+  Pose& top = truth.tags[0].T_object_tag;
+  top.p += top.q * glm::dvec3(3e-3, 0, 0);
+  top.q = glm::normalize(top.q * glm::angleAxis(glm::radians(1.5), glm::dvec3(0, 0, 1)));
+  Output r = CalibrateRendered(truth);
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("can layout: 12 of 12 frames used, frame fitted onto all 5 nominal tags"),
+            std::string::npos)
+      << r.text;
+  auto layout = tracking::LoadTagLayout(dir_ / "can_tags.toml");
+  ASSERT_TRUE(layout) << layout.error().message();
+  const Worst frame = Compare(*layout, NominalFit(d.tracking.can, truth));
+  std::printf("misplaced first tag: can frame within %.3f mm, %.3f deg of the nominal fit\n",
+              frame.mm, frame.deg);
+  EXPECT_LT(frame.mm, 0.5);
+  EXPECT_LT(frame.deg, 0.2);
+  // The well-placed tags are reported near their nominal poses, the misplaced one as moved.
+  TagLayout others = *layout, nominal_others = d.tracking.can;
+  others.tags.erase(others.tags.begin());
+  nominal_others.tags.erase(nominal_others.tags.begin());
+  const Worst fit = Compare(others, nominal_others);
+  EXPECT_LT(fit.mm, 1.5);
+  EXPECT_LT(fit.deg, 0.75);
+
+  // Tied to the misplaced tag (the old default), every other tag seems moved and turned.
+  r = CalibrateRendered(truth, "--reference 0");
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  layout = tracking::LoadTagLayout(dir_ / "can_tags.toml");
+  ASSERT_TRUE(layout) << layout.error().message();
+  others = *layout;
+  others.tags.erase(others.tags.begin());
+  const Worst tied = Compare(others, nominal_others);
+  std::printf(
+      "other tags off the nominal: %.2f mm, %.2f deg fitted; %.2f mm, %.2f deg tied to "
+      "tag 0\n",
+      fit.mm, fit.deg, tied.mm, tied.deg);
+  EXPECT_GT(tied.mm, 2.5);
+  EXPECT_GT(tied.deg, 1.2);
+}
+
+TEST_F(CalibrateLayoutCli, ATagSizeSevenPercentOffIsReportedWithTheSizeThatFits) {
+  const tracking::DefaultData d = tracking::LoadDefaultData();
+  TagLayout truth = d.tracking.can;  // printed at 93 %: 55.8 mm, the layout says 60 mm
+  for (tracking::TagPlacement& t : truth.tags) t.size_m = 0.0558;
+  Output r = CalibrateRendered(truth);
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(std::regex_search(
+      r.text, std::regex(R"(kobito calibrate layout: can layout: tags on opposite faces measure )"
+                         R"(8[56]\.\d\d mm apart)")))
+      << r.text;
+  EXPECT_NE(r.text.find("mm apart but the cube's edge is 80.00 mm (world.toml can_size_m, more "
+                        "than 1 % off): the tag size in the layout is wrong; the tags are 55.8 mm, "
+                        "not 60.0 mm: set size_m = 0.0558 in the layout"),
+            std::string::npos)
+      << r.text;
+  EXPECT_NE(r.text.find("Nothing written"), std::string::npos) << r.text;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "can_tags.toml"));
+}
+
+TEST_F(CalibrateLayoutCli, TagsOnOtherFacesThanTheLayoutSaysAreRefused) {
+  const tracking::DefaultData d = tracking::LoadDefaultData();
+  // The front and right tags stuck on each other's faces (a forgotten --config for this can).
+  TagLayout truth = d.tracking.can;
+  std::swap(truth.tags[1].T_object_tag, truth.tags[3].T_object_tag);
+  const auto out = dir_ / "can_tags.toml";
+  std::ofstream(out) << "the technician's own file\n";
+  Output r = CalibrateRendered(truth);
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(std::regex_search(
+      r.text,
+      std::regex(R"(kobito calibrate layout: can layout: tag 1 moved 5\d\.\d mm, turned )"
+                 R"(90\.\d deg; tag 3 moved 5\d\.\d mm, turned 90\.\d deg from the nominal )"
+                 R"(layout: more than a tag re-stuck by hand \(limits 10 mm, 10 deg: )"
+                 R"(layout\.toml \[checks\]\)\. The tags probably sit elsewhere than the )"
+                 R"(layout says \(other faces, other ids\), or the layout is another )"
+                 R"(object's \(a forgotten or wrong --config\?\)\. Nothing written)")))
+      << r.text;
+  std::ifstream in(out);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "the technician's own file\n");
+  EXPECT_FALSE(std::filesystem::exists(out.string() + ".partial"));
+
+  r = CalibrateRendered(truth, "--accept-large-changes");
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_NE(r.text.find("(written: --accept-large-changes)"), std::string::npos) << r.text;
+  auto layout = tracking::LoadTagLayout(out);
+  ASSERT_TRUE(layout) << layout.error().message();
+  EXPECT_LT(Compare(*layout, NominalFit(d.tracking.can, truth)).mm, 0.5);
 }
 
 }  // namespace

@@ -263,6 +263,26 @@ TEST(LayoutCalibration, TooFewFramesAndNeverSeenTagsAreBadInput) {
   EXPECT_EQ(r.error().message(), "can layout: the reference tag 7 is not in the layout");
 }
 
+TEST(LayoutCalibration, RigidFitRecoversAKnownTransform) {
+  // The default can's tag corners, moved by a known transform: the fit undoes it exactly, in 3D
+  // and (a turn about y only, as the table's in-plane fit) about an axis.
+  const DefaultData d = tracking::LoadDefaultData();
+  std::vector<glm::dvec3> to;
+  for (const tracking::TagPlacement& t : d.tracking.can.tags)
+    for (const glm::dvec3& c : tracking::TagCornersInTag(t.size_m))
+      to.push_back(t.T_object_tag * c);
+  for (const Pose& T :
+       {Pose{{0.01, -0.02, 0.3}, glm::angleAxis(2.0, glm::normalize(glm::dvec3(1, -2, 0.5)))},
+        Pose{{-0.2, 0.0, 0.1}, glm::angleAxis(-0.7, glm::dvec3(0, 1, 0))}}) {
+    std::vector<glm::dvec3> from;
+    for (const glm::dvec3& p : to) from.push_back(tracking::Inverse(T) * p);
+    const bool about_y = T.q.x == 0 && T.q.z == 0;
+    const Pose fit = about_y ? FitRigid(from, to, glm::dvec3(0, 2, 0)) : FitRigid(from, to);
+    EXPECT_LT(glm::length(fit.p - T.p), 1e-12);
+    EXPECT_LT(std::abs(std::abs(glm::dot(fit.q, T.q)) - 1), 1e-12);
+  }
+}
+
 TEST(LayoutCalibration, WrittenLayoutIsWhatTrackingReads) {
   const DefaultData d = tracking::LoadDefaultData();
   const TagLayout truth = Perturbed(d.tracking.can, 0);

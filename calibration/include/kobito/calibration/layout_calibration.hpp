@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -38,10 +39,22 @@ struct SyntheticCaptureDef {
   double table_height_m = 0.55;  // of the camera above the table top
 };
 
+// What a measured layout is held to before it is written (CheckMeasuredLayout).
+struct LayoutChecks {
+  // A tag further than this from its nominal pose was not re-stuck by hand: the layout is not
+  // this object's (tags on other faces, a forgotten --config).
+  double max_change_mm = 10;
+  double max_change_deg = 10;
+  // The can: tags on opposite faces measured further apart or closer than the cube's edge by more
+  // than this fraction mean a wrong tag size in the layout.
+  double max_edge_error = 0.01;
+};
+
 // config/default/calibration/layout.toml.
 struct LayoutCalibrationDef {
   LayoutSolverSettings solver;
   SyntheticCaptureDef synthetic;
+  LayoutChecks checks;
 };
 
 Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::path& file);
@@ -49,9 +62,12 @@ Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::pat
 // How the measured layout is placed in the object frame (the solve itself holds the reference tag
 // at its nominal pose).
 enum class ObjectFrame {
-  // The reference tag keeps its nominal pose: the can, whose frame is the cube's, defined by the
-  // face the reference tag is on.
+  // The reference tag keeps its nominal pose: the can's frame defined by the face the reference
+  // tag is on (`--reference`). One misplaced reference tag offsets every other tag.
   kReferenceTag,
+  // The can: every tag's corners rigidly fitted onto the nominal layout's (least squares), so
+  // that one misplaced tag moves the frame by a fraction of its error (the default).
+  kNominalFit,
   // The table: the tags' fitted plane is the table top (at the nominal tags' mean height, +y up)
   // and, in that plane, the tag centres are rigidly fitted onto the nominal layout's, which
   // places the origin (the table-top centre) and the axes.
@@ -61,7 +77,7 @@ enum class ObjectFrame {
 struct LayoutProblem {
   tracking::CameraModel camera;  // intrinsics, known
   tracking::TagLayout nominal;   // the ids and sizes to calibrate, and the starting guess's frame
-  int reference_id = 0;          // must be in `nominal`
+  int reference_id = 0;          // held fixed in the solve (kReferenceTag: defines the frame)
   ObjectFrame frame = ObjectFrame::kReferenceTag;
 };
 
@@ -90,6 +106,32 @@ struct LayoutCalibration {
 Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
                                           std::span<const CaptureFrame> capture,
                                           const LayoutSolverSettings& settings);
+
+// The rigid transform T (rotation, then translation) that minimises sum |T from[i] - to[i]|^2;
+// with `axis`, the rotation is about that axis only. Least squares over the points in closed form
+// (Kabsch; about an axis, the angle's atan2).
+Pose FitRigid(std::span<const glm::dvec3> from, std::span<const glm::dvec3> to,
+              std::optional<glm::dvec3> axis = {});
+
+// The tags of `layout` (each of problem.nominal's ids must be in it) expressed in the object
+// frame that problem.frame defines, as CalibrateLayout places its result: for comparing a truth
+// with a measurement. Fails as the table's plane fit does.
+Result<tracking::TagLayout> InObjectFrame(const LayoutProblem& problem,
+                                          const tracking::TagLayout& layout);
+
+// The can: the mean spacing, along their normal, of the measured tags on opposite faces (normals
+// opposite in `nominal` and in `measured`), m; nullopt if there are no such two tags.
+std::optional<double> OppositeFaceSpacing(const tracking::TagLayout& nominal,
+                                          const tracking::TagLayout& measured);
+
+// Refuses a measured layout that is not plausible for `nominal` (problem.nominal), saying what it
+// probably means: for the can (`can_edge_m` set) opposite faces measured apart by other than the
+// cube's edge while no tag turned beyond the limit (a wrong tag size, which scales the layout: the
+// message gives the size that fits); a tag moved or turned beyond the checks' limits (tags on
+// other faces than the layout says, another object's layout).
+Result<void> CheckMeasuredLayout(const LayoutCalibration& result,
+                                 const tracking::TagLayout& nominal,
+                                 std::optional<double> can_edge_m, const LayoutChecks& checks);
 
 // The layout as a TOML file that tracking::LoadTagLayout reads, each tag annotated with its report;
 // `header` (one or more lines, without '#') opens the file as a comment.
