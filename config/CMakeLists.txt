@@ -2,9 +2,11 @@
 find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 pkg_check_modules(GLM REQUIRED IMPORTED_TARGET glm)
 find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 kobito_module(config SOURCES
   src/reader.cpp
+  src/json_writer.cpp
   src/regular_file.cpp
   src/data_dir.cpp
   src/installation_def.cpp
@@ -13,6 +15,6 @@ kobito_module(config SOURCES
   src/scenario_def.cpp
   src/tilt.cpp
   src/stage_transform.cpp)
-target_link_libraries(kobito_config PUBLIC PkgConfig::GLM fmt::fmt)
+target_link_libraries(kobito_config PUBLIC PkgConfig::GLM fmt::fmt nlohmann_json::nlohmann_json)
 target_include_directories(kobito_config PRIVATE ${TOMLPP_INCLUDE_DIR})
 target_compile_definitions(kobito_config PRIVATE KOBITO_DEFAULT_DATA_DIR="${KOBITO_DEFAULT_DATA_DIR}")
