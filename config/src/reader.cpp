@@ -1,14 +1,7 @@
 // TOML reading on top of toml++ (no exceptions), keeping toml++ out of the public header.
-#define TOML_EXCEPTIONS 0
-#define TOML_HEADER_ONLY 1
-// toml++ 3.3 asserts on some malformed input (e.g. "[[}a]]") where its code goes on to report a
-// parse error: in debug builds that assertion would abort on a user's typo. Use the library's
-// release behaviour (no assertions) in every build; its error paths are what we rely on.
-#define TOML_ASSERT(expr) static_assert(true)
 #include "kobito/config/reader.hpp"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +10,7 @@
 #include <set>
 
 #include "kobito/config/regular_file.hpp"
+#include "toml.hpp"
 
 namespace kobito {
 namespace detail {
@@ -357,38 +351,43 @@ std::optional<Error> TomlFile::Finish() {
   return std::nullopt;
 }
 
-// toml++ 3.3's is_non_ascii_horizontal_whitespace() reaches __builtin_unreachable() (undefined
-// behaviour) for most code points in its blocks 0, 11 and 63 of U+00A0..U+FEFF (found by
-// tests/config/reader_fuzz). This mirrors its test so such text is refused before parsing; in a
-// string, write the character as an escape (\u00B0).
-static bool TomlppMishandles(char32_t c) {
-  if (c <= 0xA0 || c >= 0xFEFF || c == 0x3000) return false;
-  const auto block = (std::uint64_t(c) - 0xA0) / 0x3FA;
-  return !((1ull << block) & 0x7FFFFFFFFFFFF75Eull) && block != 5 && block != 7;
-}
-
-static std::optional<std::string> UnsupportedCharacter(std::string_view text) {
+// The first byte sequence of `text` that is not UTF-8 (truncated, overlong, a surrogate, beyond
+// U+10FFFF, a stray continuation byte) or is a control character TOML does not allow (all of
+// C0 but tab, line feed and carriage return; DEL; C1), as "line:column: what"; columns count
+// characters from 1.
+static std::optional<std::string> BadCharacter(std::string_view text) {
   int line = 1, column = 1;
   for (size_t i = 0; i < text.size(); ++column) {
-    const auto b = static_cast<unsigned char>(text[i]);
-    const size_t len = b < 0x80 ? 1 : b < 0xE0 ? 2 : b < 0xF0 ? 3 : 4;
-    if (b == '\n') ++line, column = 0;
-    if ((len == 2 || len == 3) && i + len <= text.size()) {
-      char32_t c = b & (len == 2 ? 0x1F : 0x0F);
-      for (size_t k = 1; k < len; ++k)
-        c = c << 6 | (static_cast<unsigned char>(text[i + k]) & 0x3F);
-      if (TomlppMishandles(c))
-        return fmt::format(
-            "{}:{}: character U+{:04X} is not supported (write it as an escape in a string)", line,
-            column, unsigned(c));
+    const auto at = [&](size_t k) { return static_cast<unsigned char>(text[i + k]); };
+    const unsigned b = at(0);
+    const size_t len = b < 0x80             ? 1
+                       : (b & 0xE0) == 0xC0 ? 2
+                       : (b & 0xF0) == 0xE0 ? 3
+                       : (b & 0xF8) == 0xF0 ? 4
+                                            : 0;
+    auto bad = [&](std::string_view what) { return fmt::format("{}:{}: {}", line, column, what); };
+    if (len == 0) return bad(fmt::format("byte 0x{:02X} is not UTF-8 (save the file as UTF-8)", b));
+    if (i + len > text.size()) return bad("the last character is cut off: not UTF-8");
+    char32_t c = len == 1 ? b : b & (0x7F >> len);
+    for (size_t k = 1; k < len; ++k) {
+      if ((at(k) & 0xC0) != 0x80)
+        return bad(fmt::format("byte 0x{:02X} does not continue a UTF-8 character", at(k)));
+      c = c << 6 | (at(k) & 0x3F);
     }
+    static constexpr char32_t kLeast[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (c < kLeast[len] || (c >= 0xD800 && c <= 0xDFFF) || c > 0x10FFFF)
+      return bad(fmt::format("an invalid UTF-8 sequence (code point U+{:04X})", unsigned(c)));
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || (c >= 0x7F && c <= 0x9F))
+      return bad(fmt::format("control character U+{:04X} (in a string, write it as \\u{:04X})",
+                             unsigned(c), unsigned(c)));
+    if (c == '\n') ++line, column = 0;
     i += len;
   }
   return std::nullopt;
 }
 
 Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name) {
-  if (auto bad = UnsupportedCharacter(text)) {
+  if (auto bad = BadCharacter(text)) {
     const size_t colon = bad->find(": ");
     return Fail(name.string() + ":" + bad->substr(0, colon), bad->substr(colon + 2));
   }

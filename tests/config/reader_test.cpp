@@ -127,20 +127,50 @@ TEST(Reader, NanIsNotANumberForTheReader) {
 namespace kobito {
 namespace {
 
-// Found by reader_fuzz: toml++ 3.3 has undefined behaviour on many code points of U+00A1..U+FEFE;
-// the reader refuses them with the place named.
-TEST(Reader, CharactersTomlppMishandlesAreRefusedWithTheirPlace) {
-  auto doc = ParseToml("a = 1\n# pitch in \xC2\xB0\n", "u.toml");  // U+00B0 DEGREE SIGN
-  ASSERT_FALSE(doc);
-  EXPECT_EQ(doc.error().message(),
-            "u.toml:2:12: character U+00B0 is not supported (write it as an escape in a string)");
-  EXPECT_FALSE(ParseToml("x = 1 \xC8\xA3\n", "u.toml"));  // U+0223, the fuzzer's find
-  EXPECT_FALSE(ParseToml("# \xEF\xB0\x80\n", "u.toml"));  // U+FC00
+// Text in any script, in strings and comments: U+00A1..U+0499 (ü, é, Cyrillic) reached
+// undefined behaviour in toml++ 3.3 (found by reader_fuzz) and were refused before.
+TEST(Reader, Utf8InStringsAndCommentsIsRead) {
+  const std::string names[] = {
+      "Museum f\xC3\xBCr Naturkunde",              // ü
+      "Caf\xC3\xA9 des \xC2\xA7 \xC2\xB0",         // é, §, °
+      "\xD0\x9C\xD1\x83\xD0\xB7\xD0\xB5\xD0\xB9",  // Музей
+      "\xE5\xB0\x8F\xE4\xBA\xBA",                  // 小人 (CJK)
+      "\xF0\x9F\x8D\xB5 \xF0\x9F\xA7\x9A",         // 🍵 🧚 (beyond the BMP)
+      "\xE2\xB3\x80 \xEF\xB0\x80 \xE3\x80\x81",    // U+2CC0, U+FC00, U+3001
+  };
+  for (const std::string& name : names) {
+    const std::string text = "# " + name + "\nname = \"" + name + "\" # " + name +
+                             "\nlines = \"\"\"\\\n" + name + "\"\"\"\n";
+    auto doc = ParseToml(text, "u.toml");
+    ASSERT_TRUE(doc) << doc.error().message();
+    EXPECT_EQ(doc->root().String("name"), name);
+    EXPECT_EQ(doc->root().String("lines"), name);
+    EXPECT_FALSE(doc->Finish());
+  }
   auto escaped = ParseToml("unit = \"\\u00B0\"\n", "ok.toml");
   ASSERT_TRUE(escaped);
   EXPECT_EQ(escaped->root().String("unit"), "\xC2\xB0");
-  EXPECT_TRUE(ParseToml("name = \"Kobito \xE5\xB0\x8F\xE4\xBA\xBA\"\n",
-                        "ok.toml"));  // most Unicode is fine
+}
+
+TEST(Reader, InvalidUtf8AndControlCharactersAreRefusedWithLineAndColumn) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"a = 1\n# f\xFCr\n", "u.toml:2:4: byte 0xFC is not UTF-8 (save the file as UTF-8)"},
+      {"s = \"\xC3\"\n", "u.toml:1:6: byte 0x22 does not continue a UTF-8 character"},
+      {"s = \"\xE5\xB0", "u.toml:1:6: the last character is cut off: not UTF-8"},
+      {"s = \"\xC0\xAF\"\n", "u.toml:1:6: an invalid UTF-8 sequence (code point U+002F)"},
+      {"# \xED\xA0\x80\n", "u.toml:1:3: an invalid UTF-8 sequence (code point U+D800)"},
+      {"# \xF4\x90\x80\x80\n", "u.toml:1:3: an invalid UTF-8 sequence (code point U+110000)"},
+      {"# \x80\n", "u.toml:1:3: byte 0x80 is not UTF-8 (save the file as UTF-8)"},
+      {"s = \"\xC3\xBC\x07\"\n",
+       "u.toml:1:7: control character U+0007 (in a string, write it as \\u0007)"},
+      {"# \x7F\n", "u.toml:1:3: control character U+007F (in a string, write it as \\u007F)"},
+      {"# \xC2\x85\n", "u.toml:1:3: control character U+0085 (in a string, write it as \\u0085)"},
+  };
+  for (const auto& [text, message] : cases) {
+    auto doc = ParseToml(text, "u.toml");
+    ASSERT_FALSE(doc) << message;
+    EXPECT_EQ(doc.error().message(), message);
+  }
 }
 
 }  // namespace
