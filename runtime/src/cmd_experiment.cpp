@@ -6,11 +6,11 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "kobito/config/json_writer.hpp"
 #include "kobito/runtime/force_experiment.hpp"
 #include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/partial_file.hpp"
@@ -39,6 +39,14 @@ Result<void> WriteText(const std::filesystem::path& file, const std::string& wha
   if (!out) return std::unexpected(out.error());
   out->stream() << text;
   return out->Commit();
+}
+
+// A report (summary.json, observe.json) through the JSON writer, indented.
+Result<void> WriteJson(const std::filesystem::path& file, const json::Json& doc) {
+  const std::string name = file.filename().string();
+  auto text = json::Write(doc, {.layout = json::Layout::kPretty});
+  if (!text) return Fail(name + ": " + text.error().where, text.error().what);
+  return WriteText(file, name, *text + "\n");
 }
 
 // The virtual camera of a contact sheet: a pinhole of the thumbnail's size, fixed for the run,
@@ -183,7 +191,7 @@ int RunForces(const ExperimentArgs& args) {
   for (size_t i = 0; i < grid.size(); ++i) {
     const Condition& c = grid[i];
     auto run = RunCondition(*data, *def, c, args.seed);
-    if (!run) return fail(kExitBadInput, run.error().message());
+    if (!run) return fail(kExitFailure, run.error().message());  // e.g. a NaN in a state log
     const std::filesystem::path log_file = logs / (c.id + ".jsonl");
     std::string text;
     for (const std::string& line : run->lines) text += line + '\n';
@@ -271,19 +279,18 @@ int RunForces(const ExperimentArgs& args) {
   }
   if (auto w = WriteText(dir / "patterns.md", "patterns.md", md); !w)
     return fail(kExitFailure, w.error().message());
-  nlohmann::ordered_json summary = {
-      {"runs", grid.size()},
-      {"single_patterns", single_count},
-      {"double_new_patterns", total - single_count},
-      {"patterns", total},
-      {"doubles_changed_by_second", doubles_changed},
-      {"timeouts", timeouts},
-      {"seed", args.seed},
-      {"paper", {{"single_patterns", 17}, {"double_new_patterns", 13}}}};
-  nlohmann::ordered_json counts = nlohmann::ordered_json::object();
+  json::Json summary = {{"runs", grid.size()},
+                        {"single_patterns", single_count},
+                        {"double_new_patterns", total - single_count},
+                        {"patterns", total},
+                        {"doubles_changed_by_second", doubles_changed},
+                        {"timeouts", timeouts},
+                        {"seed", args.seed},
+                        {"paper", {{"single_patterns", 17}, {"double_new_patterns", 13}}}};
+  json::Json counts = json::Json::object();
   for (const std::string& name : pattern_order) counts[name] = patterns.at(name).count;
   summary["pattern_counts"] = counts;
-  if (auto w = WriteText(dir / "summary.json", "summary.json", summary.dump(2) + "\n"); !w)
+  if (auto w = WriteJson(dir / "summary.json", summary); !w)
     return fail(kExitFailure, w.error().message());
   fmt::print(
       "{} runs: {} single-force patterns (paper 17), {} new with double forces (paper 13), {} in "
@@ -364,7 +371,7 @@ int RunObserve(const ExperimentArgs& args) {
                                  rank(def->observed_heights, truth.height)) <= 1;
   }
   const double n = double(trials.size());
-  nlohmann::ordered_json report = {
+  json::Json report = {
       {"trials", trials.size()},
       {"method", "leave-one-out nearest neighbour over the state-log features"},
       {"accuracy",
@@ -376,7 +383,7 @@ int RunObserve(const ExperimentArgs& args) {
       {"paper_subjects",
        "about half or more right for strength, lateral point and direction; both point "
        "coordinates within one option in over 90 %"}};
-  if (auto w = WriteText(dir / "observe.json", "observe.json", report.dump(2) + "\n"); !w)
+  if (auto w = WriteJson(dir / "observe.json", report); !w)
     return fail(kExitFailure, w.error().message());
   fmt::print(
       "observer over {} runs (3x3 points x 3 directions x 2 strengths), leave-one-out nearest "

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "kobito/config/json_writer.hpp"
 #include "kobito/runtime/installation.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
@@ -29,41 +30,48 @@ struct ReplayArgs {
   int frames_every = 0;
 };
 
-std::string Percentiles(const TimingStats& t, Stage s) {
-  return fmt::format("{{\"p50\": {:.3f}, \"p90\": {:.3f}, \"p99\": {:.3f}}}",
-                     t.PercentileMs(s, 0.5), t.PercentileMs(s, 0.9), t.PercentileMs(s, 0.99));
+using json::Json;
+using json::Rounded;
+
+Json Percentiles(const TimingStats& t, Stage s) {
+  return {{"p50", Rounded(t.PercentileMs(s, 0.5), 3)},
+          {"p90", Rounded(t.PercentileMs(s, 0.9), 3)},
+          {"p99", Rounded(t.PercentileMs(s, 0.99), 3)}};
 }
 
-std::string Summary(const Pipeline& p, const tr::TagTrack& track, const ReplayResult& r) {
+// Figures rounded to what they mean (mm, 0.1 mm, ms, 0.001 px).
+Result<std::string> Summary(const Pipeline& p, const tr::TagTrack& track, const ReplayResult& r) {
   const sim::World& w = p.world();
   const double duration_s =
       track.frames.empty()
           ? 0.0
           : double(track.frames.back().stamp_ns - track.frames.front().stamp_ns) * 1e-9;
-  std::string kobitos;
+  Json kobitos = Json::array();
   for (int i = 0; i < w.kobito_count(); ++i) {
     const KobitoStats& s = p.stats().kobitos()[size_t(i)];
-    kobitos += fmt::format(
-        "{}\n    {{\"id\": {}, \"distance_m\": {:.4f}, \"falls\": {}, \"standups\": {}, "
-        "\"pushes\": {}}}",
-        i ? "," : "", i, s.distance_m, s.falls, s.standups, s.pushes);
+    kobitos.push_back({{"id", i},
+                       {"distance_m", Rounded(s.distance_m, 4)},
+                       {"falls", s.falls},
+                       {"standups", s.standups},
+                       {"pushes", s.pushes}});
   }
   // Per-stage times of the stages that ran; "frame_ms" is a frame's time to its poses.
-  std::string stages;
-  for (int s = 0; s < kStageCount; ++s) {
-    if (r.timing.count(Stage(s)) == 0) continue;
-    stages += fmt::format("{}\n    \"{}\": {}", stages.empty() ? "" : ",", StageName(Stage(s)),
-                          Percentiles(r.timing, Stage(s)));
-  }
-  return fmt::format(
-      "{{\n  \"frames\": {},\n  \"duration_s\": {:.3f},\n  \"ticks\": {},\n  \"kobitos\": [{}\n  "
-      "],\n"
-      "  \"resets\": {{\"kobitos\": {}, \"cans\": {}}},\n  \"can_travel_m\": {:.4f},\n  "
-      "\"max_can_reprojection_error_px\": {:.3f},\n"
-      "  \"frame_ms\": {},\n  \"stage_ms\": {{{}\n  }}\n}}\n",
-      r.frames, duration_s, w.tick(), kobitos, w.resets().kobitos, w.resets().cans,
-      p.stats().can_travel_m(), p.max_can_err_px(), Percentiles(r.timing, Stage::kPosesReady),
-      stages);
+  Json stages = Json::object();
+  for (int s = 0; s < kStageCount; ++s)
+    if (r.timing.count(Stage(s)) > 0)
+      stages[std::string(StageName(Stage(s)))] = Percentiles(r.timing, Stage(s));
+  auto text = json::Write({{"frames", r.frames},
+                           {"duration_s", Rounded(duration_s, 3)},
+                           {"ticks", w.tick()},
+                           {"kobitos", std::move(kobitos)},
+                           {"resets", {{"kobitos", w.resets().kobitos}, {"cans", w.resets().cans}}},
+                           {"can_travel_m", Rounded(p.stats().can_travel_m(), 4)},
+                           {"max_can_reprojection_error_px", Rounded(p.max_can_err_px(), 3)},
+                           {"frame_ms", Percentiles(r.timing, Stage::kPosesReady)},
+                           {"stage_ms", std::move(stages)}},
+                          {.layout = json::Layout::kPretty});
+  if (!text) return Fail("summary.json: " + text.error().where, text.error().what);
+  return *text + "\n";
 }
 
 bool HaveDisplay() {
@@ -116,7 +124,9 @@ int RunReplay(const ReplayArgs& args) {
                 fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
   auto state_log = PartialFile::Create(dir / "state.jsonl", "the state log");
   if (!state_log) return fail(kExitBadInput, state_log.error().message());
-  state_log->stream() << StateLogHeader("demo", pipeline->world(), 0) << '\n';
+  auto header = StateLogHeader("demo", pipeline->world(), 0);
+  if (!header) return fail(kExitBadInput, header.error().message());
+  state_log->stream() << *header << '\n';
 
   Logger log;  // console only: a replay's results are its files
   auto replayed = ReplayTrack(*track, *recorded, *pipeline,
@@ -132,9 +142,9 @@ int RunReplay(const ReplayArgs& args) {
   if (auto committed = state_log->Commit(); !committed)
     return fail(kExitFailure, committed.error().message());
   const std::filesystem::path summary = dir / "summary.json";
-  if (auto written =
-          WriteFileAtomically(summary, Summary(*pipeline, *track, *replayed), "the summary");
-      !written)
+  auto summary_text = Summary(*pipeline, *track, *replayed);
+  if (!summary_text) return fail(kExitFailure, summary_text.error().message());
+  if (auto written = WriteFileAtomically(summary, *summary_text, "the summary"); !written)
     return fail(kExitFailure, written.error().message());
 
   const double sim_s = pipeline->world().time_s();

@@ -57,7 +57,12 @@ int RunSim(const SimArgs& args) {
   std::ostream& log = file->stream();
   const double seconds = args.seconds > 0 ? args.seconds : (*scenario)->seconds;
   const std::int64_t ticks = StepsIn(seconds, world_def->tick_hz);
-  log << StateLogHeader(args.scenario, run->world(), args.seed) << '\n';
+  auto header = StateLogHeader(args.scenario, run->world(), args.seed);
+  if (!header) {
+    fmt::print(stderr, "kobito sim: {}\n", header.error().message());
+    return kExitBadInput;
+  }
+  log << *header << '\n';
   SimStats stats;
   KobitoPoses poses(data->animation);
   const auto start = std::chrono::steady_clock::now();
@@ -65,7 +70,12 @@ int RunSim(const SimArgs& args) {
     run->Tick();
     poses.Update(run->world());
     stats.Observe(run->world());
-    log << StateLogLine(run->world(), poses) << '\n';
+    auto line = StateLogLine(run->world(), poses);
+    if (!line) {
+      fmt::print(stderr, "kobito sim: {}\n", line.error().message());
+      return kExitFailure;
+    }
+    log << *line << '\n';
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

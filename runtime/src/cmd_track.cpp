@@ -137,11 +137,15 @@ int RunTrack(const TrackArgs& args) {
   int done = 0;
   std::vector<double> truth_err_mm;
 
-  auto emit = [&](const tr::TrackOutput& out, const std::optional<tr::SceneTruth>& truth) {
+  // A frame's pose-log line (a NaN refused, naming the frame: the run ends) and its figures.
+  auto emit = [&](const tr::TrackOutput& out,
+                  const std::optional<tr::SceneTruth>& truth) -> Result<void> {
     if (!first_stamp) first_stamp = out.stamp_ns;
-    if (log)
-      log->stream() << tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth)
-                    << '\n';
+    if (log) {
+      auto line = tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth);
+      if (!line) return std::unexpected(line.error());
+      log->stream() << *line << '\n';
+    }
     if (truth && out.T_table_can_measured)
       truth_err_mm.push_back(1000 *
                              glm::length(out.T_table_can_measured->p - truth->T_table_can.p));
@@ -156,6 +160,7 @@ int RunTrack(const TrackArgs& args) {
       second = {};
       second_start = now;
     }
+    return {};
   };
 
   g_interrupted = 0;
@@ -163,7 +168,9 @@ int RunTrack(const TrackArgs& args) {
   if (replay) {
     for (const tr::TagTrackFrame& f : replay->frames) {
       if (frames > 0 && done >= frames) break;
-      emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), std::nullopt);
+      auto emitted =
+          emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), std::nullopt);
+      if (!emitted) return fail(kExitFailure, emitted.error().message());
     }
   } else {
     while ((frames == 0 || done < frames) && !g_interrupted) {
@@ -177,7 +184,8 @@ int RunTrack(const TrackArgs& args) {
                                         frame.image.height, out.full_frame, found});
         if (!appended) return fail(kExitFailure, appended.error().message());
       }
-      emit(out, source->truth());
+      if (auto emitted = emit(out, source->truth()); !emitted)
+        return fail(kExitFailure, emitted.error().message());
     }
   }
 

@@ -151,7 +151,9 @@ Result<RunLog> RunCondition(const SimData& data, const ExperimentDef& def,
   sim::World& world = run->mutable_world();
   KobitoPoses poses(data.animation);
   RunLog log{.lines = {}, .first_force_s = def.settle_s};
-  log.lines.push_back(StateLogHeader(condition.id, world, seed));
+  auto header = StateLogHeader(condition.id, world, seed);
+  if (!header) return std::unexpected(header.error());
+  log.lines.push_back(std::move(*header));
   const double start_yaw = TiltOf(world.kobito(0).T_table_body.q).yaw_rad;
   // A force's impulse is given relative to the start heading (where the visitor stands).
   auto push = [&](const Force& f) {
@@ -172,7 +174,9 @@ Result<RunLog> RunCondition(const SimData& data, const ExperimentDef& def,
     if (tick == second_tick) push(*condition.second);
     run->Tick();
     poses.Update(world);
-    log.lines.push_back(StateLogLine(world, poses));
+    auto line = StateLogLine(world, poses);
+    if (!line) return Fail(condition.id + ": " + line.error().where, line.error().what);
+    log.lines.push_back(std::move(*line));
     if (observe) observe(world, poses);
     const sim::KobitoView& k = world.kobito(0);
     const bool still = k.ai.posture == sim::Posture::kNormal &&

@@ -51,8 +51,10 @@ Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
   if (!state_log_file.empty()) {
     auto created = PartialFile::Create(state_log_file, "the state log");
     if (!created) return std::unexpected(created.error());
+    auto header = StateLogHeader("demo", world, 0);
+    if (!header) return std::unexpected(header.error());
     outputs.state_log.emplace(std::move(*created));
-    outputs.state_log->stream() << StateLogHeader("demo", world, 0) << '\n';
+    outputs.state_log->stream() << *header << '\n';
   }
   return outputs;
 }

@@ -63,7 +63,13 @@ void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
     poses_.Update(world);
     stats_.Observe(world);
     const StampNs t2 = timing ? SteadyNowNs() : 0;
-    if (state_log) *state_log << StateLogLine(world, poses_) << '\n';
+    if (state_log) {
+      // A line that cannot be written (a NaN) is left out; the run goes on (refused()).
+      if (auto line = StateLogLine(world, poses_))
+        *state_log << *line << '\n';
+      else if (refused_.count++ == 0)
+        refused_.first = line.error();
+    }
     if (timing) {
       timing->Add(Stage::kSim, t1 - t0);
       timing->Add(Stage::kAnimation, t2 - t1);
@@ -81,6 +87,13 @@ void ResetReporter::Observe(const Pipeline& pipeline, Logger& log, StampNs now_n
         "jumps are counted at the end",
         Pipeline::kMaxCatchUpS, pipeline.jumps().skipped_s, pipeline.world().time_s());
   }
+  if (pipeline.refused().count > 0 && !refused_reported_) {
+    refused_reported_ = true;
+    log.Error(
+        "{}: the line is left out of the state log, the run goes on; later ones are counted "
+        "at the end",
+        pipeline.refused().first->message());
+  }
   const sim::ResetCounts& now = pipeline.world().resets();
   if (now.kobitos == reported_.kobitos && now.cans == reported_.cans) return;
   if (throttle_.Ready(now_ns)) FlushResets(pipeline.world(), log);
@@ -90,6 +103,8 @@ void ResetReporter::Flush(const Pipeline& pipeline, Logger& log) {
   FlushResets(pipeline.world(), log);
   if (const Pipeline::Jumps& jumps = pipeline.jumps(); jumps.count > 1)
     log.Warn("the world jumped over {} frame gaps, {:.3f} s in all", jumps.count, jumps.skipped_s);
+  if (const Pipeline::Refused& refused = pipeline.refused(); refused.count > 1)
+    log.Error("{} lines were left out of the state log in all", refused.count);
 }
 
 void ResetReporter::FlushResets(const sim::World& world, Logger& log) {

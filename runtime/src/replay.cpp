@@ -28,6 +28,8 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
     const StampNs tracked_ns = SteadyNowNs();
     timing[Stage::kTrack] = tracked_ns - in_ns;
     pipeline.Step(out, options.state_log, &timing);
+    // A replay is a tool: a state-log line it cannot write ends it.
+    if (pipeline.refused().count > 0) return std::unexpected(*pipeline.refused().first);
     const StampNs poses_ns = SteadyNowNs();
     timing[Stage::kPosesReady] = poses_ns - in_ns;
     if (options.log) resets.Observe(pipeline, *options.log, poses_ns);

@@ -2,77 +2,71 @@
 
 #include <fmt/format.h>
 
+#include "kobito/config/json_writer.hpp"
+
 namespace kobito::runtime {
 namespace {
 
-void Vec(std::string& out, const glm::dvec3& v) {
-  fmt::format_to(std::back_inserter(out), "[{:.6f},{:.6f},{:.6f}]", v.x, v.y, v.z);
-}
+using json::Json;
 
-void Quat(std::string& out, const glm::dquat& q) {
-  fmt::format_to(std::back_inserter(out), "[{:.6f},{:.6f},{:.6f},{:.6f}]", q.w, q.x, q.y, q.z);
-}
+// Every number of the state log with 6 decimals, written without spaces.
+constexpr json::Style kStyle{.layout = json::Layout::kCompact, .decimals = 6};
 
-void Can(std::string& out, const sim::CanView& c) {
-  out += "{\"p\":";
-  Vec(out, c.T_table_can.p);
-  out += ",\"q\":";
-  Quat(out, c.T_table_can.q);
+Json Vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+Json Quat(const glm::dquat& q) { return {q.w, q.x, q.y, q.z}; }
+
+Json Can(const sim::CanView& c) {
   // A scripted (kinematic) can stands for a tracked one; the sim has nobody holding it.
-  fmt::format_to(std::back_inserter(out), ",\"tracked\":{},\"held\":false}}",
-                 c.mode == CanMode::kKinematic);
+  return {{"p", Vec(c.T_table_can.p)},
+          {"q", Quat(c.T_table_can.q)},
+          {"tracked", c.mode == CanMode::kKinematic},
+          {"held", false}};
 }
 
 }  // namespace
 
-std::string StateLogHeader(const std::string& scenario, const sim::World& world,
-                           std::uint64_t seed) {
+Result<std::string> StateLogHeader(const std::string& scenario, const sim::World& world,
+                                   std::uint64_t seed) {
   const WorldDef& d = world.def();
-  return fmt::format(
-      "{{\"format\":\"kobito-state-log\",\"version\":{},\"scenario\":\"{}\",\"seed\":{},"
-      "\"tick_hz\":{},\"substeps\":{},\"kobitos\":{},\"cans\":{}}}",
-      kStateLogVersion, scenario, seed, d.tick_hz, d.substeps, world.kobito_count(),
-      world.can_count());
+  auto text = json::Write({{"format", "kobito-state-log"},
+                           {"version", kStateLogVersion},
+                           {"scenario", scenario},
+                           {"seed", seed},
+                           {"tick_hz", d.tick_hz},
+                           {"substeps", d.substeps},
+                           {"kobitos", world.kobito_count()},
+                           {"cans", world.can_count()}},
+                          kStyle);
+  if (!text) return Fail("the state log's header: " + text.error().where, text.error().what);
+  return text;
 }
 
-std::string StateLogLine(const sim::World& world, const KobitoPoses& poses) {
-  std::string out;
-  out.reserve(256 + 256 * size_t(world.kobito_count()));
-  fmt::format_to(std::back_inserter(out), "{{\"t\":{:.6f},\"frame\":{}", world.time_s(),
-                 world.tick());
-  if (world.can_count() > 0) {
-    out += ",\"can\":";
-    Can(out, world.can(0));
-  }
+Result<std::string> StateLogLine(const sim::World& world, const KobitoPoses& poses) {
+  Json line = {{"t", world.time_s()}, {"frame", world.tick()}};
+  if (world.can_count() > 0) line["can"] = Can(world.can(0));
   if (world.can_count() > 1) {
-    out += ",\"cans\":[";
-    for (int i = 0; i < world.can_count(); ++i) {
-      if (i) out += ',';
-      Can(out, world.can(i));
-    }
-    out += ']';
+    Json& cans = line["cans"] = Json::array();
+    for (int i = 0; i < world.can_count(); ++i) cans.push_back(Can(world.can(i)));
   }
-  out += ",\"kobitos\":[";
+  Json& kobitos = line["kobitos"] = Json::array();
   for (int i = 0; i < world.kobito_count(); ++i) {
     const sim::KobitoView& k = world.kobito(i);
-    if (i) out += ',';
-    fmt::format_to(std::back_inserter(out), "{{\"id\":{},\"p\":", i);
-    Vec(out, k.T_table_body.p);
-    out += ",\"q\":";
-    Quat(out, k.T_table_body.q);
-    out += ",\"v\":";
-    Vec(out, k.v_m_s);
-    out += ",\"w\":";
-    Vec(out, k.w_rad_s);
     const animation::Animator& a = poses.animator(i);
-    fmt::format_to(std::back_inserter(out),
-                   ",\"posture\":\"{}\",\"action\":\"{}\",\"set\":\"{}\",\"k\":[{:.6f},{:.6f},{:."
-                   "6f},{:.6f}]}}",
-                   sim::Name(k.ai.posture), sim::Name(k.ai.action), a.set_name(), a.k()[0],
-                   a.k()[1], a.k()[2], a.k()[3]);
+    kobitos.push_back({{"id", i},
+                       {"p", Vec(k.T_table_body.p)},
+                       {"q", Quat(k.T_table_body.q)},
+                       {"v", Vec(k.v_m_s)},
+                       {"w", Vec(k.w_rad_s)},
+                       {"posture", sim::Name(k.ai.posture)},
+                       {"action", sim::Name(k.ai.action)},
+                       {"set", a.set_name()},
+                       {"k", {a.k()[0], a.k()[1], a.k()[2], a.k()[3]}}});
   }
-  out += "]}";
-  return out;
+  auto text = json::Write(line, kStyle);
+  if (!text)
+    return Fail(fmt::format("the state log: tick {}: {}", world.tick(), text.error().where),
+                text.error().what);
+  return text;
 }
 
 }  // namespace kobito::runtime

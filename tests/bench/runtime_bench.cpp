@@ -151,7 +151,7 @@ void BM_Replay(benchmark::State& state) {
   for (auto _ : state) {
     auto pipeline = Must(Pipeline::Create(d.inst.sim));
     auto log = Must(PartialFile::Create(TempFile("state.jsonl"), "the state log"));
-    log.stream() << StateLogHeader("demo", pipeline.world(), 0) << '\n';
+    log.stream() << Must(StateLogHeader("demo", pipeline.world(), 0)) << '\n';
     auto replayed =
         Must(ReplayTrack(d.track, def, pipeline,
                          {.state_log = &log.stream(), .can_edge_m = d.inst.sim.world.can_size_m}));

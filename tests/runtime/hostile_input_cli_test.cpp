@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 
 #include "../run_kobito.hpp"
@@ -201,6 +202,48 @@ TEST(HostileInput, DemoOutputsThatClashOrHaveNoFolderAreRefusedBeforeAnyWork) {
   EXPECT_TRUE(Has(r, "kobito demo: --screenshot " + missing.string() + ": no folder .*" +
                          "no_such_folder to write into"))
       << r.text;
+}
+
+// Every line of a JSON Lines file, parsed by nlohmann: a line that is not JSON fails the test.
+std::vector<nlohmann::json> JsonLines(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  EXPECT_TRUE(in) << file;
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(nlohmann::json::parse(line, nullptr, false));
+    EXPECT_FALSE(lines.back().is_discarded()) << file << ":" << lines.size() << ": " << line;
+  }
+  return lines;
+}
+
+void ReplaceAll(const std::filesystem::path& file, const std::string& from, const std::string& to) {
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  std::ofstream(file) << text;
+}
+
+// A scenario named we"ird\name (a legal TOML key) and a keyframe set named with a quote, a
+// backslash and an umlaut broke the state log's header and every line; now each line is JSON
+// holding the names as written.
+TEST(HostileInput, NamesWithQuotesAndBackslashesGiveValidJsonLines) {
+  const auto data = CopyOfData("names");
+  std::ofstream(data / "scenarios.toml", std::ios::app)
+      << "\n[\"we\\\"ird\\\\name\"]\ndescription = \"a name to escape\"\nseconds = 1.0\n"
+         "kobito = [{ p_m = [0.0, 0.0, 0.0], yaw_deg = 0.0, behaviour = \"stand\" }]\n";
+  const std::string set = "wa\"lk \\ f\xC3\xBCr";
+  ReplaceAll(data / "keyframes" / "walk.toml", "name = \"walk\"",
+             "name = \"wa\\\"lk \\\\ f\xC3\xBCr\"");
+  ReplaceAll(data / "keyframes" / "kobito.toml", "\"walk\"", "\"wa\\\"lk \\\\ f\xC3\xBCr\"");
+  const auto out = Temp("names.jsonl");
+  Output r = RunKobito("sim --scenario 'we\"ird\\name' --seconds 0.5 --data " + data.string() +
+                       " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  const auto lines = JsonLines(out);
+  ASSERT_EQ(lines.size(), 31u);
+  EXPECT_EQ(lines[0]["scenario"], "we\"ird\\name");
+  for (size_t i = 1; i < lines.size(); ++i) EXPECT_EQ(lines[i]["kobitos"][0]["set"], set) << i;
 }
 
 TEST(HostileInput, RunChecksItsSecondsAndOutputsBeforeOpeningTheCamera) {

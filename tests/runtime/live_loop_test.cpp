@@ -3,9 +3,11 @@
 // timed.
 #include "kobito/runtime/live_loop.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -95,6 +97,53 @@ TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
   // Ticks at 60 Hz up to the last frame's stamp, 3/30 s.
   const std::string lines = state_log.str();
   EXPECT_EQ(std::ranges::count(lines, '\n'), 7);
+}
+
+// A state-log line that cannot be written (a NaN: here a tracked can pose that is not a number,
+// for two frames) is left out: the installation logs the first, naming the tick and the field,
+// counts them all at the end, and goes on writing the lines after it.
+TEST(LiveLoop, AStateLogLineWithANanIsLeftOutReportedOnceAndTheRunGoesOn) {
+  auto inst = LoadInstallation({});
+  ASSERT_TRUE(inst) << inst.error().message();
+  auto pipeline = Pipeline::Create(inst->sim);
+  ASSERT_TRUE(pipeline);
+  const auto log_file = test_support::FreshDir("nan_log") / "kobito.log";
+  auto log = Logger::Open({.file = log_file, .max_file_bytes = 1'000'000}, false);
+  ASSERT_TRUE(log);
+  std::ostringstream state_log;
+  ResetReporter reporter;
+  tr::TrackOutput out;
+  out.prop.ever_seen = out.prop.tracked = true;
+  out.prop.T_table_can = {{0.0, 0.04, 0.05}, {1, 0, 0, 0}};
+  for (int f = 0; f < 12; ++f) {
+    out.frame = f;
+    out.stamp_ns = StampNs(f) * 33'333'333;
+    out.prop.T_table_can.p.x = f == 3 || f == 4 ? std::nan("") : 0.0;
+    pipeline->Step(out, &state_log);
+    reporter.Observe(*pipeline, *log, SteadyNowNs());
+  }
+  reporter.Flush(*pipeline, *log);
+
+  const std::int64_t refused = pipeline->refused().count;
+  EXPECT_GT(refused, 0);
+  const std::string lines = state_log.str();
+  EXPECT_EQ(std::ranges::count(lines, '\n') + refused, pipeline->world().tick());
+  EXPECT_EQ(lines.find("nan"), std::string::npos);
+  std::ifstream in(log_file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string first = pipeline->refused().first->message();
+  EXPECT_TRUE(first.starts_with("the state log: tick ")) << first;
+  EXPECT_TRUE(first.ends_with(": can.p[0]: not a finite number (nan)")) << first;
+  const std::string once = first + ": the line is left out of the state log, the run goes on";
+  const auto at = text.find(once);
+  EXPECT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(text.find("left out of the state log, the run", at + once.size()), std::string::npos)
+      << text;
+  EXPECT_NE(text.find(fmt::format("{} lines were left out of the state log in all", refused)),
+            std::string::npos)
+      << text;
+  // The lines after the gap are the can back where it was tracked.
+  EXPECT_NE(lines.rfind("\"can\":{\"p\":[0.000000,"), std::string::npos);
 }
 
 }  // namespace

@@ -21,11 +21,11 @@ std::string RunLog(const std::string& scenario, double seconds, std::uint64_t se
       animation::LoadCharacterAnimation(DefaultDataDir(), d.character.name);
   EXPECT_TRUE(animation) << animation.error().message();
   KobitoPoses poses(*animation);
-  std::string log = StateLogHeader(scenario, run->world(), seed) + "\n";
+  std::string log = StateLogHeader(scenario, run->world(), seed).value() + "\n";
   for (int i = 0; i < int(seconds * d.world.tick_hz); ++i) {
     run->Tick();
     poses.Update(run->world());
-    log += StateLogLine(run->world(), poses) + "\n";
+    log += StateLogLine(run->world(), poses).value() + "\n";
   }
   return log;
 }

@@ -45,7 +45,7 @@ std::string LiveRun(const DefaultData& d, const std::filesystem::path& track, in
     const TrackOutput& out = TrackFrame(*detector, tracker, frame, found);
     EXPECT_TRUE(writer->Append(
         {i, frame.stamp_ns, frame.image.width, frame.image.height, out.full_frame, found}));
-    log += PoseLogLine(out, i / 30.0, std::nullopt) + "\n";
+    log += PoseLogLine(out, i / 30.0, std::nullopt).value() + "\n";
   }
   return log;
 }
@@ -57,7 +57,7 @@ std::string Replay(const DefaultData& d, const TagTrack& track) {
   std::string log;
   for (const TagTrackFrame& f : track.frames) {
     const TrackOutput& out = tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame);
-    log += PoseLogLine(out, double(f.frame) / 30.0, std::nullopt) + "\n";
+    log += PoseLogLine(out, double(f.frame) / 30.0, std::nullopt).value() + "\n";
   }
   return log;
 }
@@ -176,8 +176,7 @@ TEST(TagTrack, AHeaderCameraOutsideTheCameraFilesBoundsIsAnError) {
   ASSERT_TRUE(TagTrackWriter::Create(path, header));
   auto r = ReadTagTrack(path);
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message().find("record 0 (byte 12): camera fx 1e+308 fy "),
-            std::string::npos)
+  EXPECT_NE(r.error().message().find("record 0 (byte 12): camera fx 1e+308 fy "), std::string::npos)
       << r.error().message();
   EXPECT_NE(r.error().message().find("focal lengths must be in (0, 100000] px"), std::string::npos)
       << r.error().message();

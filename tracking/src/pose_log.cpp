@@ -2,44 +2,51 @@
 
 #include <fmt/format.h>
 
+#include "kobito/config/json_writer.hpp"
+
 namespace kobito::tracking {
 namespace {
 
-// q and -q are the same rotation; the log shows the one with w >= 0.
-std::string PQ(const Pose& T) {
+using json::Json;
+
+Json Vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+
+// {"p": [..], "q": [..]}; q and -q are the same rotation, the log shows the one with w >= 0.
+Json PQ(const Pose& T) {
   const glm::dquat q = T.q.w < 0 ? -T.q : T.q;
-  return fmt::format(R"("p": [{}, {}, {}], "q": [{}, {}, {}, {}])", T.p.x, T.p.y, T.p.z, q.w, q.x,
-                     q.y, q.z);
+  return {{"p", Vec(T.p)}, {"q", {q.w, q.x, q.y, q.z}}};
 }
 
 }  // namespace
 
-std::string PoseLogLine(const TrackOutput& out, double t_s,
-                        const std::optional<SceneTruth>& truth) {
-  std::string line =
-      fmt::format(R"({{"t": {}, "frame": {}, "stamp_ns": {})", t_s, out.frame, out.stamp_ns);
+Result<std::string> PoseLogLine(const TrackOutput& out, double t_s,
+                                const std::optional<SceneTruth>& truth) {
+  Json line = {{"t", t_s}, {"frame", out.frame}, {"stamp_ns", out.stamp_ns}};
   const PropState& prop = out.prop;
   if (prop.ever_seen) {
-    line += fmt::format(
-        R"(, "can": {{{}, "v": [{}, {}, {}], "w": [{}, {}, {}], "tracked": {}, "held": {}, )"
-        R"("tags": {}, "err_px": {})",
-        PQ(prop.T_table_can), prop.v_m_s.x, prop.v_m_s.y, prop.v_m_s.z, prop.w_rad_s.x,
-        prop.w_rad_s.y, prop.w_rad_s.z, prop.tracked, prop.held, out.can ? out.can->tags : 0,
-        out.can ? out.can->err_px : 0.0);
-    if (out.T_table_can_measured)
-      line += fmt::format(R"(, "measured": {{{}}})", PQ(*out.T_table_can_measured));
-    line += "}";
+    Json can = PQ(prop.T_table_can);
+    can["v"] = Vec(prop.v_m_s);
+    can["w"] = Vec(prop.w_rad_s);
+    can["tracked"] = prop.tracked;
+    can["held"] = prop.held;
+    can["tags"] = out.can ? out.can->tags : 0;
+    can["err_px"] = out.can ? out.can->err_px : 0.0;
+    if (out.T_table_can_measured) can["measured"] = PQ(*out.T_table_can_measured);
+    line["can"] = std::move(can);
   }
   if (out.camera_known) {
-    line += fmt::format(R"(, "camera": {{{}, "tags": {}, "err_px": {}}})", PQ(out.T_table_camera),
-                        out.table ? out.table->tags : 0, out.table ? out.table->err_px : 0.0);
+    Json camera = PQ(out.T_table_camera);
+    camera["tags"] = out.table ? out.table->tags : 0;
+    camera["err_px"] = out.table ? out.table->err_px : 0.0;
+    line["camera"] = std::move(camera);
   }
-  if (truth) {
-    line += fmt::format(R"(, "truth": {{"can": {{{}}}, "camera": {{{}}}}})", PQ(truth->T_table_can),
-                        PQ(truth->T_table_camera));
-  }
-  line += "}";
-  return line;
+  if (truth)
+    line["truth"] = {{"can", PQ(truth->T_table_can)}, {"camera", PQ(truth->T_table_camera)}};
+  auto text = json::Write(line, {.layout = json::Layout::kSpaced});
+  if (!text)
+    return Fail(fmt::format("the pose log: frame {}: {}", out.frame, text.error().where),
+                text.error().what);
+  return text;
 }
 
 }  // namespace kobito::tracking

@@ -33,7 +33,8 @@ class Pipeline {
   // Ticks the world from the last frame's time to this frame's stamp (tick_hz, counted from the
   // first frame's stamp), moving the can from its last target to the tracked pose over those
   // ticks (with the drive enabled, the world observes the tracked can first); animates the Kobitos
-  // and appends each tick's state-log line to `state_log` if given. A gap over kMaxCatchUpS since
+  // and appends each tick's state-log line to `state_log` if given (a line the state log refuses,
+  // a NaN in it, is left out and counted in refused()). A gap over kMaxCatchUpS since
   // the last frame (a camera outage, a stamp gap in a track) is not caught up tick by tick: the
   // world ticks kMaxCatchUpS and jumps the rest, counted in jumps().
   // With `timing`, adds the time spent to its kSim, kAnimation and (with a state log) kLog.
@@ -47,8 +48,15 @@ class Pipeline {
   };
   static constexpr double kMaxCatchUpS = 1.0;
 
+  // State-log lines left out because they could not be written, and why the first was.
+  struct Refused {
+    std::int64_t count = 0;
+    std::optional<Error> first;
+  };
+
   const sim::World& world() const { return run_.world(); }
   const Jumps& jumps() const { return jumps_; }
+  const Refused& refused() const { return refused_; }
   const KobitoPoses& poses() const { return poses_; }
   const SimStats& stats() const { return stats_; }
   double max_can_err_px() const { return max_can_err_px_; }
@@ -63,13 +71,15 @@ class Pipeline {
   std::optional<StampNs> first_stamp_ns_;
   std::int64_t skipped_ticks_ = 0;  // of the jumps, behind the frames' stamps
   Jumps jumps_;
+  Refused refused_;
   double max_can_err_px_ = 0.0;
   bool drive_ = false;
 };
 
 // Logs the world's resets after numerical blow-ups (shared/DESIGN.md, "Errors") at most once a
 // second: resets since the last line are gathered and reported together. The pipeline's first
-// jump over a frame gap is logged when it happens, the count of all of them at the end.
+// jump over a frame gap and its first state-log line left out are logged when they happen, the
+// count of all of them at the end.
 class ResetReporter {
  public:
   // After a Step: counts new resets and logs them if the last line is a second old.
@@ -82,6 +92,7 @@ class ResetReporter {
   sim::ResetCounts reported_;
   Throttle throttle_;
   bool jump_reported_ = false;
+  bool refused_reported_ = false;
 };
 
 }  // namespace kobito::runtime
