@@ -414,8 +414,10 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
   forces->add_option("--out", args->out_dir, "Output folder")->required();
   forces->add_flag("--double", args->doubles,
                    "Also the double forces (a second force into the response)");
-  forces->add_option("--seed", args->seed,
-                     "Jitter the Kobito's start with this seed (0: exactly as written)");
+  forces
+      ->add_option("--seed", args->seed,
+                   "Jitter the Kobito's start with this seed (0: exactly as written)")
+      ->check(SeedRange());
   forces->add_option("--data", args->data_dir, "Data folder (default: config/default)");
   forces->add_flag("--no-sheets", args->no_sheets, "Skip the contact sheets (no display needed)");
   forces->callback([args, &exit_code] { exit_code = RunForces(*args); });

@@ -43,6 +43,13 @@ int RunSim(const SimArgs& args) {
     fmt::print(stderr, "kobito sim: {}\n", scenario.error().message());
     return kExitBadInput;
   }
+  if (args.count > 0 && !(*scenario)->crowd) {
+    fmt::print(stderr,
+               "kobito sim: --count: scenario {} is not a crowd: its Kobitos are listed in "
+               "scenarios.toml (--count is for crowd scenarios)\n",
+               args.scenario);
+    return kExitBadInput;
+  }
   auto run = sim::ScenarioRun::Create(*world_def, data->character, *scenarios, **scenario,
                                       {.count = args.count, .seed = args.seed});
   if (!run) {
@@ -123,9 +130,9 @@ void AddSimCommand(CLI::App& app, int& exit_code) {
       ->check(RunSeconds());
   cmd->add_option("--out", args->out, "State log to write (JSON Lines)")->required();
   cmd->add_option("--count", args->count, "Number of Kobitos in a crowd scenario")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));  // as scenarios.toml's crowd.count
   cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(SeedRange());
   cmd->add_option("--data", args->data_dir, "Data folder (default: config/default)");
   cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });
 }

@@ -58,6 +58,23 @@ inline CLI::Validator RunSeconds() {
       "SECONDS (0, 604800]");
 }
 
+// --seed of sim and experiment forces: a whole number in [0, 2^63), so every JSON reader takes
+// the state log's "seed" as the integer it is (-1, 2^63 and 1.5 are refused at the option, exit 2).
+inline CLI::Validator SeedRange() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 19 &&
+                            std::ranges::all_of(text, [](char c) { return c >= '0' && c <= '9'; });
+        if (!digits || std::strtoull(text.c_str(), nullptr, 10) >> 63)
+          return fmt::format(
+              "{} is not a seed: a whole number from 0 to 9223372036854775807 "
+              "(2^63 - 1)",
+              text);
+        return {};
+      },
+      "SEED [0, 2^63)");
+}
+
 // The whole ticks or frames at `rate_hz` in `seconds`, at least one: a run shorter than a tick
 // still runs one.
 inline std::int64_t StepsIn(double seconds, double rate_hz) {

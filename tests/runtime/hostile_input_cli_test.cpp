@@ -246,6 +246,34 @@ TEST(HostileInput, NamesWithQuotesAndBackslashesGiveValidJsonLines) {
   for (size_t i = 1; i < lines.size(); ++i) EXPECT_EQ(lines[i]["kobitos"][0]["set"], set) << i;
 }
 
+// The state log's header writes the seed as an integer every JSON reader takes; --count means
+// something only to a crowd.
+TEST(HostileInput, SeedsOutsideTheirRangeAndCountOutsideACrowdAreRefused) {
+  const auto out = Temp("seed.jsonl");
+  for (const char* seed : {"-1", "9223372036854775808", "18446744073709551616", "1.5", "1e3"}) {
+    Output r = RunKobito(std::string("sim --scenario push --seconds 0.1 --seed ") + seed +
+                         " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << seed << ": " << r.text;
+    EXPECT_TRUE(Has(r, std::string("--seed: ") + seed +
+                           " is not a seed: a whole number from 0 to 9223372036854775807"))
+        << r.text;
+  }
+  Output r = RunKobito("experiment forces --no-sheets --seed 18446744073709551616 --out " +
+                       Temp("seed_forces").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--seed: 18446744073709551616 is not a seed")) << r.text;
+  r = RunKobito("sim --scenario push --seconds 0.1 --seed 9223372036854775807 --out " +
+                out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_EQ(JsonLines(out).at(0)["seed"].get<std::uint64_t>(), 9223372036854775807u);
+  r = RunKobito("sim --scenario trio --count 5 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito sim: --count: scenario trio is not a crowd")) << r.text;
+  r = RunKobito("sim --scenario crowd --count 5 --seconds 0.1 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_EQ(JsonLines(out).at(0)["kobitos"], 5);
+}
+
 TEST(HostileInput, RunChecksItsSecondsAndOutputsBeforeOpeningTheCamera) {
   Output r = RunKobito("run --headless --device /dev/kobito_no_such_camera --seconds nan");
   EXPECT_EQ(r.exit_code, 2) << r.text;
