@@ -39,7 +39,7 @@ Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& f
   TableReader root = doc->root();
   CharacterAnimation anim;
   const std::filesystem::path space_file = file.parent_path() / root.String("space");
-  anim.crossfade_s = root.Number("crossfade_s", NonNegative());
+  anim.crossfade_s = root.Number("crossfade_s", Between(0.0, 10.0));
   const std::vector<std::string> set_files = root.StringList("sets");
   TableReader actions = root.Table("actions");
   if (!root.ok()) return std::unexpected(*doc->Finish());  // before reading the set files

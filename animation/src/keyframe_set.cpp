@@ -13,6 +13,9 @@ namespace kobito::animation {
 namespace {
 
 constexpr double kUnitTolerance = 1e-6;  // |q| - 1 allowed in a keyframe quaternion
+// A keyframe space's axis bounds and keyframe coordinates, in their file units (degrees or
+// cycles): beyond a full turn either way is a typo.
+constexpr Range kAxisValue{.min = -360.0, .max = 360.0};
 
 int AxisByName(std::string_view name) {
   for (int a = 0; a < kAxisCount; ++a)
@@ -47,7 +50,7 @@ Result<KeyframeSpace> LoadKeyframeSpace(const std::filesystem::path& file) {
   for (TableReader t : root.TableArray("axis")) {
     const std::string name = t.Choice("name", {kAxisNames.begin(), kAxisNames.end()});
     const std::string unit = t.Choice("unit", {"cycle", "deg"});
-    const double lo = t.Number("min"), hi = t.Number("max");
+    const double lo = t.Number("min", kAxisValue), hi = t.Number("max", kAxisValue);
     const bool wrap = t.Bool("wrap");
     if (!t.ok()) break;
     const int a = AxisByName(name);
@@ -312,7 +315,7 @@ Result<KeyframeSet> ReadKeyframeSet(Result<TomlFile> doc, const std::filesystem:
     raw.axes.push_back(a);
   }
   if (std::ranges::any_of(raw.axes, [](int a) { return a == kX || a == kZ; })) {
-    raw.stride_m = root.Number("stride_m", Positive());
+    raw.stride_m = root.Number("stride_m", {.min = 0.0, .max = 1.0, .min_open = true});
     raw.turn_radius_m = root.NumberOr("turn_radius_m", 0.0, Between(0.0, 1.0));
   }
   // Poses may come from a glTF file's animations (e.g. exported from Blender).
@@ -334,10 +337,10 @@ Result<KeyframeSet> ReadKeyframeSet(Result<TomlFile> doc, const std::filesystem:
           at.Error(key, fmt::format("unknown axis (expected {})", AxisList()));
           break;
         }
-        k.at[a] = at.Number(key) * space.axes[a].file_scale;
+        k.at[a] = at.Number(key, kAxisValue) * space.axes[a].file_scale;
       }
     }
-    if (t.Has("root_m")) k.root_m = t.Vec3("root_m");
+    if (t.Has("root_m")) k.root_m = t.Vec3("root_m", Between(-1.0, 1.0));  // m, body frame
     if (t.Has("joints")) {
       TableReader joints = t.Table("joints");
       for (const std::string& name : joints.Keys()) {
@@ -365,7 +368,7 @@ Result<KeyframeSet> ReadKeyframeSet(Result<TomlFile> doc, const std::filesystem:
     if (t.Has("from_gltf") && root.ok()) {
       TableReader from = t.Table("from_gltf");
       const std::string animation = from.String("animation");
-      const double time_s = from.Number("time_s");
+      const double time_s = from.Number("time_s", Between(0.0, 1e5));
       if (!gltf) from.Error({}, "from_gltf needs the set's `gltf` file");
       if (!from.ok()) break;
       auto sample = gltf->At(animation, time_s);

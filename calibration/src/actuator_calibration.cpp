@@ -129,21 +129,19 @@ Result<ActuatorCalibrationDef> LoadActuatorCalibrationDef(const std::filesystem:
     grid.Error("points", "must be two whole numbers [x, y]");
   else
     d.grid_x = int(points[0]), d.grid_y = int(points[1]);
-  d.grid_half_size_m = grid.Vec2("half_size_m");
-  if (!(d.grid_half_size_m.x > 0 && d.grid_half_size_m.y > 0))
-    grid.Error("half_size_m", "must be positive");
+  d.grid_half_size_m = grid.Vec2("half_size_m", {.min = 0.0, .max = 10.0, .min_open = true});
   TableReader motion = doc->root().Table("motion");
-  d.settle_s = motion.Number("settle_s", NonNegative());
-  d.move_timeout_s = motion.Number("move_timeout_s", Positive());
+  d.settle_s = motion.Number("settle_s", Between(0.0, 60.0));
+  d.move_timeout_s = motion.Number("move_timeout_s", {.min = 0.0, .max = 600.0, .min_open = true});
   TableReader observe = doc->root().Table("observe");
   d.frames = observe.Integer("frames", Between(1, 1000));
   d.max_missed_frames = observe.Integer("max_missed_frames", Between(0, 100000));
   TableReader fit = doc->root().Table("fit");
   d.fit.mirrored = fit.Bool("mirrored");
   d.fit.scale = fit.Bool("scale");
-  d.fit.outlier_m = fit.Number("outlier_m", Positive());
+  d.fit.outlier_m = fit.Number("outlier_m", {.min = 0.0, .max = 1.0, .min_open = true});
   d.fit.min_points = fit.Integer("min_points", Between(3, 10000));
-  d.max_rms_m = fit.Number("max_rms_m", Positive());
+  d.max_rms_m = fit.Number("max_rms_m", {.min = 0.0, .max = 1.0, .min_open = true});
   d.stage_height_m = doc->root().Table("stage").Number("height_m", Between(-1, 1));
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return d;

@@ -45,7 +45,7 @@ Result<BoardDef> LoadBoardDef(const std::filesystem::path& file) {
   g.cols = grid.Integer("cols", Between(2, 100));
   g.tag_size_m = grid.Number("tag_size_m", Between(0.002, 1.0));
   g.spacing_m = grid.Number("spacing_m", Between(0.0, 1.0));
-  g.first_id = grid.Integer("first_id", NonNegative());
+  g.first_id = grid.Integer("first_id", Between(0, 1e6));  // and within the family: below
   g.quad_decimate = grid.Number("quad_decimate", Between(1.0, 8.0));
   if (grid.ok()) {
     const int ids = tracking::FamilyIdCount(g.family);

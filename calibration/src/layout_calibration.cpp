@@ -380,11 +380,13 @@ Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::pat
   TableReader root = doc->root();
   LayoutCalibrationDef d;
   TableReader solver = root.Table("solver");
-  d.solver.huber_px = solver.Number("huber_px", Positive());
+  d.solver.huber_px = solver.Number("huber_px", {.min = 0.0, .max = 1000.0, .min_open = true});
   d.solver.min_frames = solver.Integer("min_frames", Between(1, 100000));
   d.solver.min_views_per_tag = solver.Integer("min_views_per_tag", Between(1, 100000));
-  d.solver.max_view_err_px = solver.Number("max_view_err_px", Positive());
-  d.solver.warn_tag_rms_px = solver.Number("warn_tag_rms_px", Positive());
+  d.solver.max_view_err_px =
+      solver.Number("max_view_err_px", {.min = 0.0, .max = 1000.0, .min_open = true});
+  d.solver.warn_tag_rms_px =
+      solver.Number("warn_tag_rms_px", {.min = 0.0, .max = 1000.0, .min_open = true});
   TableReader synthetic = root.Table("synthetic");
   d.synthetic.frames = synthetic.Integer("frames", Between(1, 10000));
   d.synthetic.can_distance_m = synthetic.Number("can_distance_m", Between(0.1, 3.0));

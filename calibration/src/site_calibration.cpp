@@ -66,7 +66,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
   if (root.ok() && !date)
     root.Error("date", fmt::format("'{}' is not a date written YYYY-MM-DD", date_text));
   if (date) s.date = *date;
-  s.max_age_days = root.Integer("max_age_days", NonNegative());
+  s.max_age_days = root.Integer("max_age_days", Between(0, 36500));
 
   TableReader camera = root.Table("camera");
   s.camera_identity.card = camera.String("card");
@@ -112,7 +112,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
               : mapping == "homography" ? ScreenMapping::kHomography
                                         : ScreenMapping::kFit;
   if (d.mapping == ScreenMapping::kHomography) {
-    const std::vector<double> h = display.NumberList("homography");
+    const std::vector<double> h = display.NumberList("homography", Between(-1e6, 1e6));
     if (display.ok() && h.size() != 9)
       display.Error("homography",
                     fmt::format("expected 9 numbers (3x3, row-major), found {}", h.size()));
@@ -125,7 +125,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
   if (root.Has("actuator")) {
     TableReader actuator = root.Table("actuator");
     ActuatorCalibration a;
-    a.T_table_stage.p = actuator.Vec3("p");
+    a.T_table_stage.p = actuator.Vec3("p", Between(-10.0, 10.0));
     a.T_table_stage.q = actuator.Quat("q");
     s.actuator = a;
   }

@@ -14,6 +14,14 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+// The bounds of kobito.toml's quantities (a character a few cm tall), in one place. Model units
+// (a length of 5 cm, 10 g, 1 s) put every dynamic constant of the paper between 0.1 and 1000.
+Range Gain() { return {.min = 0.0, .max = 1e4}; }  // model units
+Range PositiveGain() { return {.min = 0.0, .max = 1e4, .min_open = true}; }
+Range Body() { return Between(-1.0, 1.0); }      // m, in the body frame
+Range Distance() { return Between(0.0, 10.0); }  // m, on the table
+Range Friction() { return Between(0.0, 10.0); }  // coefficient
+
 ConvexShapeDef ReadShape(TableReader t) {
   ConvexShapeDef s;
   for (const std::string& name : t.StringList("collides_with")) {
@@ -27,7 +35,7 @@ ConvexShapeDef ReadShape(TableReader t) {
       t.Error("collides_with",
               fmt::format("unknown partner '{}' (expected table, can, kobito)", name));
   }
-  s.points_m = t.Vec3List("points_m");
+  s.points_m = t.Vec3List("points_m", Body());
   if (t.ok()) {
     if (auto why = CheckConvexHull(s.points_m)) t.Error("points_m", *why);
   }
@@ -38,12 +46,9 @@ ConvexShapeDef ReadShape(TableReader t) {
 ActionGains ReadAction(TableReader t, const ModelUnits& u) {
   return {.v0_m_s = t.Number("v0", Between(-1e3, 1e3)) * u.speed_m_s(),
           .w0_rad_s = t.Number("w0", Between(-1e3, 1e3)) / u.time_s,
-          .f0_n = t.Number("f0", {.min = 0.0, .max = 1e6, .min_open = true}) * u.force_n(),
-          .n0_nm = t.Number("n0", {.min = 0.0, .max = 1e6, .min_open = true}) * u.torque_nm()};
+          .f0_n = t.Number("f0", PositiveGain()) * u.force_n(),
+          .n0_nm = t.Number("n0", PositiveGain()) * u.torque_nm()};
 }
-
-// A gain or rate in model units: non-negative and below an absurd bound.
-Range Gain() { return {.min = 0.0, .max = 1e6}; }
 
 double Degrees(TableReader& t, std::string_view key, double max_deg = 180.0) {
   return t.Number(key, {.min = 0.0, .max = max_deg, .min_open = true}) * kDeg;
@@ -106,14 +111,12 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
                per_s = 1.0 / u.time_s;
 
   TableReader body = root.Table("body");
-  c.mass_kg = body.Number("mass", {.min = 0.0, .max = 1e6, .min_open = true}) * u.mass_kg;
-  c.inertia_kg_m2 = body.Vec3("inertia") * (u.mass_kg * u.length_m * u.length_m);
-  if (body.ok() && !(c.inertia_kg_m2.x > 0 && c.inertia_kg_m2.y > 0 && c.inertia_kg_m2.z > 0))
-    body.Error("inertia", "every principal moment must be > 0");
-  c.com_m = body.Vec3("com_m");
-  c.height_m = body.Number("height_m", Positive());
-  c.friction_standing = body.Number("friction_standing", NonNegative());
-  c.friction_moving = body.Number("friction_moving", NonNegative());
+  c.mass_kg = body.Number("mass", {.min = 0.0, .max = 1e3, .min_open = true}) * u.mass_kg;
+  c.inertia_kg_m2 = body.Vec3("inertia", PositiveGain()) * (u.mass_kg * u.length_m * u.length_m);
+  c.com_m = body.Vec3("com_m", Body());
+  c.height_m = body.Number("height_m", {.min = 0.0, .max = 1.0, .min_open = true});
+  c.friction_standing = body.Number("friction_standing", Friction());
+  c.friction_moving = body.Number("friction_moving", Friction());
   c.restitution = body.Number("restitution", Between(0.0, 1.0));
   c.collision_margin_m = body.Number("collision_margin_m", Between(0.0, 0.01));
 
@@ -122,10 +125,8 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   c.can_contact = ReadShape(shape.Table("can_contact"));
 
   TableReader control = root.Table("control");
-  c.kpf_n_s_per_m =
-      control.Number("kpf", {.min = 0.0, .max = 1e6, .min_open = true}) * force / speed;
-  c.kpn_nm_s_per_rad =
-      control.Number("kpn", {.min = 0.0, .max = 1e6, .min_open = true}) * torque / per_s;
+  c.kpf_n_s_per_m = control.Number("kpf", PositiveGain()) * force / speed;
+  c.kpn_nm_s_per_rad = control.Number("kpn", PositiveGain()) * torque / per_s;
   c.push_point_from_top = control.Number("push_point_from_top", Between(0.0, 1.0));
   TableReader actions = control.Table("actions");
   c.walk = ReadAction(actions.Table("walk"), u);
@@ -153,7 +154,7 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
 
   TableReader tr = root.Table("posture_transitions");
   PostureTransitions& p = c.transitions;
-  const Range rate{.min = 0.0, .max = 1e6, .min_open = true};
+  const Range rate = PositiveGain();
   p.balance_enter_pitch = Degrees(tr, "balance_enter_pitch_deg");
   p.balance_exit_pitch = Degrees(tr, "balance_exit_pitch_deg");
   p.balance_exit_rate_rad_s = tr.Number("balance_exit_rate", rate) * per_s;
@@ -164,7 +165,7 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   p.balance_fall_speed_m_s = tr.Number("balance_fall_speed", rate) * speed;
   p.rest_speed_m_s = tr.Number("rest_speed", rate) * speed;
   p.rest_rate_rad_s = tr.Number("rest_rate", rate) * per_s;
-  p.rest_time_s = tr.Number("rest_time", Between(0.0, 1e6)) * u.time_s;
+  p.rest_time_s = tr.Number("rest_time", Gain()) * u.time_s;
   p.lying_roll_max = Degrees(tr, "lying_roll_max_deg", 90.0);
   p.lying_pitch_min = Degrees(tr, "lying_pitch_min_deg");
   p.lying_pitch_max = Degrees(tr, "lying_pitch_max_deg");
@@ -181,12 +182,12 @@ Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
   BehaviourDef& h = c.behaviour;
   h.turn_enter = Degrees(b, "turn_enter_deg");
   h.turn_exit = Degrees(b, "turn_exit_deg");
-  h.run_enter_m = b.Number("run_enter_m", Positive());
-  h.run_exit_m = b.Number("run_exit_m", Positive());
+  h.run_enter_m = b.Number("run_enter_m", {.min = 0.0, .max = 10.0, .min_open = true});
+  h.run_exit_m = b.Number("run_exit_m", {.min = 0.0, .max = 10.0, .min_open = true});
   h.push_max_heading = Degrees(b, "push_max_heading_deg");
-  h.touch_distance_m = b.Number("touch_distance_m", NonNegative());
-  h.edge_margin_m = b.Number("edge_margin_m", NonNegative());
-  h.edge_lookahead_m = b.Number("edge_lookahead_m", NonNegative());
+  h.touch_distance_m = b.Number("touch_distance_m", Distance());
+  h.edge_margin_m = b.Number("edge_margin_m", Distance());
+  h.edge_lookahead_m = b.Number("edge_lookahead_m", Distance());
   if (b.ok() && !(h.turn_exit < h.turn_enter))
     b.Error("turn_exit_deg", "must be below turn_enter_deg");
   if (b.ok() && !(h.run_exit_m < h.run_enter_m)) b.Error("run_exit_m", "must be below run_enter_m");

@@ -79,7 +79,7 @@ Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file) {
                 : level == "warn"  ? LogLevel::kWarn
                 : level == "error" ? LogLevel::kError
                                    : LogLevel::kInfo;
-  d.log.timing_every_s = log.Number("timing_every_s", NonNegative());
+  d.log.timing_every_s = log.Number("timing_every_s", Between(0.0, 24 * 3600.0));  // 0: never
 
   if (root.Has("calibration")) {
     TableReader calibration = root.Table("calibration");

@@ -194,6 +194,11 @@ int TableReader::Integer(std::string_view key, Range range) {
     Error(key, fmt::format("must be {} (got {})", FormatRange(range), *v));
     return 0;
   }
+  if (*v < std::numeric_limits<int>::min() || *v > std::numeric_limits<int>::max()) {
+    Error(key, fmt::format("must be an integer from {} to {} (got {})",
+                           std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), *v));
+    return 0;
+  }
   return static_cast<int>(*v);
 }
 
@@ -248,8 +253,8 @@ std::vector<std::string> TableReader::StringList(std::string_view key) {
                               });
 }
 
-glm::dvec2 TableReader::Vec2(std::string_view key) {
-  auto v = NumberList(key);
+glm::dvec2 TableReader::Vec2(std::string_view key, Range range) {
+  auto v = NumberList(key, range);
   if (!ok()) return glm::dvec2(0.0);
   if (v.size() != 2) {
     Error(key, fmt::format("expected 2 numbers, found {}", v.size()));
@@ -258,8 +263,8 @@ glm::dvec2 TableReader::Vec2(std::string_view key) {
   return {v[0], v[1]};
 }
 
-glm::dvec3 TableReader::Vec3(std::string_view key) {
-  auto v = NumberList(key);
+glm::dvec3 TableReader::Vec3(std::string_view key, Range range) {
+  auto v = NumberList(key, range);
   if (!ok()) return glm::dvec3(0.0);
   if (v.size() != 3) {
     Error(key, fmt::format("expected 3 numbers [x, y, z], found {}", v.size()));
@@ -285,7 +290,7 @@ glm::dquat TableReader::Quat(std::string_view key) {
   return q;
 }
 
-std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key) {
+std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key, Range range) {
   return ArrayOf<glm::dvec3>(
       *this, key, Field(*state_, *table_, *this, key), "[x, y, z] points",
       [&](const toml::node* e, size_t i) -> std::optional<glm::dvec3> {
@@ -293,8 +298,12 @@ std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key) {
         std::optional<double> x, y, z;
         if (p && p->size() == 3)
           x = AsNumber(p->get(0)), y = AsNumber(p->get(1)), z = AsNumber(p->get(2));
-        if (x && y && z && std::isfinite(*x + *y + *z)) return glm::dvec3(*x, *y, *z);
-        Error(key, fmt::format("point {} is not three finite numbers [x, y, z]", i));
+        if (!(x && y && z && std::isfinite(*x) && std::isfinite(*y) && std::isfinite(*z)))
+          Error(key, fmt::format("point {} is not three finite numbers [x, y, z]", i));
+        else if (!InRange(*x, range) || !InRange(*y, range) || !InRange(*z, range))
+          Error(key, fmt::format("point {}: every coordinate must be {}", i, FormatRange(range)));
+        else
+          return glm::dvec3(*x, *y, *z);
         return std::nullopt;
       });
 }

@@ -30,7 +30,7 @@ Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
     link.Error("telemetry_timeout_ms", "must be more than twice telemetry_period_ms");
 
   TableReader safety = root.Table("safety");
-  d.margin_m = safety.Number("margin_m", NonNegative());
+  d.margin_m = safety.Number("margin_m", Between(0.0, 1.0));
   d.speed_m_s = safety.Number("speed_m_s", Between(1e-3, 5.0));
   d.accel_m_s2 = safety.Number("accel_m_s2", Between(1e-3, 50.0));
   d.servo_accel_m_s2 = safety.Number("servo_accel_m_s2", Between(1e-3, 100.0));
@@ -40,8 +40,8 @@ Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
 
   SimDeviceDef& s = c.sim;
   TableReader sim = root.Table("sim");
-  s.travel_min_m = sim.Vec2("travel_min_m");
-  s.travel_max_m = sim.Vec2("travel_max_m");
+  s.travel_min_m = sim.Vec2("travel_min_m", Between(-10.0, 10.0));
+  s.travel_max_m = sim.Vec2("travel_max_m", Between(-10.0, 10.0));
   if (sim.ok() && !(s.travel_max_m.x > s.travel_min_m.x && s.travel_max_m.y > s.travel_min_m.y))
     sim.Error("travel_max_m", "must be greater than travel_min_m on both axes");
   s.speed_m_s = sim.Number("speed_m_s", Between(1e-3, 5.0));
@@ -54,11 +54,14 @@ Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
   if (sim.ok()) s.firmware = {std::uint8_t(fw[0]), std::uint8_t(fw[1]), std::uint16_t(fw[2])};
   TableReader can = sim.Table("can");
   s.can_friction = can.Number("friction", Between(0.0, 2.0));
-  s.magnet_pull_n = can.Number("magnet_pull_n", NonNegative());
-  s.magnet_stiffness_n_m = can.Number("magnet_stiffness_n_m", Positive());
-  s.magnet_damping_n_s_m = can.Number("magnet_damping_n_s_m", NonNegative());
-  s.magnet_max_force_n = can.Number("magnet_max_force_n", Positive());
-  s.magnet_range_m = can.Number("magnet_range_m", Positive());
+  // A magnet that holds a can of some 50 g: forces of newtons, offsets of millimetres.
+  s.magnet_pull_n = can.Number("magnet_pull_n", Between(0.0, 1000.0));
+  s.magnet_stiffness_n_m =
+      can.Number("magnet_stiffness_n_m", {.min = 0.0, .max = 1e6, .min_open = true});
+  s.magnet_damping_n_s_m = can.Number("magnet_damping_n_s_m", Between(0.0, 1e4));
+  s.magnet_max_force_n =
+      can.Number("magnet_max_force_n", {.min = 0.0, .max = 1000.0, .min_open = true});
+  s.magnet_range_m = can.Number("magnet_range_m", {.min = 0.0, .max = 1.0, .min_open = true});
 
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return c;

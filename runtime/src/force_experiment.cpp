@@ -60,13 +60,13 @@ Result<ExperimentDef> LoadExperimentDef(const std::filesystem::path& file) {
     d.second_strong.push_back(s == "strong");
   }
   TableReader rest = root.Table("rest");
-  d.rest_speed_m_s = rest.Number("speed_m_s", Positive());
-  d.rest_rate_rad_s = rest.Number("rate_rad_s", Positive());
+  d.rest_speed_m_s = rest.Number("speed_m_s", {.min = 0.0, .max = 10.0, .min_open = true});
+  d.rest_rate_rad_s = rest.Number("rate_rad_s", {.min = 0.0, .max = 100.0, .min_open = true});
   d.rest_for_s = rest.Number("for_s", Between(0.0, 60.0));
   d.timeout_s = rest.Number("timeout_s", {.min = 0.0, .max = 600.0, .min_open = true});
   TableReader cls = root.Table("classifier");
   d.lying_deg = cls.Number("lying_deg", Between(1.0, 89.0));
-  d.travel_min_m = cls.Number("travel_min_m", Positive());
+  d.travel_min_m = cls.Number("travel_min_m", {.min = 0.0, .max = 10.0, .min_open = true});
   d.turn_min_deg = cls.Number("turn_min_deg", Between(0.0, 180.0));
   TableReader obs = root.Table("observer");
   d.observed_heights = Indices(obs, "heights", d.heights.size());
@@ -80,8 +80,8 @@ Result<ExperimentDef> LoadExperimentDef(const std::filesystem::path& file) {
   const std::vector<double> thumb = sheet.NumberList("thumb_px", Between(16.0, 2048.0));
   if (sheet.ok() && thumb.size() != 2) sheet.Error("thumb_px", "needs [width, height]");
   if (thumb.size() == 2) s.thumb_px = {int(thumb[0]), int(thumb[1])};
-  s.camera_m = sheet.Vec3("camera_from_table_m");
-  s.looks_at_m = sheet.Vec3("camera_looks_at_m");
+  s.camera_m = sheet.Vec3("camera_from_table_m", Between(-10.0, 10.0));
+  s.looks_at_m = sheet.Vec3("camera_looks_at_m", Between(-10.0, 10.0));
   s.fov_deg = sheet.Number("fov_deg", Between(5.0, 150.0));
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return d;

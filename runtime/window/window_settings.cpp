@@ -1,10 +1,16 @@
 #include <glm/geometric.hpp>
-#include <glm/vector_relational.hpp>
 
 #include "kobito/config/reader.hpp"
 #include "kobito/runtime/kobito_window.hpp"
 
 namespace kobito::runtime {
+namespace {
+
+// The bounds of window.toml's quantities, in one place.
+Range Channel() { return Between(0.0, 1.0); }                           // of a colour
+Range Metres() { return {.min = 0.0, .max = 10.0, .min_open = true}; }  // m
+
+}  // namespace
 
 Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   auto doc = LoadToml(file);
@@ -23,16 +29,11 @@ Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   s.vsync = window.Bool("vsync");
 
   TableReader look = root.Table("look");
-  s.kobito_colours = look.Vec3List("kobito_colours");
+  s.kobito_colours = look.Vec3List("kobito_colours", Channel());
   if (look.ok() && s.kobito_colours.empty())
     look.Error("kobito_colours", "give at least one colour");
-  for (const glm::dvec3& c : s.kobito_colours) {
-    if (look.ok() && !(glm::all(glm::greaterThanEqual(c, glm::dvec3(0.0))) &&
-                       glm::all(glm::lessThanEqual(c, glm::dvec3(1.0)))))
-      look.Error("kobito_colours", "each channel must be 0..1");
-  }
   s.ambient = look.Number("ambient", Between(0.0, 1.0));
-  const glm::dvec3 light = look.Vec3("light_dir");
+  const glm::dvec3 light = look.Vec3("light_dir", Between(-1e3, 1e3));
   if (look.ok() && !(light.y > 0.05 * glm::length(light)))
     look.Error("light_dir", "the light must be above the table (y > 0)");
   if (look.ok()) s.light_dir = glm::normalize(light);
@@ -44,26 +45,19 @@ Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   s.can_casts = shadow.Bool("can_casts");
 
   TableReader clip = root.Table("clip");
-  s.near_m = clip.Number("near_m", Positive());
-  s.far_m = clip.Number("far_m", Positive());
+  s.near_m = clip.Number("near_m", Metres());
+  s.far_m = clip.Number("far_m", {.min = 0.0, .max = 1e4, .min_open = true});
   if (clip.ok() && !(s.far_m > s.near_m)) clip.Error("far_m", "must be greater than near_m");
 
   TableReader overlay = root.Table("overlay");
   s.line_px = overlay.Number("line_px", Between(0.5, 20.0));
-  s.table_axis_m = overlay.Number("table_axis_m", Positive());
-  s.can_axis_m = overlay.Number("can_axis_m", Positive());
-  auto colour = [&](std::string_view key) {
-    const glm::dvec3 c = overlay.Vec3(key);
-    if (overlay.ok() && !(glm::all(glm::greaterThanEqual(c, glm::dvec3(0.0))) &&
-                          glm::all(glm::lessThanEqual(c, glm::dvec3(1.0)))))
-      overlay.Error(key, "each channel must be 0..1");
-    return c;
-  };
-  s.tag_colour = colour("tag_colour");
-  s.floor_shape_colour = colour("floor_shape_colour");
-  s.can_shape_colour = colour("can_shape_colour");
-  s.guide_missing_colour = colour("guide_missing_colour");
-  s.guide_covered_colour = colour("guide_covered_colour");
+  s.table_axis_m = overlay.Number("table_axis_m", Metres());
+  s.can_axis_m = overlay.Number("can_axis_m", Metres());
+  s.tag_colour = overlay.Vec3("tag_colour", Channel());
+  s.floor_shape_colour = overlay.Vec3("floor_shape_colour", Channel());
+  s.can_shape_colour = overlay.Vec3("can_shape_colour", Channel());
+  s.guide_missing_colour = overlay.Vec3("guide_missing_colour", Channel());
+  s.guide_covered_colour = overlay.Vec3("guide_covered_colour", Channel());
   s.guide_shade = overlay.Number("guide_shade", Between(0.0, 1.0));
 
   if (auto err = doc->Finish()) return std::unexpected(*err);

@@ -79,7 +79,7 @@ TEST(Defaults, NegativeMassNamesFileAndField) {
   ASSERT_FALSE(k);
   EXPECT_NE(k.error().where.find("_kobito.toml:"), std::string::npos);
   EXPECT_NE(k.error().where.find("body.mass"), std::string::npos);
-  EXPECT_EQ(k.error().what, "must be > 0 and <= 1000000 (got -4)");
+  EXPECT_EQ(k.error().what, "must be > 0 and <= 1000 (got -4)");
 }
 
 TEST(Defaults, CouplingFrictionThatGripsHarderWhenSlidingIsRefused) {

@@ -1,9 +1,11 @@
 kobito_test(runtime_tests LABEL integration
   SOURCES state_log_test.cpp cli_test.cpp hostile_input_cli_test.cpp demo_world_test.cpp
           installation_test.cpp logger_test.cpp gait_test.cpp experiment_test.cpp
-          frame_timing_test.cpp partial_file_test.cpp live_loop_test.cpp
+          frame_timing_test.cpp partial_file_test.cpp live_loop_test.cpp schema_bounds_test.cpp
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+# schema_bounds_test walks the data files with toml++ as the reader includes it (config/src/toml.hpp).
+target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/config/src)
 add_dependencies(runtime_tests kobito)
 
 # Mesa's GL driver, unloaded at exit, leaves 112 bytes that LeakSanitizer reports as leaked from

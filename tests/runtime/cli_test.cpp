@@ -54,7 +54,7 @@ TEST(Cli, BadDataNamesFileAndFieldAndLeavesTheOldLogAlone) {
   Output r = RunKobito("sim --scenario push --data " + data.string() + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.text.find("kobito.toml:"), std::string::npos) << r.text;
-  EXPECT_NE(r.text.find("body.mass: must be > 0 and <= 1000000 (got -4)"), std::string::npos)
+  EXPECT_NE(r.text.find("body.mass: must be > 0 and <= 1000 (got -4)"), std::string::npos)
       << r.text;
   std::ifstream kept(out);
   std::string first;

@@ -10,6 +10,18 @@
 #include "kobito/config/reader.hpp"
 
 namespace kobito::tracking {
+namespace {
+
+// The bounds of the tracking files' quantities (tracking.toml, the camera and layout files), in
+// one place; the camera's are in tracking_def.hpp, shared with the tag track's header.
+Range Pixels() { return Between(0.0, 4096.0); }                           // px
+Range Ratio() { return Between(1.0, 100.0); }                             // of errors
+Range Metres() { return {.min = 0.0, .max = 1.0, .min_open = true}; }     // m, near the can
+Range Degrees() { return {.min = 0.0, .max = 180.0, .min_open = true}; }  // deg
+Range Density() { return {.min = 0.0, .max = 1e6, .min_open = true}; }    // of a noise
+Range Position() { return Between(-10.0, 10.0); }                         // m, of a tag
+
+}  // namespace
 
 const TagPlacement* TagLayout::Find(int id) const {
   for (const TagPlacement& t : tags)
@@ -64,7 +76,7 @@ Result<TagLayout> LoadTagLayout(const std::filesystem::path& file) {
     TagPlacement tag;
     tag.id = t.Integer("id", NonNegative());
     tag.size_m = t.Number("size_m", Between(0.005, 2.0));
-    tag.T_object_tag.p = t.Vec3("p");
+    tag.T_object_tag.p = t.Vec3("p", Position());
     tag.T_object_tag.q = t.Quat("q");
     if (t.ok() && family && tag.id >= static_cast<int>(family->ncodes))
       t.Error("id", fmt::format("{} has ids 0..{}", layout.family, family->ncodes - 1));
@@ -110,39 +122,41 @@ Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, 
   def.detector.refine_edges = det.Bool("refine_edges");
   def.detector.decode_sharpening = det.Number("decode_sharpening", Between(0.0, 5.0));
   def.detector.max_hamming = det.Integer("max_hamming", Between(0, 3));
-  def.detector.min_decision_margin = det.Number("min_decision_margin", NonNegative());
+  def.detector.min_decision_margin = det.Number("min_decision_margin", Between(0.0, 1e4));
 
   TableReader roi = root.Table("roi");
   def.roi.enabled = roi.Bool("enabled");
-  def.roi.margin_px = roi.Number("margin_px", NonNegative());
-  def.roi.margin_sigmas = roi.Number("margin_sigmas", NonNegative());
+  def.roi.margin_px = roi.Number("margin_px", Pixels());
+  def.roi.margin_sigmas = roi.Number("margin_sigmas", Between(0.0, 100.0));
   def.roi.full_frame_interval = roi.Integer("full_frame_interval", Between(1, 100000));
   def.roi.min_size_px = roi.Number("min_size_px", Between(8, 4096));
 
   TableReader pose = root.Table("pose");
-  def.pose.ambiguity_ratio = pose.Number("ambiguity_ratio", {.min = 1.0});
-  def.pose.max_err_px = pose.Number("max_err_px", Positive());
+  def.pose.ambiguity_ratio = pose.Number("ambiguity_ratio", Ratio());
+  def.pose.max_err_px = pose.Number("max_err_px", {.min = 0.0, .max = 4096.0, .min_open = true});
   def.pose.max_turn_rad = glm::radians(pose.Number("max_turn_deg", Between(1, 180)));
-  def.pose.resting_slack_m = pose.Number("resting_slack_m", NonNegative());
-  def.pose.resting_err_ratio = pose.Number("resting_err_ratio", {.min = 1.0});
-  def.pose.resting_err_slack_px = pose.Number("resting_err_slack_px", NonNegative());
+  def.pose.resting_slack_m = pose.Number("resting_slack_m", Between(0.0, 1.0));
+  def.pose.resting_err_ratio = pose.Number("resting_err_ratio", Ratio());
+  def.pose.resting_err_slack_px = pose.Number("resting_err_slack_px", Pixels());
   def.pose.camera_mode = pose.Choice("camera_mode", {"static", "moving"}) == "moving"
                              ? CameraMode::kMoving
                              : CameraMode::kStatic;
   def.pose.static_refine_frames = pose.Integer("static_refine_frames", Between(1, 100000));
-  def.pose.static_moved_m = pose.Number("static_moved_m", Positive());
-  def.pose.static_moved_rad = glm::radians(pose.Number("static_moved_deg", Positive()));
+  def.pose.static_moved_m = pose.Number("static_moved_m", Metres());
+  def.pose.static_moved_rad = glm::radians(pose.Number("static_moved_deg", Degrees()));
 
   TableReader prop = root.Table("prop");
-  def.prop.hold_s = prop.Number("hold_s", NonNegative());
-  def.prop.held_above_m = prop.Number("held_above_m", Positive());
-  def.prop.position_noise_m = prop.Number("position_noise_m", Positive());
-  def.prop.rotation_noise_rad = glm::radians(prop.Number("rotation_noise_deg", Positive()));
-  def.prop.acceleration_psd = prop.Number("acceleration_psd", Positive());
-  def.prop.angular_acceleration_psd = prop.Number("angular_acceleration_psd", Positive());
-  def.prop.innovation_gate = prop.Number("innovation_gate", {.min = 1.0});
-  def.prop.start_speed_m_s = prop.Number("start_speed_m_s", Positive());
-  def.prop.start_turn_rad_s = glm::radians(prop.Number("start_turn_deg_s", Positive()));
+  def.prop.hold_s = prop.Number("hold_s", Between(0.0, 60.0));
+  def.prop.held_above_m = prop.Number("held_above_m", Metres());
+  def.prop.position_noise_m = prop.Number("position_noise_m", Metres());
+  def.prop.rotation_noise_rad = glm::radians(prop.Number("rotation_noise_deg", Degrees()));
+  def.prop.acceleration_psd = prop.Number("acceleration_psd", Density());
+  def.prop.angular_acceleration_psd = prop.Number("angular_acceleration_psd", Density());
+  def.prop.innovation_gate = prop.Number("innovation_gate", Ratio());
+  def.prop.start_speed_m_s =
+      prop.Number("start_speed_m_s", {.min = 0.0, .max = 100.0, .min_open = true});
+  def.prop.start_turn_rad_s =
+      glm::radians(prop.Number("start_turn_deg_s", {.min = 0.0, .max = 1e5, .min_open = true}));
   if (auto err = doc->Finish()) return std::unexpected(*err);
 
   auto camera = LoadCameraModel(dir / camera_file);

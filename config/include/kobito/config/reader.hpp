@@ -55,13 +55,14 @@ class TableReader {
   std::string String(std::string_view key);
   // One of `choices`; anything else is an error that lists them.
   std::string Choice(std::string_view key, const std::vector<std::string>& choices);
-  glm::dvec2 Vec2(std::string_view key);
-  glm::dvec3 Vec3(std::string_view key);
+  // Vectors and point lists: `range` holds for every component.
+  glm::dvec2 Vec2(std::string_view key, Range range = {});
+  glm::dvec3 Vec3(std::string_view key, Range range = {});
   // Written [w, x, y, z]; must have unit norm within 1e-6.
   glm::dquat Quat(std::string_view key);
   std::vector<double> NumberList(std::string_view key, Range range = {});
   std::vector<std::string> StringList(std::string_view key);
-  std::vector<glm::dvec3> Vec3List(std::string_view key);
+  std::vector<glm::dvec3> Vec3List(std::string_view key, Range range = {});
   TableReader Table(std::string_view key);
   // An array of tables ([[key]] in TOML); missing means empty.
   std::vector<TableReader> TableArray(std::string_view key);
