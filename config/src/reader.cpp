@@ -1,17 +1,7 @@
 // TOML reading on top of toml++ (no exceptions), keeping toml++ out of the public header.
-#define TOML_EXCEPTIONS 0
-#define TOML_HEADER_ONLY 1
-// toml++ 3.3 asserts on some malformed input (e.g. "[[}a]]") where its code goes on to report a
-// parse error: in debug builds that assertion would abort on a user's typo. Use the library's
-// release behaviour (no assertions) in every build; its error paths are what we rely on.
-#define TOML_ASSERT(expr) static_assert(true)
-// Shortest round-trip floats in TomlFile::Text() (toml++ turns std::to_chars off for GCC, which has
-// it since GCC 11): 0.015 prints as 0.015, not 0.014999999999999999.
-#define TOML_FLOAT_CHARCONV 1
 #include "kobito/config/reader.hpp"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +11,7 @@
 #include <sstream>
 
 #include "kobito/config/regular_file.hpp"
+#include "toml.hpp"
 
 namespace kobito {
 namespace detail {
@@ -209,6 +200,11 @@ int TableReader::Integer(std::string_view key, Range range) {
     Error(key, fmt::format("must be {} (got {})", FormatRange(range), *v));
     return 0;
   }
+  if (*v < std::numeric_limits<int>::min() || *v > std::numeric_limits<int>::max()) {
+    Error(key, fmt::format("must be an integer from {} to {} (got {})",
+                           std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), *v));
+    return 0;
+  }
   return static_cast<int>(*v);
 }
 
@@ -274,8 +270,8 @@ std::vector<std::string> TableReader::StringList(std::string_view key) {
                               });
 }
 
-glm::dvec2 TableReader::Vec2(std::string_view key) {
-  auto v = NumberList(key);
+glm::dvec2 TableReader::Vec2(std::string_view key, Range range) {
+  auto v = NumberList(key, range);
   if (!ok()) return glm::dvec2(0.0);
   if (v.size() != 2) {
     Error(key, fmt::format("expected 2 numbers, found {}", v.size()));
@@ -284,8 +280,8 @@ glm::dvec2 TableReader::Vec2(std::string_view key) {
   return {v[0], v[1]};
 }
 
-glm::dvec3 TableReader::Vec3(std::string_view key) {
-  auto v = NumberList(key);
+glm::dvec3 TableReader::Vec3(std::string_view key, Range range) {
+  auto v = NumberList(key, range);
   if (!ok()) return glm::dvec3(0.0);
   if (v.size() != 3) {
     Error(key, fmt::format("expected 3 numbers [x, y, z], found {}", v.size()));
@@ -311,7 +307,7 @@ glm::dquat TableReader::Quat(std::string_view key) {
   return q;
 }
 
-std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key) {
+std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key, Range range) {
   return ArrayOf<glm::dvec3>(
       *this, key, Field(*state_, *table_, *this, key), "[x, y, z] points",
       [&](const toml::node* e, size_t i) -> std::optional<glm::dvec3> {
@@ -319,8 +315,12 @@ std::vector<glm::dvec3> TableReader::Vec3List(std::string_view key) {
         std::optional<double> x, y, z;
         if (p && p->size() == 3)
           x = AsNumber(p->get(0)), y = AsNumber(p->get(1)), z = AsNumber(p->get(2));
-        if (x && y && z && std::isfinite(*x + *y + *z)) return glm::dvec3(*x, *y, *z);
-        Error(key, fmt::format("point {} is not three finite numbers [x, y, z]", i));
+        if (!(x && y && z && std::isfinite(*x) && std::isfinite(*y) && std::isfinite(*z)))
+          Error(key, fmt::format("point {} is not three finite numbers [x, y, z]", i));
+        else if (!InRange(*x, range) || !InRange(*y, range) || !InRange(*z, range))
+          Error(key, fmt::format("point {}: every coordinate must be {}", i, FormatRange(range)));
+        else
+          return glm::dvec3(*x, *y, *z);
         return std::nullopt;
       });
 }
@@ -388,38 +388,43 @@ std::optional<Error> TomlFile::Finish() {
   return std::nullopt;
 }
 
-// toml++ 3.3's is_non_ascii_horizontal_whitespace() reaches __builtin_unreachable() (undefined
-// behaviour) for most code points in its blocks 0, 11 and 63 of U+00A0..U+FEFF (found by
-// tests/config/reader_fuzz). This mirrors its test so such text is refused before parsing; in a
-// string, write the character as an escape (\u00B0).
-static bool TomlppMishandles(char32_t c) {
-  if (c <= 0xA0 || c >= 0xFEFF || c == 0x3000) return false;
-  const auto block = (std::uint64_t(c) - 0xA0) / 0x3FA;
-  return !((1ull << block) & 0x7FFFFFFFFFFFF75Eull) && block != 5 && block != 7;
-}
-
-static std::optional<std::string> UnsupportedCharacter(std::string_view text) {
+// The first byte sequence of `text` that is not UTF-8 (truncated, overlong, a surrogate, beyond
+// U+10FFFF, a stray continuation byte) or is a control character TOML does not allow (all of
+// C0 but tab, line feed and carriage return; DEL; C1), as "line:column: what"; columns count
+// characters from 1.
+static std::optional<std::string> BadCharacter(std::string_view text) {
   int line = 1, column = 1;
   for (size_t i = 0; i < text.size(); ++column) {
-    const auto b = static_cast<unsigned char>(text[i]);
-    const size_t len = b < 0x80 ? 1 : b < 0xE0 ? 2 : b < 0xF0 ? 3 : 4;
-    if (b == '\n') ++line, column = 0;
-    if ((len == 2 || len == 3) && i + len <= text.size()) {
-      char32_t c = b & (len == 2 ? 0x1F : 0x0F);
-      for (size_t k = 1; k < len; ++k)
-        c = c << 6 | (static_cast<unsigned char>(text[i + k]) & 0x3F);
-      if (TomlppMishandles(c))
-        return fmt::format(
-            "{}:{}: character U+{:04X} is not supported (write it as an escape in a string)", line,
-            column, unsigned(c));
+    const auto at = [&](size_t k) { return static_cast<unsigned char>(text[i + k]); };
+    const unsigned b = at(0);
+    const size_t len = b < 0x80             ? 1
+                       : (b & 0xE0) == 0xC0 ? 2
+                       : (b & 0xF0) == 0xE0 ? 3
+                       : (b & 0xF8) == 0xF0 ? 4
+                                            : 0;
+    auto bad = [&](std::string_view what) { return fmt::format("{}:{}: {}", line, column, what); };
+    if (len == 0) return bad(fmt::format("byte 0x{:02X} is not UTF-8 (save the file as UTF-8)", b));
+    if (i + len > text.size()) return bad("the last character is cut off: not UTF-8");
+    char32_t c = len == 1 ? b : b & (0x7F >> len);
+    for (size_t k = 1; k < len; ++k) {
+      if ((at(k) & 0xC0) != 0x80)
+        return bad(fmt::format("byte 0x{:02X} does not continue a UTF-8 character", at(k)));
+      c = c << 6 | (at(k) & 0x3F);
     }
+    static constexpr char32_t kLeast[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (c < kLeast[len] || (c >= 0xD800 && c <= 0xDFFF) || c > 0x10FFFF)
+      return bad(fmt::format("an invalid UTF-8 sequence (code point U+{:04X})", unsigned(c)));
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || (c >= 0x7F && c <= 0x9F))
+      return bad(fmt::format("control character U+{:04X} (in a string, write it as \\u{:04X})",
+                             unsigned(c), unsigned(c)));
+    if (c == '\n') ++line, column = 0;
     i += len;
   }
   return std::nullopt;
 }
 
 Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name) {
-  if (auto bad = UnsupportedCharacter(text)) {
+  if (auto bad = BadCharacter(text)) {
     const size_t colon = bad->find(": ");
     return Fail(name.string() + ":" + bad->substr(0, colon), bad->substr(colon + 2));
   }

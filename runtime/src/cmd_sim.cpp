@@ -49,6 +49,13 @@ int RunSim(const SimArgs& args) {
     fmt::print(stderr, "kobito sim: {}\n", scenario.error().message());
     return kExitBadInput;
   }
+  if (args.count > 0 && !(*scenario)->crowd) {
+    fmt::print(stderr,
+               "kobito sim: --count: scenario {} is not a crowd: its Kobitos are listed in "
+               "scenarios.toml (--count is for crowd scenarios)\n",
+               args.scenario);
+    return kExitBadInput;
+  }
   auto run = sim::ScenarioRun::Create(*world_def, data->character, *scenarios, **scenario,
                                       {.count = args.count, .seed = args.seed});
   if (!run) {
@@ -63,7 +70,12 @@ int RunSim(const SimArgs& args) {
   std::ostream& log = file->stream();
   const double seconds = args.seconds > 0 ? args.seconds : (*scenario)->seconds;
   const std::int64_t ticks = StepsIn(seconds, world_def->tick_hz);
-  log << StateLogHeader(args.scenario, run->world(), args.seed) << '\n';
+  auto header = StateLogHeader(args.scenario, run->world(), args.seed);
+  if (!header) {
+    fmt::print(stderr, "kobito sim: {}\n", header.error().message());
+    return kExitBadInput;
+  }
+  log << *header << '\n';
   SimStats stats;
   KobitoPoses poses(data->animation);
   const auto start = std::chrono::steady_clock::now();
@@ -71,7 +83,12 @@ int RunSim(const SimArgs& args) {
     run->Tick();
     poses.Update(run->world());
     stats.Observe(run->world());
-    log << StateLogLine(run->world(), poses) << '\n';
+    auto line = StateLogLine(run->world(), poses);
+    if (!line) {
+      fmt::print(stderr, "kobito sim: {}\n", line.error().message());
+      return kExitFailure;
+    }
+    log << *line << '\n';
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -119,9 +136,9 @@ void AddSimCommand(CLI::App& app, int& exit_code) {
       ->check(RunSeconds());
   cmd->add_option("--out", args->out, "State log to write (JSON Lines)")->required();
   cmd->add_option("--count", args->count, "Number of Kobitos in a crowd scenario")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));  // as scenarios.toml's crowd.count
   cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(SeedRange());
   cmd->add_option("--data", args->data_dir, "Data folder (default: config/default)");
   AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });

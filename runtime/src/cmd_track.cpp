@@ -180,18 +180,22 @@ int RunTrack(const TrackArgs& args) {
   auto log_detections = [&](const tr::TagTrackFrame& f,
                             std::optional<std::span<const tr::PixelRect>> regions) {
     if (!first_stamp) first_stamp = f.stamp_ns;
-    const std::string line =
-        tr::DetectionLogLine(f, double(f.stamp_ns - *first_stamp) * 1e-9, regions);
-    if (detections_file) detections_file->stream() << line << '\n';
-    if (detections_out) fmt::print(detections_out, "{}\n", line);
+    auto line = tr::DetectionLogLine(f, double(f.stamp_ns - *first_stamp) * 1e-9, regions);
+    if (!line) return Result<void>(std::unexpected(line.error()));
+    if (detections_file) detections_file->stream() << *line << '\n';
+    if (detections_out) fmt::print(detections_out, "{}\n", *line);
+    return Result<void>();
   };
+  // A frame's pose-log line (a NaN refused, naming the frame: the run ends) and its figures.
   auto emit = [&](const tr::TrackOutput& out, std::span<const tr::TagDetection> detections,
-                  const std::optional<tr::SceneTruth>& truth) {
+                  const std::optional<tr::SceneTruth>& truth) -> Result<void> {
     if (!first_stamp) first_stamp = out.stamp_ns;
     repeated.Observe(detections, out.frame, console_log);
-    if (log)
-      log->stream() << tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth)
-                    << '\n';
+    if (log) {
+      auto line = tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth);
+      if (!line) return std::unexpected(line.error());
+      log->stream() << *line << '\n';
+    }
     if (truth && out.T_table_can_measured)
       truth_err_mm.push_back(1000 *
                              glm::length(out.T_table_can_measured->p - truth->T_table_can.p));
@@ -206,6 +210,7 @@ int RunTrack(const TrackArgs& args) {
       second = {};
       second_start = now;
     }
+    return {};
   };
 
   g_interrupted = 0;
@@ -222,12 +227,14 @@ int RunTrack(const TrackArgs& args) {
         // The track holds no regions: those the replaying tracker plans are the live run's when
         // it plans the pass the track recorded (the same tracking settings).
         const tr::DetectionPlan plan = tracker.Plan();
-        log_detections(f, plan.full_frame
-                              ? std::nullopt
-                              : std::optional<std::span<const tr::PixelRect>>(plan.regions));
+        auto logged = log_detections(
+            f, plan.full_frame ? std::nullopt
+                               : std::optional<std::span<const tr::PixelRect>>(plan.regions));
+        if (!logged) return failed(logged.error().message());
       }
-      emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), f.detections,
-           std::nullopt);
+      auto emitted = emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame),
+                          f.detections, std::nullopt);
+      if (!emitted) return failed(emitted.error().message());
     }
   } else {
     while ((frames == 0 || done < frames) && !g_interrupted) {
@@ -243,8 +250,12 @@ int RunTrack(const TrackArgs& args) {
         if (auto appended = recorder->writer().Append(recorded); !appended)
           return failed(appended.error().message());
       }
-      if (detection_log) log_detections(recorded, plan.regions);  // TrackFrame's plan
-      emit(out, found, source->truth());
+      if (detection_log) {
+        if (auto logged = log_detections(recorded, plan.regions); !logged)  // TrackFrame's plan
+          return failed(logged.error().message());
+      }
+      if (auto emitted = emit(out, found, source->truth()); !emitted)
+        return failed(emitted.error().message());
     }
   }
 

@@ -56,7 +56,7 @@ TEST(Cli, BadDataNamesFileAndFieldAndLeavesTheOldLogAlone) {
       RunKobito("sim --scenario push --force --data " + data.string() + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.text.find("kobito.toml:"), std::string::npos) << r.text;
-  EXPECT_NE(r.text.find("body.mass: must be > 0 and <= 1000000 (got -4)"), std::string::npos)
+  EXPECT_NE(r.text.find("body.mass: must be > 0 and <= 1000 (got -4)"), std::string::npos)
       << r.text;
   std::ifstream kept(out);
   std::string first;

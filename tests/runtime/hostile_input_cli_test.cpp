@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 
 #include "../run_kobito.hpp"
@@ -201,6 +202,76 @@ TEST(HostileInput, DemoOutputsThatClashOrHaveNoFolderAreRefusedBeforeAnyWork) {
   EXPECT_TRUE(Has(r, "kobito demo: --screenshot " + missing.string() + ": no folder .*" +
                          "no_such_folder to write into"))
       << r.text;
+}
+
+// Every line of a JSON Lines file, parsed by nlohmann: a line that is not JSON fails the test.
+std::vector<nlohmann::json> JsonLines(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  EXPECT_TRUE(in) << file;
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(nlohmann::json::parse(line, nullptr, false));
+    EXPECT_FALSE(lines.back().is_discarded()) << file << ":" << lines.size() << ": " << line;
+  }
+  return lines;
+}
+
+void ReplaceAll(const std::filesystem::path& file, const std::string& from, const std::string& to) {
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  std::ofstream(file) << text;
+}
+
+// A scenario named we"ird\name (a legal TOML key) and a keyframe set named with a quote, a
+// backslash and an umlaut broke the state log's header and every line; now each line is JSON
+// holding the names as written.
+TEST(HostileInput, NamesWithQuotesAndBackslashesGiveValidJsonLines) {
+  const auto data = CopyOfData("names");
+  std::ofstream(data / "scenarios.toml", std::ios::app)
+      << "\n[\"we\\\"ird\\\\name\"]\ndescription = \"a name to escape\"\nseconds = 1.0\n"
+         "kobito = [{ p_m = [0.0, 0.0, 0.0], yaw_deg = 0.0, behaviour = \"stand\" }]\n";
+  const std::string set = "wa\"lk \\ f\xC3\xBCr";
+  ReplaceAll(data / "keyframes" / "walk.toml", "name = \"walk\"",
+             "name = \"wa\\\"lk \\\\ f\xC3\xBCr\"");
+  ReplaceAll(data / "keyframes" / "kobito.toml", "\"walk\"", "\"wa\\\"lk \\\\ f\xC3\xBCr\"");
+  const auto out = Temp("names.jsonl");
+  Output r = RunKobito("sim --scenario 'we\"ird\\name' --seconds 0.5 --data " + data.string() +
+                       " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  const auto lines = JsonLines(out);
+  ASSERT_EQ(lines.size(), 31u);
+  EXPECT_EQ(lines[0]["scenario"], "we\"ird\\name");
+  for (size_t i = 1; i < lines.size(); ++i) EXPECT_EQ(lines[i]["kobitos"][0]["set"], set) << i;
+}
+
+// The state log's header writes the seed as an integer every JSON reader takes; --count means
+// something only to a crowd.
+TEST(HostileInput, SeedsOutsideTheirRangeAndCountOutsideACrowdAreRefused) {
+  const auto out = Temp("seed.jsonl");
+  for (const char* seed : {"-1", "9223372036854775808", "18446744073709551616", "1.5", "1e3"}) {
+    Output r = RunKobito(std::string("sim --scenario push --seconds 0.1 --seed ") + seed +
+                         " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << seed << ": " << r.text;
+    EXPECT_TRUE(Has(r, std::string("--seed: ") + seed +
+                           " is not a seed: a whole number from 0 to 9223372036854775807"))
+        << r.text;
+  }
+  Output r = RunKobito("experiment forces --no-sheets --seed 18446744073709551616 --out " +
+                       Temp("seed_forces").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "--seed: 18446744073709551616 is not a seed")) << r.text;
+  r = RunKobito("sim --scenario push --seconds 0.1 --seed 9223372036854775807 --out " +
+                out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_EQ(JsonLines(out).at(0)["seed"].get<std::uint64_t>(), 9223372036854775807u);
+  r = RunKobito("sim --scenario trio --count 5 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito sim: --count: scenario trio is not a crowd")) << r.text;
+  r = RunKobito("sim --scenario crowd --count 5 --seconds 0.1 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_EQ(JsonLines(out).at(0)["kobitos"], 5);
 }
 
 TEST(HostileInput, RunChecksItsSecondsAndOutputsBeforeOpeningTheCamera) {

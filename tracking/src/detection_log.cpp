@@ -2,36 +2,33 @@
 
 #include <fmt/format.h>
 
+#include "kobito/config/json_writer.hpp"
+
 namespace kobito::tracking {
 
-std::string DetectionLogLine(const TagTrackFrame& frame, double t_s,
-                             std::optional<std::span<const PixelRect>> regions) {
-  std::string line = fmt::format(R"({{"t": {}, "frame": {}, "stamp_ns": {}, "pass": "{}")", t_s,
-                                 frame.frame, frame.stamp_ns, frame.full_frame ? "full" : "roi");
+Result<std::string> DetectionLogLine(const TagTrackFrame& frame, double t_s,
+                                     std::optional<std::span<const PixelRect>> regions) {
+  json::Json line = {{"t", t_s},
+                     {"frame", frame.frame},
+                     {"stamp_ns", frame.stamp_ns},
+                     {"pass", frame.full_frame ? "full" : "roi"}};
   if (!frame.full_frame) {
-    if (!regions) {
-      line += R"(, "regions": null)";
-    } else {
-      line += R"(, "regions": [)";
-      for (size_t i = 0; i < regions->size(); ++i) {
-        const PixelRect& r = (*regions)[i];
-        line += fmt::format("{}[{}, {}, {}, {}]", i ? ", " : "", r.x, r.y, r.width, r.height);
-      }
-      line += "]";
-    }
+    json::Json& list = line["regions"];  // null when not known
+    if (regions)
+      for (const PixelRect& r : *regions) list.push_back({r.x, r.y, r.width, r.height});
   }
-  line += R"(, "detections": [)";
-  for (size_t i = 0; i < frame.detections.size(); ++i) {
-    const TagDetection& d = frame.detections[i];
-    const auto& c = d.corners_px;
-    line += fmt::format(
-        R"({}{{"id": {}, "hamming": {}, "margin": {}, "corners": [[{}, {}], [{}, {}], [{}, {}], )"
-        R"([{}, {}]]}})",
-        i ? ", " : "", d.id, d.hamming, d.margin, c[0].x, c[0].y, c[1].x, c[1].y, c[2].x, c[2].y,
-        c[3].x, c[3].y);
+  json::Json& detections = line["detections"] = json::Json::array();
+  for (const TagDetection& d : frame.detections) {
+    json::Json corners = json::Json::array();
+    for (const auto& c : d.corners_px) corners.push_back({c.x, c.y});
+    detections.push_back(
+        {{"id", d.id}, {"hamming", d.hamming}, {"margin", d.margin}, {"corners", corners}});
   }
-  line += "]}";
-  return line;
+  auto text = json::Write(line, {.layout = json::Layout::kSpaced});
+  if (!text)
+    return Fail(fmt::format("the detection log: frame {}: {}", frame.frame, text.error().where),
+                text.error().what);
+  return text;
 }
 
 }  // namespace kobito::tracking
