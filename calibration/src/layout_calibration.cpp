@@ -423,7 +423,7 @@ Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::pat
   d.synthetic.can_distance_m = synthetic.Number("can_distance_m", Between(0.1, 3.0));
   d.synthetic.table_height_m = synthetic.Number("table_height_m", Between(0.1, 3.0));
   TableReader checks = root.Table("checks");
-  d.checks.max_change_mm = checks.Number("max_change_mm", Positive());
+  d.checks.max_change_mm = checks.Number("max_change_mm", Between(0.01, 1000));
   d.checks.max_change_deg = checks.Number("max_change_deg", Between(0.01, 180));
   d.checks.max_edge_error = checks.Number("max_edge_error_percent", Between(0.01, 50)) / 100;
   if (auto err = doc->Finish()) return std::unexpected(*err);

@@ -69,8 +69,8 @@ class CalibrateLayoutCli : public testing::Test {
   // `calibrate layout` of the can rendered as `truth`, 12 views, writing dir_/can_tags.toml.
   Output CalibrateRendered(const tracking::TagLayout& truth, const std::string& more = "") {
     return RunKobito(fmt::format(
-        "calibrate layout --object can --source synthetic --frames 12 --synthetic-truth {} --out "
-        "{} {}",
+        "calibrate layout --object can --source synthetic --frames 12 --synthetic-truth {} "
+        "--force --out {} {}",
         TruthFile(truth).string(), (dir_ / "can_tags.toml").string(), more));
   }
 

@@ -81,7 +81,7 @@ TEST(WindowSettings, OverlayColourOutOfRangeNamesTheField) {
   const std::string msg = s.error().message();
   EXPECT_NE(msg.find("overlay_window.toml:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("tag_colour"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("0..1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(">= 0 and <= 1"), std::string::npos) << msg;
 }
 
 }  // namespace

@@ -238,7 +238,7 @@ TEST(HostileInput, NamesWithQuotesAndBackslashesGiveValidJsonLines) {
   ReplaceAll(data / "keyframes" / "kobito.toml", "\"walk\"", "\"wa\\\"lk \\\\ f\xC3\xBCr\"");
   const auto out = Temp("names.jsonl");
   Output r = RunKobito("sim --scenario 'we\"ird\\name' --seconds 0.5 --data " + data.string() +
-                       " --out " + out.string());
+                       " --force --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.text;
   const auto lines = JsonLines(out);
   ASSERT_EQ(lines.size(), 31u);
@@ -262,14 +262,14 @@ TEST(HostileInput, SeedsOutsideTheirRangeAndCountOutsideACrowdAreRefused) {
                        Temp("seed_forces").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(Has(r, "--seed: 18446744073709551616 is not a seed")) << r.text;
-  r = RunKobito("sim --scenario push --seconds 0.1 --seed 9223372036854775807 --out " +
+  r = RunKobito("sim --scenario push --seconds 0.1 --seed 9223372036854775807 --force --out " +
                 out.string());
   ASSERT_EQ(r.exit_code, 0) << r.text;
   EXPECT_EQ(JsonLines(out).at(0)["seed"].get<std::uint64_t>(), 9223372036854775807u);
-  r = RunKobito("sim --scenario trio --count 5 --out " + out.string());
+  r = RunKobito("sim --scenario trio --count 5 --force --out " + out.string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(Has(r, "kobito sim: --count: scenario trio is not a crowd")) << r.text;
-  r = RunKobito("sim --scenario crowd --count 5 --seconds 0.1 --out " + out.string());
+  r = RunKobito("sim --scenario crowd --count 5 --seconds 0.1 --force --out " + out.string());
   EXPECT_EQ(r.exit_code, 0) << r.text;
   EXPECT_EQ(JsonLines(out).at(0)["kobitos"], 5);
 }
