@@ -146,7 +146,12 @@ class Writer {
 
 }  // namespace
 
-Result<std::string> Write(const Json& doc, const Style& style) { return Writer(style).Run(doc); }
+Result<std::string> Write(const Json& doc, const Style& style, std::string_view context) {
+  auto text = Writer(style).Run(doc);
+  if (!text && !context.empty())
+    return Fail(fmt::format("{}: {}", context, text.error().where), text.error().what);
+  return text;
+}
 
 double Rounded(double x, int decimals) {
   const double scale = std::pow(10.0, decimals);

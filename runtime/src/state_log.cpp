@@ -62,11 +62,7 @@ Result<std::string> StateLogLine(const sim::World& world, const KobitoPoses& pos
                        {"set", a.set_name()},
                        {"k", {a.k()[0], a.k()[1], a.k()[2], a.k()[3]}}});
   }
-  auto text = json::Write(line, kStyle);
-  if (!text)
-    return Fail(fmt::format("the state log: tick {}: {}", world.tick(), text.error().where),
-                text.error().what);
-  return text;
+  return json::Write(line, kStyle, fmt::format("the state log: tick {}", world.tick()));
 }
 
 }  // namespace kobito::runtime

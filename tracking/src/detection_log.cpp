@@ -24,11 +24,8 @@ Result<std::string> DetectionLogLine(const TagTrackFrame& frame, double t_s,
     detections.push_back(
         {{"id", d.id}, {"hamming", d.hamming}, {"margin", d.margin}, {"corners", corners}});
   }
-  auto text = json::Write(line, {.layout = json::Layout::kSpaced});
-  if (!text)
-    return Fail(fmt::format("the detection log: frame {}: {}", frame.frame, text.error().where),
-                text.error().what);
-  return text;
+  return json::Write(line, {.layout = json::Layout::kSpaced},
+                     fmt::format("the detection log: frame {}", frame.frame));
 }
 
 }  // namespace kobito::tracking

@@ -42,11 +42,8 @@ Result<std::string> PoseLogLine(const TrackOutput& out, double t_s,
   }
   if (truth)
     line["truth"] = {{"can", PQ(truth->T_table_can)}, {"camera", PQ(truth->T_table_camera)}};
-  auto text = json::Write(line, {.layout = json::Layout::kSpaced});
-  if (!text)
-    return Fail(fmt::format("the pose log: frame {}: {}", out.frame, text.error().where),
-                text.error().what);
-  return text;
+  return json::Write(line, {.layout = json::Layout::kSpaced},
+                     fmt::format("the pose log: frame {}", out.frame));
 }
 
 }  // namespace kobito::tracking

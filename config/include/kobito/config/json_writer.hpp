@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 
 #include "kobito/config/error.hpp"
 
@@ -32,8 +33,9 @@ struct Style {
 };
 
 // The document as text (no trailing newline), or the first field that cannot be written: Error
-// where = its path ("kobitos[2].q[0]"), what = why.
-Result<std::string> Write(const Json& doc, const Style& style);
+// where = its path ("kobitos[2].q[0]"), after `context` if given ("the pose log: frame 12:
+// can.q[1]"), what = why.
+Result<std::string> Write(const Json& doc, const Style& style, std::string_view context = {});
 
 // `x` rounded to `decimals` decimals, for a figure whose precision is its meaning (written in
 // the shortest form, 9.96666 with 3 gives 9.967).
