@@ -6,6 +6,7 @@ find_package(fmt REQUIRED)
 kobito_module(config SOURCES
   src/reader.cpp
   src/regular_file.cpp
+  src/durable_file.cpp
   src/data_dir.cpp
   src/installation_def.cpp
   src/world_def.cpp

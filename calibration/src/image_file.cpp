@@ -6,6 +6,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "kobito/config/durable_file.hpp"
 #include "kobito/tracking/cv_util.hpp"
 
 namespace kobito::calibration {
@@ -79,12 +80,10 @@ Result<void> WriteFileAtomically(const std::filesystem::path& file, std::string_
       return Fail(file.string(), "cannot write the file");
     }
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, file, ec);
-  if (ec) {
+  if (auto placed = ReplaceDurably(partial, file); !placed) {
     std::error_code ignored;
     std::filesystem::remove(partial, ignored);
-    return Fail(file.string(), fmt::format("cannot finish the file: {}", ec.message()));
+    return Fail(file.string(), fmt::format("cannot finish the file: {}", placed.error().what));
   }
   return {};
 }

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "kobito/config/durable_file.hpp"
 #include "kobito/config/reader.hpp"
 
 namespace kobito::calibration {
@@ -236,8 +237,10 @@ Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view
     out << kept << section;
     if (!out.flush()) return Fail(file.string(), "cannot write the calibration file");
   }
-  std::filesystem::rename(partial, file, ec);
-  if (ec) return Fail(file.string(), fmt::format("cannot replace the file: {}", ec.message()));
+  if (auto placed = ReplaceDurably(partial, file); !placed) {
+    std::filesystem::remove(partial, ec);
+    return Fail(file.string(), fmt::format("cannot replace the file: {}", placed.error().what));
+  }
   return {};
 }
 

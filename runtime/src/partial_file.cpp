@@ -4,6 +4,8 @@
 
 #include <utility>
 
+#include "kobito/config/durable_file.hpp"
+
 namespace kobito::runtime {
 
 PartialFile::PartialFile(std::filesystem::path target, std::string what)
@@ -40,8 +42,10 @@ Result<void> PartialFile::Commit() {
     std::filesystem::remove(partial_, ec);
     return Fail(partial_.string(), fmt::format("writing {} failed", what_));
   }
-  std::filesystem::rename(partial_, target_, ec);
-  if (ec) return Fail(target_.string(), fmt::format("cannot finish {}: {}", what_, ec.message()));
+  if (auto placed = ReplaceDurably(partial_, target_); !placed) {
+    std::filesystem::remove(partial_, ec);
+    return Fail(target_.string(), fmt::format("cannot finish {}: {}", what_, placed.error().what));
+  }
   return {};
 }
 

@@ -18,8 +18,8 @@ Result<tracking::GrayImage> ReadGrayImage(const std::filesystem::path& file);
 // printers give it its physical size.
 Result<std::vector<std::uint8_t>> EncodePng(const tracking::GrayImage& image, double dpi = 0);
 
-// Writes `bytes` to `file` through `file`.partial and a rename, so that an interrupted write
-// never leaves a half file under the real name.
+// Writes `bytes` to `file` through `file`.partial and a durable rename (durable_file.hpp), so that
+// an interrupted write or a power cut never leaves a half file under the real name.
 Result<void> WriteFileAtomically(const std::filesystem::path& file, std::string_view bytes);
 
 }  // namespace kobito::calibration

@@ -91,8 +91,8 @@ Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def);
 // Writes `section` (its `[name]` header first) into the TOML file `file`: an existing file keeps
 // everything but its old [name] table and that table's subtables (its comments and layout
 // too: text, not a TOML round trip) and gets the section at its end; a missing one gets just
-// the section. Written beside as .partial, then renamed. Each calibration command saves its own
-// table through this.
+// the section. Written beside as .partial, then renamed durably (durable_file.hpp). Each
+// calibration command saves its own table through this.
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section);
 

@@ -1,6 +1,8 @@
 // Output files that are never seen half-written: a PartialFile writes TARGET.partial beside the
 // target and Commit() renames it over the target, so a failed or interrupted run leaves the
-// user's old file as it was (shared/DESIGN.md, "Errors"). Errors name the path.
+// user's old file as it was (shared/DESIGN.md, "Errors"); the commit is durable (fsync of the file
+// before the rename and of its folder after), so a power cut leaves the old file or the new one
+// whole, never an empty one. Errors name the path.
 #pragma once
 
 #include <filesystem>
@@ -24,7 +26,7 @@ class PartialFile {
 
   std::ostream& stream() { return out_; }
   const std::filesystem::path& target() const { return target_; }
-  // Flushes, closes and renames the .partial over the target.
+  // Flushes, closes and renames the .partial over the target, durably (durable_file.hpp).
   Result<void> Commit();
 
  private:
