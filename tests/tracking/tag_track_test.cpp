@@ -168,18 +168,144 @@ TEST(TagTrack, OutOfRangeRecordIsAnErrorNamingItsNumber) {
   std::filesystem::remove(path);
 }
 
+// A track of `header` and one frame without detections, written to `path`.
+void WriteOneFrameTrack(const std::filesystem::path& path, const TagTrackHeader& header) {
+  auto writer = TagTrackWriter::Create(path, header);
+  ASSERT_TRUE(writer) << writer.error().message();
+  ASSERT_TRUE(writer->Append({0, 0, header.camera.width_px, header.camera.height_px, true, {}}));
+  ASSERT_TRUE(writer->Close());
+}
+
 TEST(TagTrack, AHeaderCameraOutsideTheCameraFilesBoundsIsAnError) {
   DefaultData d = LoadDefaultData();
   const auto path = TempPath("focal.ktt");
   TagTrackHeader header = HeaderFor(d.tracking);
   header.camera.fx_px = 1e308;  // the synthetic renderer of replay --frames-every threw on it
-  ASSERT_TRUE(TagTrackWriter::Create(path, header));
+  WriteOneFrameTrack(path, header);
   auto r = ReadTagTrack(path);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("record 0 (byte 12): camera fx 1e+308 fy "), std::string::npos)
       << r.error().message();
   EXPECT_NE(r.error().message().find("focal lengths must be in (0, 100000] px"), std::string::npos)
       << r.error().message();
+  std::filesystem::remove(path);
+}
+
+// The header's layouts are held to the config's layout checks (CheckLayouts): a layout without
+// tags, a tag in both layouts, a layout of another family than the track's.
+TEST(TagTrack, HeaderLayoutsGetTheChecksOfTheConfigsLayouts) {
+  DefaultData d = LoadDefaultData();
+  const int table_tag = d.tracking.table.tags.front().id;
+  const std::pair<void (*)(TagTrackHeader&, int), std::string> cases[] = {
+      {[](TagTrackHeader& h, int) { h.layouts[1].tags.clear(); }, "layout 'can' has no tags"},
+      {[](TagTrackHeader& h, int id) { h.layouts[1].tags[0].id = id; },
+       fmt::format("tag {} is in both the table and the can layout", table_tag)},
+      {[](TagTrackHeader& h, int) { h.layouts[1].family = "tag25h9"; },
+       "layout 'can' uses tag25h9 but the detector looks for tag36h11"},
+      {[](TagTrackHeader& h, int) { h.layouts.pop_back(); },
+       "the header lacks the \"table\" or the \"can\" layout"}};
+  for (const auto& [edit, what] : cases) {
+    const auto path = TempPath("layouts.ktt");
+    TagTrackHeader header = HeaderFor(d.tracking);
+    edit(header, table_tag);
+    WriteOneFrameTrack(path, header);
+    auto r = ReadTagTrack(path);
+    ASSERT_FALSE(r) << what;
+    EXPECT_EQ(r.error().message(), path.string() + ": record 0 (byte 12): " + what);
+    std::filesystem::remove(path);
+  }
+}
+
+// Where each record starts in a track's bytes.
+std::vector<size_t> RecordStarts(const std::vector<std::uint8_t>& bytes) {
+  std::vector<size_t> starts;
+  for (size_t at = 12; at < bytes.size();) {
+    starts.push_back(at);
+    std::uint32_t len;
+    std::memcpy(&len, bytes.data() + at, 4);
+    at += 8 + len;
+  }
+  return starts;
+}
+
+// Issue 14: a garbage length in record 5 of 30 was read as a cut-off tail: a warning, and 26
+// frames dropped. A length that runs past the end but does not fit its record is an error; one
+// inside the file fails the checksum.
+TEST(TagTrack, AGarbageLengthInsideTheFileIsAnErrorNamingItsRecordAndByte) {
+  DefaultData d = LoadDefaultData();
+  const auto good = SmallTrack(d, 30);
+  const auto starts = RecordStarts(good);
+  ASSERT_EQ(starts.size(), 31u);
+  std::uint32_t len5;
+  std::memcpy(&len5, good.data() + starts[5], 4);
+  const std::uint32_t detections = (len5 - 30) / 73;
+  for (const std::uint32_t garbage : {0x00fffff0u, std::uint32_t(good.size())}) {
+    auto bad = good;
+    std::memcpy(bad.data() + starts[5], &garbage, 4);
+    auto r = ParseTagTrack(bad, "t.ktt");
+    ASSERT_FALSE(r) << garbage;
+    EXPECT_EQ(r.error().message(),
+              fmt::format("t.ktt: record 5 (byte {}): length {} does not fit the record's {} "
+                          "detections ({} bytes): the record is corrupt",
+                          starts[5], garbage, detections, len5));
+  }
+  auto bad = good;
+  const std::uint32_t shorter = len5 - 73;
+  std::memcpy(bad.data() + starts[5], &shorter, 4);
+  auto r = ParseTagTrack(bad, "t.ktt");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message(),
+            fmt::format("t.ktt: record 5 (byte {}): checksum mismatch: the record is corrupt",
+                        starts[5]));
+  // The same record cut by a crash is a tail: a warning, the 4 frames before it kept.
+  auto cut = good;
+  cut.resize(starts[5] + 8 + 40);
+  auto tail = ParseTagTrack(cut, "t.ktt");
+  ASSERT_TRUE(tail) << tail.error().message();
+  EXPECT_EQ(tail->frames.size(), 4u);
+  ASSERT_TRUE(tail->warning);
+  EXPECT_EQ(*tail->warning,
+            fmt::format("t.ktt: record 5 (byte {}): cut off after 48 bytes (a crash while "
+                        "recording?); 4 frames read",
+                        starts[5]));
+}
+
+// After a power cut a file can end in zeros where its last blocks were never written.
+TEST(TagTrack, ATailOfZerosIsAWarningAndKeepsTheFramesBefore) {
+  DefaultData d = LoadDefaultData();
+  auto bytes = SmallTrack(d, 5);
+  const size_t end = bytes.size();
+  bytes.resize(end + 4096, 0);
+  auto track = ParseTagTrack(bytes, "t.ktt");
+  ASSERT_TRUE(track) << track.error().message();
+  EXPECT_EQ(track->frames.size(), 5u);
+  ASSERT_TRUE(track->warning);
+  EXPECT_EQ(*track->warning,
+            fmt::format("t.ktt: record 6 (byte {}): the last 4096 bytes are zeros (a power cut "
+                        "while recording?); 5 frames read",
+                        end));
+}
+
+// The writer names the file with its first frame: a recording stopped before it leaves nothing,
+// and a track under its name always holds a frame.
+TEST(TagTrack, ARecordingWithoutAFrameLeavesNoFile) {
+  DefaultData d = LoadDefaultData();
+  const auto path = TempPath("empty.ktt");
+  {
+    auto writer = TagTrackWriter::Create(path, HeaderFor(d.tracking));
+    ASSERT_TRUE(writer) << writer.error().message();
+    EXPECT_FALSE(std::filesystem::exists(path));
+    ASSERT_TRUE(writer->Close());
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+  auto writer = TagTrackWriter::Create(path, HeaderFor(d.tracking));
+  ASSERT_TRUE(writer);
+  ASSERT_TRUE(writer->Append({0, 0, 1280, 720, true, {}}));
+  EXPECT_TRUE(std::filesystem::exists(path));  // named with its first frame, before Close
+  auto track = ReadTagTrack(path);
+  ASSERT_TRUE(track) << track.error().message();
+  EXPECT_EQ(track->frames.size(), 1u);
+  EXPECT_FALSE(track->warning);
   std::filesystem::remove(path);
 }
 

@@ -1,15 +1,20 @@
 #include "kobito/tracking/tag_track.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <utility>
 
 #include "families.hpp"
+#include "kobito/config/durable_file.hpp"
 #include "kobito/config/regular_file.hpp"
 
 namespace kobito::tracking {
@@ -92,6 +97,27 @@ struct In {
     if (error.empty()) error = std::move(what);
   }
 };
+
+// One record: length, CRC, payload, written whole (write(2) until done).
+bool WriteRecord(int fd, std::vector<std::uint8_t>& buffer, size_t payload_at) {
+  const auto len = std::uint32_t(buffer.size() - payload_at);
+  const std::uint32_t crc = Crc32(std::span(buffer).subspan(payload_at));
+  std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes, &len, 4);
+  std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes + 4, &crc, 4);
+  for (size_t done = 0; done < buffer.size();) {
+    const ssize_t n = ::write(fd, buffer.data() + done, buffer.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += size_t(n);
+  }
+  return true;
+}
+
+std::int64_t SteadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 
 void PutPose(Out& o, const Pose& T) {
   for (double v : {T.p.x, T.p.y, T.p.z, T.q.w, T.q.x, T.q.y, T.q.z}) o.Put(v);
@@ -235,6 +261,45 @@ std::string DecodeFrame(In& in, const TagTrackHeader& h, int family_codes, TagTr
   return in.error;
 }
 
+// A record that runs past the end of the file is a cut tail when it is the start of a frame record
+// as the writer wrote it: a frame kind and a length that its detection count gives. A length
+// inside the file that is garbage also runs past the end, but does not fit the record after it:
+// the reason, or nothing for a cut tail. `payload` is what the file holds of the payload.
+std::optional<std::string> NotACutFrame(std::span<const std::uint8_t> payload, std::uint32_t len) {
+  constexpr size_t kCountAt = 26, kFixedBytes = 30, kDetectionBytes = 73;
+  if (payload.empty()) return std::nullopt;
+  if (payload[0] != kFrameKind)
+    return fmt::format(
+        "length {} runs past the end of the file and the record is not a frame: "
+        "the record is corrupt",
+        len);
+  if (payload.size() < kFixedBytes) return std::nullopt;
+  std::uint32_t count = 0;
+  std::memcpy(&count, payload.data() + kCountAt, 4);
+  const std::uint64_t fits = kFixedBytes + std::uint64_t{count} * kDetectionBytes;
+  if (len == fits) return std::nullopt;
+  return fmt::format(
+      "length {} does not fit the record's {} detections ({} bytes): the record "
+      "is corrupt",
+      len, count, fits);
+}
+
+// The header's camera and "table" and "can" layouts as a TrackingDef of its family, held to the
+// checks of the config's layouts (CheckLayouts). Errors are reported at `where`.
+Result<TrackingDef> RecordedModels(const TagTrackHeader& header, const std::string& where) {
+  TrackingDef d;
+  d.detector.family = header.family;
+  d.camera = header.camera;
+  bool table = false, can = false;
+  for (const TagLayout& l : header.layouts) {
+    if (l.name == "table") d.table = l, table = true;
+    if (l.name == "can") d.can = l, can = true;
+  }
+  if (!table || !can) return Fail(where, "the header lacks the \"table\" or the \"can\" layout");
+  if (auto ok = CheckLayouts(d, where); !ok) return std::unexpected(ok.error());
+  return d;
+}
+
 }  // namespace
 
 TagTrackHeader HeaderFor(const TrackingDef& def) {
@@ -245,73 +310,106 @@ Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHea
   if (header.family != def.detector.family)
     return Fail("tag track", fmt::format("recorded with {}, the config detects {}", header.family,
                                          def.detector.family));
+  auto recorded = RecordedModels(header, "tag track");
+  if (!recorded) return std::unexpected(recorded.error());
   TrackingDef out = def;
-  out.camera = header.camera;
-  bool table = false, can = false;
-  for (const TagLayout& l : header.layouts) {
-    if (l.name == "table") out.table = l, table = true;
-    if (l.name == "can") out.can = l, can = true;
-  }
-  if (!table || !can)
-    return Fail("tag track", "the header lacks the \"table\" or the \"can\" layout");
+  out.camera = recorded->camera;
+  out.table = std::move(recorded->table);
+  out.can = std::move(recorded->can);
   return out;
 }
 
-TagTrackWriter::TagTrackWriter(std::FILE* file, std::filesystem::path path)
-    : file_(file), path_(std::move(path)) {}
-TagTrackWriter::~TagTrackWriter() {
-  if (file_) std::fclose(file_);
-}
+TagTrackWriter::TagTrackWriter(int fd, std::filesystem::path path, bool named)
+    : fd_(fd), path_(std::move(path)), named_(named), synced_ns_(SteadyNs()) {}
+TagTrackWriter::~TagTrackWriter() { (void)Close(); }
 TagTrackWriter::TagTrackWriter(TagTrackWriter&& o) noexcept
-    : file_(std::exchange(o.file_, nullptr)),
+    : fd_(std::exchange(o.fd_, -1)),
       path_(std::move(o.path_)),
+      named_(o.named_),
+      frames_(o.frames_),
+      synced_ns_(o.synced_ns_),
       buffer_(std::move(o.buffer_)) {}
 TagTrackWriter& TagTrackWriter::operator=(TagTrackWriter&& o) noexcept {
   if (this != &o) {
-    if (file_) std::fclose(file_);
-    file_ = std::exchange(o.file_, nullptr);
+    (void)Close();
+    fd_ = std::exchange(o.fd_, -1);
     path_ = std::move(o.path_);
+    named_ = o.named_;
+    frames_ = o.frames_;
+    synced_ns_ = o.synced_ns_;
     buffer_ = std::move(o.buffer_);
   }
   return *this;
 }
 
-namespace {
-// One record: length, CRC, payload, written with one fwrite and flushed.
-bool WriteRecord(std::FILE* f, std::vector<std::uint8_t>& buffer, size_t payload_at) {
-  const auto len = std::uint32_t(buffer.size() - payload_at);
-  const std::uint32_t crc = Crc32(std::span(buffer).subspan(payload_at));
-  std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes, &len, 4);
-  std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes + 4, &crc, 4);
-  return std::fwrite(buffer.data(), 1, buffer.size(), f) == buffer.size() && std::fflush(f) == 0;
-}
-}  // namespace
-
 Result<TagTrackWriter> TagTrackWriter::Create(const std::filesystem::path& path,
                                               const TagTrackHeader& header) {
-  std::FILE* f = std::fopen(path.c_str(), "wbx");  // x: never over an existing file
-  if (!f) {
-    std::error_code ec;
-    return Fail(path.string(), std::filesystem::exists(path, ec)
-                                   ? "already exists; not overwriting it"
-                                   : "cannot create the file");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (const fs::file_type type = fs::symlink_status(path, ec).type();
+      type != fs::file_type::not_found && type != fs::file_type::none)
+    return Fail(path.string(), "already exists; not overwriting it");
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  // Unnamed until its first frame; a filesystem without O_TMPFILE (FAT, some network ones) gets
+  // the name at once, and Close() removes it again if no frame came.
+  bool named = false;
+  int fd = ::open(folder.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+  if (fd < 0 && (errno == EOPNOTSUPP || errno == EISDIR)) {
+    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    named = true;
   }
-  TagTrackWriter w(f, path);
+  if (fd < 0)
+    return Fail(path.string(), fmt::format("cannot create the file: {}", std::strerror(errno)));
+  TagTrackWriter w(fd, path, named);
   w.buffer_.assign(kMagic, kMagic + sizeof(kMagic));
   Out{w.buffer_}.Put(kVersion);
   w.buffer_.resize(w.buffer_.size() + kRecordHeaderBytes);
   const size_t at = w.buffer_.size();
   EncodeHeader(header, w.buffer_);
-  if (!WriteRecord(f, w.buffer_, at)) return Fail(path.string(), "cannot write the header");
+  if (!WriteRecord(fd, w.buffer_, at))
+    return Fail(path.string(), fmt::format("cannot write the header: {}", std::strerror(errno)));
   return w;
+}
+
+Result<void> TagTrackWriter::Name() {
+  if (auto synced = SyncFile(fd_, path_); !synced) return synced;
+  if (!named_) {
+    const std::string self = fmt::format("/proc/self/fd/{}", fd_);
+    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, path_.c_str(), AT_SYMLINK_FOLLOW) != 0)
+      return Fail(path_.string(),
+                  errno == EEXIST ? "already exists; not overwriting it"
+                                  : fmt::format("cannot name the file: {}", std::strerror(errno)));
+    named_ = true;
+  }
+  return SyncFolderOf(path_);
 }
 
 Result<void> TagTrackWriter::Append(const TagTrackFrame& frame) {
   buffer_.assign(kRecordHeaderBytes, 0);
   EncodeFrame(frame, buffer_);
-  if (!WriteRecord(file_, buffer_, kRecordHeaderBytes))
-    return Fail(path_.string(), fmt::format("cannot write frame {}", frame.frame));
+  if (!WriteRecord(fd_, buffer_, kRecordHeaderBytes))
+    return Fail(path_.string(),
+                fmt::format("cannot write frame {}: {}", frame.frame, std::strerror(errno)));
+  const std::int64_t now = SteadyNs();
+  if (frames_++ == 0) {
+    if (auto named = Name(); !named) return named;
+    synced_ns_ = now;
+  } else if (double(now - synced_ns_) * 1e-9 >= kTagTrackSyncEveryS) {
+    if (auto synced = SyncFile(fd_, path_); !synced) return synced;
+    synced_ns_ = now;
+  }
   return {};
+}
+
+Result<void> TagTrackWriter::Close() {
+  if (fd_ < 0) return {};
+  Result<void> done = frames_ > 0 ? SyncFile(fd_, path_) : Result<void>{};
+  ::close(std::exchange(fd_, -1));
+  if (frames_ == 0 && named_) {
+    std::error_code ec;
+    std::filesystem::remove(path_, ec);
+  }
+  return done;
 }
 
 Result<TagTrack> ParseTagTrack(std::span<const std::uint8_t> bytes, const std::string& name) {
@@ -335,8 +433,17 @@ Result<TagTrack> ParseTagTrack(std::span<const std::uint8_t> bytes, const std::s
       if (len > kMaxPayloadBytes)
         return Fail(where, fmt::format("length {} is not plausible", len));
     }
+    if (record > 0 && std::all_of(bytes.begin() + std::ptrdiff_t(at), bytes.end(),
+                                  [](std::uint8_t b) { return b == 0; })) {
+      track.warning = fmt::format(
+          "{}: the last {} bytes are zeros (a power cut while recording?); {} frames read", where,
+          left, track.frames.size());
+      break;
+    }
     if (left < kRecordHeaderBytes || left - kRecordHeaderBytes < len) {
       if (record == 0) return Fail(where, "the header is cut off");
+      if (auto corrupt = NotACutFrame(bytes.subspan(at + std::min(left, kRecordHeaderBytes)), len))
+        return Fail(where, *corrupt);
       track.warning =
           fmt::format("{}: cut off after {} bytes (a crash while recording?); {} frames read",
                       where, left, track.frames.size());
@@ -348,6 +455,9 @@ Result<TagTrack> ParseTagTrack(std::span<const std::uint8_t> bytes, const std::s
     std::string error;
     if (record == 0) {
       error = DecodeHeader(in, track.header, family_codes);
+      if (error.empty())
+        if (auto models = RecordedModels(track.header, where); !models)
+          return std::unexpected(models.error());
     } else {
       TagTrackFrame f;
       error = DecodeFrame(in, track.header, family_codes, f);

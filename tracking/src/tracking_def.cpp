@@ -79,6 +79,7 @@ Result<TagLayout> LoadTagLayout(const std::filesystem::path& file) {
 
 Result<void> CheckLayouts(const TrackingDef& def, const std::string& where) {
   for (const TagLayout* l : {&def.table, &def.can}) {
+    if (l->tags.empty()) return Fail(where, fmt::format("layout '{}' has no tags", l->name));
     if (l->family != def.detector.family)
       return Fail(where, fmt::format("layout '{}' uses {} but the detector looks for {}", l->name,
                                      l->family, def.detector.family));

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -44,22 +43,35 @@ TagTrackHeader HeaderFor(const TrackingDef& def);
 // live run used. Fails when the track has no "table" or "can" layout or another family.
 Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHeader& header);
 
-// Appends frames to a new track file; each record is written and flushed whole, so a crash
-// loses at most the record being written. Never overwrites: creating over an existing file fails.
+// Appends frames to a new track file (docs/tag-track-format.md, "Crash tolerance"). Each record
+// is written whole with one write, so a crash (kill -9) loses at most the record being written;
+// the file is fsynced when it gets its name and then at least every kTagTrackSyncEveryS, so a
+// power cut loses at most that much of the recording. Until its first frame the file has no name
+// (O_TMPFILE where the filesystem has it): a track under its name always holds a header and a
+// frame, and a recording stopped before its first frame leaves nothing. Never overwrites: a path
+// that exists is refused by Create, and again when the file is named.
+inline constexpr double kTagTrackSyncEveryS = 1.0;
 class TagTrackWriter {
  public:
   static Result<TagTrackWriter> Create(const std::filesystem::path& path,
                                        const TagTrackHeader& header);
-  ~TagTrackWriter();
+  ~TagTrackWriter();  // Close(), its error dropped
   TagTrackWriter(TagTrackWriter&&) noexcept;
   TagTrackWriter& operator=(TagTrackWriter&&) noexcept;
 
   Result<void> Append(const TagTrackFrame& frame);
+  // Writes what was appended to the disk and closes the file; without a frame, nothing is left.
+  Result<void> Close();
+  std::int64_t frames() const { return frames_; }  // appended
 
  private:
-  TagTrackWriter(std::FILE* file, std::filesystem::path path);
-  std::FILE* file_ = nullptr;
+  TagTrackWriter(int fd, std::filesystem::path path, bool named);
+  Result<void> Name();  // the first frame's: the unnamed file gets its path
+  int fd_ = -1;
   std::filesystem::path path_;
+  bool named_ = false;  // the file is under path_
+  std::int64_t frames_ = 0;
+  std::int64_t synced_ns_ = 0;  // steady clock of the last fsync
   std::vector<std::uint8_t> buffer_;
 };
 

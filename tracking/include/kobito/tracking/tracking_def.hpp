@@ -114,8 +114,8 @@ Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
 // from table `t`, which records any problem.
 CameraModel ReadCameraModel(TableReader t);
 Result<TagLayout> LoadTagLayout(const std::filesystem::path& file);
-// The table's and the can's layouts of `def` use the detector's family and share no tag id;
-// errors are reported at `where`.
+// The table's and the can's layouts of `def` have tags, use the detector's family and share no
+// tag id; errors are reported at `where`. Config files and tag-track headers are held to it.
 Result<void> CheckLayouts(const TrackingDef& def, const std::string& where);
 
 }  // namespace kobito::tracking
