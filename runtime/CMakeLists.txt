@@ -28,6 +28,7 @@ kobito_module(runtime SOURCES
   src/logger.cpp
   src/frame_timing.cpp
   src/partial_file.cpp
+  src/stop_signals.cpp
   src/sim_data.cpp
   src/demo_world.cpp
   src/demo_drive.cpp

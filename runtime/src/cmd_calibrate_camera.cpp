@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <optional>
 #include <span>
@@ -21,6 +20,7 @@
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/runtime/kobito_window.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
 
@@ -43,10 +43,6 @@ struct CameraArgs {
   bool headless = false;    // no guide window
   bool window = false;      // the guide window even for the synthetic board camera
 };
-
-// Ctrl-C ends a live capture early; what was captured is calibrated.
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void OnCalibrateInterrupt(int) { g_interrupted = 1; }
 
 struct Capture {
   std::vector<std::string> names;  // per captured view: the file or the frame it came from
@@ -146,8 +142,8 @@ Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detecto
                             const std::string& save_dir, KobitoWindow* window) {
   Capture c;
   c.width_px = width_px, c.height_px = height_px;
-  g_interrupted = 0;
-  std::signal(SIGINT, OnCalibrateInterrupt);
+  const StopSignals
+      stop;  // Ctrl-C or SIGTERM ends the capture early; what was captured is calibrated
   tr::Frame frame;
   auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
   cal::Verdict last_verdict = cal::Verdict::kCaptured;
@@ -155,7 +151,7 @@ Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detecto
   if (window) display.emplace(*window);
   fmt::print("Hold the board still in view; move it after each capture. Still needed: {}\n",
              guide.Missing());
-  while (!guide.Complete() && (max_frames == 0 || c.images < max_frames) && !g_interrupted) {
+  while (!guide.Complete() && (max_frames == 0 || c.images < max_frames) && !StopRequested()) {
     auto status = source.Next(frame);
     if (!status) return std::unexpected(status.error());
     if (*status == tr::SourceStatus::kEnd) break;
@@ -193,7 +189,6 @@ Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detecto
     std::fflush(stdout);
     if (display && !display->Show(frame, view, check, guide)) break;
   }
-  std::signal(SIGINT, SIG_DFL);
   if (guide.Complete()) fmt::print("coverage complete: {} views\n", guide.views().size());
   return c;
 }

@@ -17,6 +17,7 @@
 #include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -39,6 +40,7 @@ struct DemoArgs {
 };
 
 int RunDemo(const DemoArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito demo: {}\n", what);
     return code;
@@ -87,6 +89,7 @@ int RunDemo(const DemoArgs& args) {
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
   }
+  if (StopRequested()) return ReportStopped("kobito demo", "nothing written");
   auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
   std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
@@ -127,10 +130,8 @@ int RunDemo(const DemoArgs& args) {
                        if (drive) drive->Command(out);
                      }});
   auto ran = loop.Run();
-  if (state_log) {
-    if (auto committed = state_log->Commit(); !committed)
-      return fail(kExitFailure, committed.error().message());
-  }
+  if (auto finished = outputs->Finish(); !finished)
+    return fail(kExitFailure, finished.error().message());
   if (!ran) return fail(kExitFailure, ran.error().message());
   if (!args.screenshot.empty()) {
     if (auto saved = window->SaveScreenshot(args.screenshot); !saved)
@@ -163,6 +164,8 @@ int RunDemo(const DemoArgs& args) {
     fmt::print("  resets after numerical blow-ups: {} Kobitos, {} cans\n", world.resets().kobitos,
                world.resets().cans);
   if (!args.screenshot.empty()) fmt::print("screenshot: {}\n", args.screenshot);
+  if (ran->end == LoopEnd::kInterrupted)
+    return ReportStopped("kobito demo", "its outputs end at the last frame it took");
   return kExitOk;
 }
 

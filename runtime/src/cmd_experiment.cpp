@@ -14,6 +14,7 @@
 #include "kobito/runtime/force_experiment.hpp"
 #include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/projection.hpp"
 
 namespace kobito::runtime {
@@ -148,6 +149,7 @@ std::string ForceText(const ExperimentDef& def, const Force& f) {
 }
 
 int RunForces(const ExperimentArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& m) {
     fmt::print(stderr, "kobito experiment forces: {}\n", m);
     return code;
@@ -167,6 +169,12 @@ int RunForces(const ExperimentArgs& args) {
                 fmt::format("{}: cannot create the folder: {}", logs.string(), ec.message()));
 
   const std::vector<Condition> grid = ExperimentGrid(*def, args.doubles);
+  // Ctrl-C or SIGTERM: after the run or contact sheet being made, whose files are whole; what
+  // is not written yet is not written.
+  auto stopped = [](const std::string& written) {
+    return ReportStopped("kobito experiment forces",
+                         written + "; the experiment's other outputs not written");
+  };
   std::map<std::string, std::string> single_pattern;  // first force's id -> its pattern
   struct PatternInfo {
     int count = 0;
@@ -182,6 +190,9 @@ int RunForces(const ExperimentArgs& args) {
       "postures,rest_s,rested,pattern,changed_by_second\n";
   int doubles_changed = 0, timeouts = 0;
   for (size_t i = 0; i < grid.size(); ++i) {
+    if (StopRequested())
+      return stopped(
+          fmt::format("the state logs of {} of {} runs are in {}", i, grid.size(), logs.string()));
     const Condition& c = grid[i];
     auto run = RunCondition(*data, *def, c, args.seed);
     if (!run) return fail(kExitBadInput, run.error().message());
@@ -262,6 +273,8 @@ int RunForces(const ExperimentArgs& args) {
     md += fmt::format("## {}. {}{}\n\n{} run{}. Representative: `{}` ({}).\n\n![{}]({})\n\n", n,
                       name, info.single ? "" : " (new with a second force)", info.count,
                       info.count == 1 ? "" : "s", c.id, cond, name, sheet);
+    if (StopRequested())
+      return stopped(fmt::format("runs.csv and {} contact sheets written", window ? n - 1 : 0));
     if (window) {
       auto drawn = DrawSheet(*data, *def, c, args.seed, *window,
                              fmt::format("{}. {}  [{}]", n, name, c.id), dir / sheet);

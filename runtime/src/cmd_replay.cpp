@@ -14,6 +14,7 @@
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/replay.hpp"
 #include "kobito/runtime/state_log.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tag_track.hpp"
 
 namespace kobito::runtime {
@@ -73,10 +74,19 @@ bool HaveDisplay() {
 }
 
 int RunReplay(const ReplayArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito replay: {}\n", what);
     return code;
   };
+  // --out DIR is made if missing; what goes into it is checked like any output, before any work.
+  const std::filesystem::path dir = args.out_dir, frames_dir = dir / "frames";
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    return fail(kExitBadInput, fmt::format("--out {}: is a file; give a folder", dir.string()));
+  const OutputFile outputs[] = {{"--out", dir / "state.jsonl"}, {"--out", dir / "summary.json"}};
+  if (std::filesystem::is_directory(dir, ec))
+    if (auto ok = CheckOutputFiles(outputs); !ok) return fail(kExitBadInput, ok.error().message());
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
   auto track = tr::ReadTagTrack(args.track);
@@ -108,8 +118,7 @@ int RunReplay(const ReplayArgs& args) {
     window = std::move(*created);
   }
 
-  const std::filesystem::path dir = args.out_dir, frames_dir = dir / "frames";
-  std::error_code ec;
+  if (StopRequested()) return ReportStopped("kobito replay", "nothing written");
   std::filesystem::create_directories(args.frames_every > 0 ? frames_dir : dir, ec);
   if (ec)
     return fail(kExitBadInput,
@@ -140,12 +149,15 @@ int RunReplay(const ReplayArgs& args) {
   const double sim_s = pipeline->world().time_s();
   fmt::print("replay: {} frames, {:.1f} s simulated in {:.2f} s ({:.1f}x real time)\n",
              replayed->frames, sim_s, replayed->wall_s, sim_s / std::max(replayed->wall_s, 1e-9));
-  if (replayed->frames < std::int64_t(track->frames.size()))
+  if (replayed->frames < std::int64_t(track->frames.size()) && !StopRequested())
     fmt::print("  stopped when the window was closed, after {} of {} frames\n", replayed->frames,
                track->frames.size());
   fmt::print("state log: {}\nsummary: {}\n", state_log->target().string(), summary.string());
   if (args.frames_every > 0)
     fmt::print("frames: {} PNG in {}\n", replayed->pngs, frames_dir.string());
+  if (StopRequested())
+    return ReportStopped("kobito replay", fmt::format("its outputs hold the first {} of {} frames",
+                                                      replayed->frames, track->frames.size()));
   return kExitOk;
 }
 

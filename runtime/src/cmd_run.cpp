@@ -14,6 +14,7 @@
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_loop.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
@@ -34,6 +35,7 @@ struct RunArgs {
 };
 
 int RunRun(const RunArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito run: {}\n", what);
     return code;
@@ -87,6 +89,7 @@ int RunRun(const RunArgs& args) {
     }
     window = std::move(*created);
   }
+  if (StopRequested()) return ReportStopped("kobito run", "nothing written");
   auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
   std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
@@ -124,18 +127,19 @@ int RunRun(const RunArgs& args) {
                    if (prop) prop->Command(out, SteadyNowNs());
                  }});
   auto ran = loop.Run();
-  if (state_log) {
-    if (auto committed = state_log->Commit(); !committed) {
-      log->Error("{}", committed.error().message());
-      return kExitFailure;
-    }
+  if (auto finished = outputs->Finish(); !finished) {
+    log->Error("{}", finished.error().message());
+    return kExitFailure;
   }
   if (!ran) {
     log->Error("{}", ran.error().message());
     return kExitFailure;
   }
-  log->Info("run: {} frames in {:.1f} s, {:.1f} s simulated", ran->frames, ran->wall_s,
-            pipeline->world().time_s());
+  log->Info(
+      "run: {} frames in {:.1f} s, {:.1f} s simulated{}", ran->frames, ran->wall_s,
+      pipeline->world().time_s(),
+      ran->end == LoopEnd::kInterrupted ? fmt::format("; stopped by {}", StopSignalName()) : "");
+  // A signal is how a run is meant to end (a systemd stop, Ctrl-C): exit 0, its outputs finished.
   return kExitOk;
 }
 

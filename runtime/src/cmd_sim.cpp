@@ -1,4 +1,5 @@
-// `kobito sim`: a headless scenario run that writes the state log and prints a summary.
+// `kobito sim`: a headless scenario run that writes the state log and prints a summary. Ctrl-C or
+// SIGTERM ends it after the tick being run: the state log is finished there (stop_signals.hpp).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/runtime/sim_stats.hpp"
 #include "kobito/runtime/state_log.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/sim/scenario.hpp"
 
 namespace kobito::runtime {
@@ -30,6 +32,7 @@ struct SimArgs {
 };
 
 int RunSim(const SimArgs& args) {
+  const StopSignals stop;
   auto data =
       LoadSimData(args.data_dir.empty() ? DefaultDataDir() : std::filesystem::path(args.data_dir));
   if (!data) {
@@ -49,6 +52,7 @@ int RunSim(const SimArgs& args) {
     fmt::print(stderr, "kobito sim: {}\n", run.error().message());
     return kExitBadInput;
   }
+  if (StopRequested()) return ReportStopped("kobito sim", "nothing written");
   auto file = PartialFile::Create(args.out, "the state log");
   if (!file) {
     fmt::print(stderr, "kobito sim: {}\n", file.error().message());
@@ -61,7 +65,7 @@ int RunSim(const SimArgs& args) {
   SimStats stats;
   KobitoPoses poses(data->animation);
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t i = 0; i < ticks; ++i) {
+  for (std::int64_t i = 0; i < ticks && !StopRequested(); ++i) {
     run->Tick();
     poses.Update(run->world());
     stats.Observe(run->world());
@@ -80,7 +84,7 @@ int RunSim(const SimArgs& args) {
              w.kobito_count(), w.can_count());
   fmt::print("wall time {:.2f} s, {:.2f}x real time, {:.3f} ms per tick\n", wall_s,
              w.time_s() / std::max(wall_s, 1e-9),
-             1e3 * wall_s / double(std::max<std::int64_t>(ticks, 1)));
+             1e3 * wall_s / double(std::max<std::int64_t>(w.tick(), 1)));
   const int shown = std::min(w.kobito_count(), 10);
   for (int i = 0; i < shown; ++i) {
     const KobitoStats& s = stats.kobitos()[size_t(i)];
@@ -97,6 +101,9 @@ int RunSim(const SimArgs& args) {
     fmt::print("  resets after numerical blow-ups or falls off the table: {} Kobitos, {} cans\n",
                w.resets().kobitos, w.resets().cans);
   fmt::print("state log: {}\n", args.out);
+  if (StopRequested())
+    return ReportStopped("kobito sim", fmt::format("the state log {} ends after tick {} of {}",
+                                                   args.out, w.tick(), ticks));
   return kExitOk;
 }
 

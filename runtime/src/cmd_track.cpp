@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <optional>
 
@@ -15,6 +14,7 @@
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/frame_timing.hpp"
 #include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/pose_log.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -36,10 +36,6 @@ struct TrackArgs {
   std::string out;
   int frames = 0;  // 0: until the source ends
 };
-
-// Ctrl-C ends a live run like the end of the source: the pose log is completed and renamed.
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void OnInterrupt(int) { g_interrupted = 1; }
 
 // Per-second figures for the console.
 struct Second {
@@ -64,6 +60,7 @@ struct Second {
 };
 
 int RunTrack(const TrackArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito track: {}\n", what);
     return code;
@@ -112,6 +109,7 @@ int RunTrack(const TrackArgs& args) {
                             s));
   }
 
+  if (StopRequested()) return ReportStopped("kobito track", "nothing written");
   std::optional<tr::TagTrackWriter> writer;
   if (!args.record.empty()) {
     auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(def));
@@ -158,25 +156,29 @@ int RunTrack(const TrackArgs& args) {
     }
   };
 
-  g_interrupted = 0;
-  std::signal(SIGINT, OnInterrupt);
+  // Ctrl-C or SIGTERM ends the run like the end of the source (stop_signals.hpp).
+  auto record = [&](const tr::TagTrackFrame& f) {
+    return writer ? writer->Append(f) : Result<void>{};
+  };
   if (replay) {
+    // --record keeps the replayed detections: a copy of the track (cut at --frames).
     for (const tr::TagTrackFrame& f : replay->frames) {
-      if (frames > 0 && done >= frames) break;
+      if ((frames > 0 && done >= frames) || StopRequested()) break;
+      if (auto appended = record(f); !appended)
+        return fail(kExitFailure, appended.error().message());
       emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame), std::nullopt);
     }
   } else {
-    while ((frames == 0 || done < frames) && !g_interrupted) {
+    while ((frames == 0 || done < frames) && !StopRequested()) {
       auto status = source->Next(frame);
       if (!status) return fail(kExitFailure, status.error().message());
       if (*status == tr::SourceStatus::kEnd) break;
       if (*status == tr::SourceStatus::kWaiting) continue;
       const tr::TrackOutput& out = tr::TrackFrame(*detector, tracker, frame, found);
-      if (writer) {
-        auto appended = writer->Append({frame.index, frame.stamp_ns, frame.image.width,
-                                        frame.image.height, out.full_frame, found});
-        if (!appended) return fail(kExitFailure, appended.error().message());
-      }
+      if (auto appended = record({frame.index, frame.stamp_ns, frame.image.width,
+                                  frame.image.height, out.full_frame, found});
+          !appended)
+        return fail(kExitFailure, appended.error().message());
       emit(out, source->truth());
     }
   }
@@ -199,6 +201,12 @@ int RunTrack(const TrackArgs& args) {
     if (auto committed = log->Commit(); !committed)
       return fail(kExitFailure, committed.error().message());
   }
+  if (writer) {
+    if (auto closed = writer->Close(); !closed) return fail(kExitFailure, closed.error().message());
+    if (writer->frames() == 0) fmt::print("no frames recorded: {} not written\n", args.record);
+  }
+  if (StopRequested())
+    return ReportStopped("kobito track", "its outputs end at the last frame it tracked");
   return kExitOk;
 }
 
@@ -213,7 +221,8 @@ void AddTrackCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--config", args->config,
                   "tracking.toml (default: the data folder's tracking/tracking.toml)");
   cmd->add_option("--record", args->record,
-                  "record a tag track to this new file (never overwritten)");
+                  "record a tag track to this new file (never overwritten); with track:X, the "
+                  "replayed detections");
   cmd->add_option("--out", args->out, "write the pose log (JSON Lines) here");
   cmd->add_option("--frames", args->frames,
                   fmt::format("stop after N frames (default: the source's end; synthetic: {})",

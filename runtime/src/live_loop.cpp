@@ -1,39 +1,16 @@
 #include "kobito/runtime/live_loop.hpp"
 
 #include <chrono>
-#include <csignal>
 #include <thread>
 
 #include "kobito/runtime/state_log.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/projection.hpp"
 
 namespace kobito::runtime {
 namespace {
 
 namespace tr = kobito::tracking;
-
-// Ctrl-C and SIGTERM (systemd stopping the installation) end the loop between frames, so the
-// state log and the tag track are completed.
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void OnStop(int) { g_stop = 1; }
-
-// Installs OnStop for SIGINT and SIGTERM while alive, then restores what was there.
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop = 0;
-    old_int_ = std::signal(SIGINT, OnStop);
-    old_term_ = std::signal(SIGTERM, OnStop);
-  }
-  ~StopSignals() {
-    std::signal(SIGINT, old_int_);
-    std::signal(SIGTERM, old_term_);
-  }
-
- private:
-  void (*old_int_)(int);
-  void (*old_term_)(int);
-};
 
 double Seconds(StampNs ns) { return double(ns) * 1e-9; }
 
@@ -55,6 +32,13 @@ Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
     outputs.state_log->stream() << StateLogHeader("demo", world, 0) << '\n';
   }
   return outputs;
+}
+
+Result<void> LoopOutputs::Finish() {
+  Result<void> done = state_log ? state_log->Commit() : Result<void>{};
+  if (recorder)
+    if (auto closed = recorder->Close(); !closed && done) done = closed;
+  return done;
 }
 
 DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr::TrackOutput& out,
@@ -96,7 +80,6 @@ LiveLoop::LiveLoop(LiveLoopSettings settings, LiveLoopParts parts)
 
 Result<LiveLoopResult> LiveLoop::Run() {
   Logger& log = *parts_.log;
-  const StopSignals stop_signals;
   tr::Frame& frame = frame_;
   std::vector<tr::TagDetection> found;
   LiveLoopResult result;
@@ -106,7 +89,7 @@ Result<LiveLoopResult> LiveLoop::Run() {
   bool lost = false;
 
   auto ended = [&](StampNs now) -> std::optional<LoopEnd> {
-    if (g_stop) return LoopEnd::kInterrupted;
+    if (StopRequested()) return LoopEnd::kInterrupted;
     if (settings_.max_frames > 0 && result.frames >= settings_.max_frames) return LoopEnd::kFrames;
     if (settings_.max_seconds > 0 && Seconds(now - start_ns) >= settings_.max_seconds)
       return LoopEnd::kTime;

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "kobito/runtime/live_loop.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tracker.hpp"
 
 namespace kobito::runtime {
@@ -22,6 +23,7 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
   tr::GrayImage background;
   const StampNs start_ns = SteadyNowNs();
   for (const tr::TagTrackFrame& f : track.frames) {
+    if (StopRequested()) break;
     const StampNs in_ns = SteadyNowNs();
     timing.Start(f.frame, f.stamp_ns, in_ns);
     const tr::TrackOutput& out = tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame);

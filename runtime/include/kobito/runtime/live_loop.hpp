@@ -9,7 +9,8 @@
 //   7. the Kobito Window draws the CG over that very frame
 // filling a FrameTiming (stage times, latencies) for every frame. A camera that stops delivering
 // is reported (once, naming it) and waited for while the window stays responsive; the source
-// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop like the end of the run.
+// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop between frames like the end of the run
+// (stop_signals.hpp: the command holds the StopSignals).
 #pragma once
 
 #include <cstdint>
@@ -67,10 +68,12 @@ struct LiveLoopParts {
 };
 
 // The loop's optional outputs, written while it runs: the tag track (--record) and the state log
-// (--out, committed by the caller when the run ends).
+// (--out), finished by the caller when the run ends.
 struct LoopOutputs {
   std::optional<tracking::TagTrackWriter> recorder;
   std::optional<PartialFile> state_log;
+  // Commits the state log and closes the tag track, both durably.
+  Result<void> Finish();
 };
 // Opens the outputs asked for (an empty path: not written); the state log gets its header line.
 Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,

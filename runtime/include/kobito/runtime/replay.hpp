@@ -29,7 +29,8 @@ struct ReplayOptions {
 };
 
 struct ReplayResult {
-  std::int64_t frames = 0;  // replayed (fewer than the track's if the window was closed)
+  std::int64_t frames = 0;  // replayed (fewer than the track's if the window was closed or a
+                            // signal asked to stop, stop_signals.hpp)
   std::int64_t pngs = 0;
   double wall_s = 0;
   TimingStats timing;  // kTrack, kSim, kAnimation, kLog, kPosesReady, and kDraw, kFrameOut
