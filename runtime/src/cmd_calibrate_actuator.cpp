@@ -15,6 +15,7 @@
 #include "kobito/calibration/actuator_calibration.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/prop_drive.hpp"
 #include "kobito/runtime/prop_drive_sim.hpp"
 #include "kobito/tracking/detector.hpp"
@@ -257,6 +258,9 @@ int RunActuator(const ActuatorArgs& args) {
     return code;
   };
   if (args.out.empty()) return fail(kExitBadInput, "--out FILE is required");
+  // Before the stage is driven over the grid: --out onto a folder or into a missing one.
+  const OutputFile outputs[] = {{"--out", args.out}};
+  if (auto ok = CheckOutputFiles(outputs); !ok) return fail(kExitBadInput, ok.error().message());
   const std::filesystem::path data = DefaultDataDir();
   auto def = cal::LoadActuatorCalibrationDef(data / "calibration" / "actuator_calibration.toml");
   if (!def) return fail(kExitBadInput, def.error().message());

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -149,8 +150,36 @@ TEST(HostileInput, DemoShorterThanAFrameRunsOneAndAbsurdSecondsAreRefused) {
   }
 }
 
+// The committed demo track's bytes.
+std::vector<char> TrackBytes() {
+  std::ifstream in(kTrack, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Where each record of `bytes` starts (after the 12-byte magic and version).
+std::vector<size_t> RecordStarts(const std::vector<char>& bytes) {
+  std::vector<size_t> starts;
+  for (size_t at = 12; at + 8 <= bytes.size();) {
+    starts.push_back(at);
+    std::uint32_t len;
+    std::memcpy(&len, bytes.data() + at, 4);
+    at += 8 + len;
+  }
+  return starts;
+}
+
+std::filesystem::path WriteTrack(const std::string& name, const std::vector<char>& bytes) {
+  const auto file = Temp(name);
+  std::ofstream(file, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), std::streamsize(bytes.size()));
+  return file;
+}
+
 TEST(HostileInput, ReplayOfAHeaderOnlyTrackSaysThereIsNothingToReplay) {
-  const auto track = EditedTrack("header_only.ktt", [](auto& frames) { frames.clear(); });
+  // The writer never leaves one (it names the file with its first frame); another program may.
+  auto bytes = TrackBytes();
+  bytes.resize(RecordStarts(bytes)[1]);
+  const auto track = WriteTrack("header_only.ktt", bytes);
   Output r = RunKobito("replay " + track.string() + " --headless --out " +
                        Temp("header_only_out").string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
@@ -212,6 +241,89 @@ TEST(HostileInput, RunChecksItsSecondsAndOutputsBeforeOpeningTheCamera) {
                 " --record " + file.string());
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(Has(r, "kobito run: --record .*: --out names the same file")) << r.text;
+}
+
+TEST(HostileInput, AGarbageLengthInsideATrackIsAnErrorAndACutTailAWarning) {
+  const auto good = TrackBytes();
+  const auto starts = RecordStarts(good);
+  auto bytes = good;
+  const std::uint32_t garbage = 0x00abcdef;  // plausible (< 16 MiB), past the end of the file
+  std::memcpy(bytes.data() + starts[5], &garbage, 4);
+  const auto bad = WriteTrack("garbage_length.ktt", bytes);
+  const std::string where = bad.string() + ": record 5 \\(byte " + std::to_string(starts[5]) +
+                            "\\): length 11259375 does not fit the record's \\d+ detections";
+  Output r =
+      RunKobito("replay " + bad.string() + " --headless --out " + Temp("garbage_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito replay: " + where)) << r.text;
+  r = RunKobito("track --source track:" + bad.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "kobito track: " + where)) << r.text;
+
+  bytes = good;
+  bytes.resize(bytes.size() - 10);  // the last record cut, as a crash while recording leaves it
+  const auto cut = WriteTrack("cut_tail.ktt", bytes);
+  const auto out = Temp("cut_tail_out");
+  r = RunKobito("replay " + cut.string() + " --headless --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.text;
+  EXPECT_TRUE(Has(r, "kobito replay: warning: .*cut_tail\\.ktt: record " +
+                         std::to_string(starts.size() - 1) + " .*cut off after"))
+      << r.text;
+  EXPECT_TRUE(Has(r, "replay: " + std::to_string(starts.size() - 2) + " frames")) << r.text;
+}
+
+TEST(HostileInput, ATrackHeaderWithATagInBothLayoutsIsRefused) {
+  auto track = tracking::ReadTagTrack(kTrack);
+  ASSERT_TRUE(track) << track.error().message();
+  const int id = track->header.layouts[0].tags[0].id;
+  track->header.layouts[1].tags[0].id = id;
+  const auto file = Temp("both_layouts.ktt");
+  std::filesystem::remove(file);
+  {
+    auto writer = tracking::TagTrackWriter::Create(file, track->header);
+    ASSERT_TRUE(writer) << writer.error().message();
+    ASSERT_TRUE(writer->Append(track->frames.front()));
+  }
+  Output r =
+      RunKobito("replay " + file.string() + " --headless --out " + Temp("both_out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "both_layouts\\.ktt: record 0 \\(byte 12\\): tag " + std::to_string(id) +
+                         " is in both the table and the can layout"))
+      << r.text;
+}
+
+TEST(HostileInput, CalibrateActuatorOutputsAreCheckedBeforeTheStageIsDriven) {
+  const auto folder = Temp("actuator_folder");
+  std::filesystem::create_directories(folder);
+  const auto missing = Temp("no_such_actuator_folder") / "site.toml";
+  const std::pair<std::filesystem::path, std::string> cases[] = {
+      {folder, "is a folder; give a file name"},
+      {missing, "no folder .*no_such_actuator_folder to write into"}};
+  for (const auto& [out, what] : cases) {
+    Output r = RunKobito("calibrate actuator --device sim --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << r.text;
+    EXPECT_TRUE(Has(r, "^kobito calibrate actuator: --out " + out.string() + ": " + what + "\n$"))
+        << r.text;  // the only line: nothing was driven
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(folder));
+  EXPECT_FALSE(std::filesystem::exists(missing.parent_path()));
+}
+
+TEST(HostileInput, ReplayOutputsAreCheckedBeforeAnyWork) {
+  const auto file = Temp("replay_out_file");
+  std::ofstream(file) << "precious\n";
+  Output r = RunKobito("replay " + kTrack + " --headless --out " + file.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "^kobito replay: --out " + file.string() + ": is a file; give a folder\n$"))
+      << r.text;
+  const auto dir = Temp("replay_out_holds_a_folder");
+  std::filesystem::create_directories(dir / "state.jsonl");
+  r = RunKobito("replay " + kTrack + " --headless --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_TRUE(Has(r, "^kobito replay: --out " + (dir / "state.jsonl").string() +
+                         ": is a folder; give a file name\n$"))
+      << r.text;
+  EXPECT_FALSE(std::filesystem::exists(dir / "summary.json"));
 }
 
 }  // namespace

@@ -67,6 +67,33 @@ TEST(TrackCli, SyntheticRunWritesPosesWithTruthAndAReplayReproducesThem) {
   std::filesystem::remove_all(dir);
 }
 
+std::string Bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Issue 14: `track --source track:X --record Y` wrote a track of its header alone. It records the
+// replayed detections: a copy of X, byte for byte, or its first --frames.
+TEST(TrackCli, RecordingAReplayedTrackCopiesItsFrames) {
+  const auto dir = TempDir();
+  Output live = RunKobito(TrackArgs("--source synthetic --frames 12 --record {0}/run.ktt", dir));
+  ASSERT_EQ(live.exit_code, 0) << live.text;
+  Output copy = RunKobito(TrackArgs("--source track:{0}/run.ktt --record {0}/copy.ktt", dir));
+  ASSERT_EQ(copy.exit_code, 0) << copy.text;
+  EXPECT_EQ(Bytes(dir / "copy.ktt"), Bytes(dir / "run.ktt"));
+  Output first =
+      RunKobito(TrackArgs("--source track:{0}/run.ktt --frames 5 --record {0}/first.ktt", dir));
+  ASSERT_EQ(first.exit_code, 0) << first.text;
+  const std::string run = Bytes(dir / "run.ktt"), head = Bytes(dir / "first.ktt");
+  EXPECT_LT(head.size(), run.size());
+  EXPECT_EQ(head, run.substr(0, head.size()));
+  Output again = RunKobito(TrackArgs("--source track:{0}/first.ktt", dir));
+  ASSERT_EQ(again.exit_code, 0) << again.text;
+  EXPECT_NE(again.text.find("5 frames in"), std::string::npos) << again.text;
+  EXPECT_EQ(again.text.find("warning"), std::string::npos) << again.text;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TrackCli, NoCameraIsAClearFailure) {
   if (std::filesystem::exists("/dev/video0")) GTEST_SKIP() << "a camera is present";
   Output r = RunKobito("track --source v4l2:/dev/video0 --frames 5");
