@@ -29,6 +29,7 @@ kobito_module(runtime SOURCES
   src/frame_timing.cpp
   src/partial_file.cpp
   src/tag_reporter.cpp
+  src/stop_signals.cpp
   src/sim_data.cpp
   src/demo_world.cpp
   src/demo_drive.cpp

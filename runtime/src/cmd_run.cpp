@@ -14,6 +14,7 @@
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_loop.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
@@ -35,6 +36,7 @@ struct RunArgs {
 };
 
 int RunRun(const RunArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito run: {}\n", what);
     return code;
@@ -88,9 +90,10 @@ int RunRun(const RunArgs& args) {
     }
     window = std::move(*created);
   }
-  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
+  if (StopRequested()) return ReportStopped("kobito run", "nothing written");
+  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world(), args.force);
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
-  std::optional<TrackRecorder>& recorder = outputs->recorder;
+  std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
   std::optional<PartialFile>& state_log = outputs->state_log;
 
   std::unique_ptr<PropLoop> prop;
@@ -119,22 +122,25 @@ int RunRun(const RunArgs& args) {
                  .can_edge_m = inst->sim.world.can_size_m,
                  .window = window ? &*window : nullptr,
                  .window_shown = window.has_value(),
-                 .recorder = recorder ? &recorder->writer() : nullptr,
+                 .recorder = recorder ? &*recorder : nullptr,
                  .state_log = state_log ? &state_log->stream() : nullptr,
                  .after_step = [&](const tr::TrackOutput& out) {
                    if (prop) prop->Command(out, SteadyNowNs());
                  }});
   auto ran = loop.Run();
-  if (auto committed = outputs->Commit(); !committed) {
-    log->Error("{}", committed.error().message());
+  if (auto finished = outputs->Finish(); !finished) {
+    log->Error("{}", finished.error().message());
     return kExitFailure;
   }
   if (!ran) {
     log->Error("{}", ran.error().message());
     return kExitFailure;
   }
-  log->Info("run: {} frames in {:.1f} s, {:.1f} s simulated", ran->frames, ran->wall_s,
-            pipeline->world().time_s());
+  log->Info(
+      "run: {} frames in {:.1f} s, {:.1f} s simulated{}", ran->frames, ran->wall_s,
+      pipeline->world().time_s(),
+      ran->end == LoopEnd::kInterrupted ? fmt::format("; stopped by {}", StopSignalName()) : "");
+  // A signal is how a run is meant to end (a systemd stop, Ctrl-C): exit 0, its outputs finished.
   return kExitOk;
 }
 

@@ -92,7 +92,8 @@ inline void AddConfigOption(CLI::App& cmd, std::string& config) {
 inline void AddForceOption(CLI::App& cmd, bool& force) {
   cmd.add_flag("--force", force,
                "Replace existing output files (each is written beside it as .partial, then renamed "
-               "over it); without --force an existing output is refused");
+               "over it; a tag track when its first frame is recorded); without --force an "
+               "existing output is refused");
 }
 
 // What the commands that track without an installation (track, calibrate layout) load: the data

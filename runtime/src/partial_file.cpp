@@ -4,6 +4,8 @@
 
 #include <utility>
 
+#include "kobito/config/durable_file.hpp"
+
 namespace kobito::runtime {
 
 PartialFile::PartialFile(std::filesystem::path target, std::string what)
@@ -40,8 +42,10 @@ Result<void> PartialFile::Commit() {
     std::filesystem::remove(partial_, ec);
     return Fail(partial_.string(), fmt::format("writing {} failed", what_));
   }
-  std::filesystem::rename(partial_, target_, ec);
-  if (ec) return Fail(target_.string(), fmt::format("cannot finish {}: {}", what_, ec.message()));
+  if (auto placed = ReplaceDurably(partial_, target_); !placed) {
+    std::filesystem::remove(partial_, ec);
+    return Fail(target_.string(), fmt::format("cannot finish {}: {}", what_, placed.error().what));
+  }
   return {};
 }
 
@@ -89,7 +93,7 @@ Result<void> CheckOutputFolder(std::string_view option, const std::filesystem::p
   std::error_code ec;
   if (!fs::exists(folder, ec)) return {};  // created with nothing in it
   if (!fs::is_directory(folder, ec))
-    return Fail(fmt::format("{} {}", option, folder.string()), "is not a folder");
+    return Fail(fmt::format("{} {}", option, folder.string()), "is a file; give a folder");
   for (const std::string& name : names) {  // in a subfolder yet to be created, nothing to refuse
     const fs::path file = folder / name;
     if (!fs::is_directory(file.parent_path(), ec)) continue;

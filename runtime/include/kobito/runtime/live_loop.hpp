@@ -10,7 +10,8 @@
 //   7. the Kobito Window draws the CG over that very frame
 // filling a FrameTiming (stage times, latencies) for every frame. A camera that stops delivering
 // is reported (once, naming it) and waited for while the window stays responsive; the source
-// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop like the end of the run.
+// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop between frames like the end of the run
+// (stop_signals.hpp: the command holds the StopSignals).
 #pragma once
 
 #include <cstdint>
@@ -69,32 +70,21 @@ struct LiveLoopParts {
   std::function<void(const tracking::TrackOutput& out)> after_step = {};
 };
 
-// A tag track (--record) written to TRACK.partial, each frame's record flushed whole; Commit()
-// renames it over TRACK (docs/tag-track-format.md).
-class TrackRecorder {
- public:
-  static Result<TrackRecorder> Create(const std::filesystem::path& file,
-                                      const tracking::TagTrackHeader& header);
-  tracking::TagTrackWriter& writer() { return *writer_; }
-  Result<void> Commit() { return file_->Commit(); }
-
- private:
-  std::unique_ptr<PartialFile> file_;  // where writer_ writes: it must not move
-  std::optional<tracking::TagTrackWriter> writer_;
-};
-
 // The loop's optional outputs, written while it runs: the tag track (--record) and the state log
-// (--out), both committed by the caller when the run ends.
+// (--out), finished by the caller when the run ends.
 struct LoopOutputs {
-  std::optional<TrackRecorder> recorder;
+  std::optional<tracking::TagTrackWriter> recorder;
   std::optional<PartialFile> state_log;
-  // Commits both; the track also after a failed run (its records are whole).
-  Result<void> Commit();
+  // Commits the state log and closes the tag track, both durably.
+  Result<void> Finish();
 };
 // Opens the outputs asked for (an empty path: not written); the state log gets its header line.
+// With `force` an existing file is replaced (the tag track at its first frame, the state log when
+// committed); CheckOutputFiles has refused existing ones without it.
 Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
                                     const std::string& state_log_file,
-                                    const tracking::TrackingDef& def, const sim::World& world);
+                                    const tracking::TrackingDef& def, const sim::World& world,
+                                    bool force);
 
 // What DrawTracked fills per frame for the window and its debug overlay; sized on first use, so
 // steady-state frames do not allocate.

@@ -5,7 +5,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <span>
@@ -44,30 +43,40 @@ TagTrackHeader HeaderFor(const TrackingDef& def);
 // live run used. Fails when the track has no "table" or "can" layout or another family.
 Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHeader& header);
 
-// Appends frames to a track; each record is written and flushed whole, so a crash loses at most
-// the record being written. Create(path) makes a new file and never overwrites one (creating over
-// an existing file fails); Create(out) writes into a stream the caller owns and keeps open, e.g. a
-// file that replaces an older one when it is complete (kobito's PartialFile), `name` naming it in
-// errors.
+// Appends frames to a new track file (docs/tag-track-format.md, "Crash tolerance"). Each record
+// is written whole with one write, so a crash (kill -9) loses at most the record being written;
+// the file is fsynced when it gets its name and then at least every kTagTrackSyncEveryS, so a
+// power cut loses at most that much of the recording. Until its first frame the file has no name
+// (O_TMPFILE where the filesystem has it): a track under its name always holds a header and a
+// frame, and a recording stopped before its first frame leaves nothing. Without `replace` it
+// never overwrites: a path that exists is refused by Create, and again when the file is named.
+// With `replace` (kobito's --force) an existing file stays as it was until the first frame, when
+// the new track takes its place in one rename (linked to a unique name in the same folder first).
+inline constexpr double kTagTrackSyncEveryS = 1.0;
 class TagTrackWriter {
  public:
   static Result<TagTrackWriter> Create(const std::filesystem::path& path,
-                                       const TagTrackHeader& header);
-  static Result<TagTrackWriter> Create(std::ostream& out, const std::filesystem::path& name,
-                                       const TagTrackHeader& header);
-  ~TagTrackWriter();
+                                       const TagTrackHeader& header, bool replace = false);
+  ~TagTrackWriter();  // Close(), its error dropped
   TagTrackWriter(TagTrackWriter&&) noexcept;
   TagTrackWriter& operator=(TagTrackWriter&&) noexcept;
 
   Result<void> Append(const TagTrackFrame& frame);
+  // Writes what was appended to the disk and closes the file; without a frame, nothing is left.
+  Result<void> Close();
+  std::int64_t frames() const { return frames_; }  // appended
 
  private:
-  TagTrackWriter(std::unique_ptr<std::ofstream> owned, std::ostream* out,
-                 std::filesystem::path path);
-  Result<void> Start(const TagTrackHeader& header);
-  std::unique_ptr<std::ofstream> owned_;  // Create(path)'s file
-  std::ostream* out_ = nullptr;
+  TagTrackWriter(int fd, std::filesystem::path path, std::filesystem::path temporary, bool named,
+                 bool replace);
+  Result<void> Name();  // the first frame's: the unnamed file gets its path
+  int fd_ = -1;
   std::filesystem::path path_;
+  std::filesystem::path temporary_;  // the file's name in path_'s folder while it replaces path_
+  bool named_ = false;               // the file is under path_ (or temporary_, when not empty)
+  bool replace_ = false;             // path_ may exist and is then replaced
+  std::int64_t frames_ = 0;
+  std::int64_t synced_ns_ = 0;  // steady clock of the last fsync
   std::vector<std::uint8_t> buffer_;
 };
 
