@@ -8,6 +8,7 @@ kobito_module(config SOURCES
   src/reader.cpp
   src/json_writer.cpp
   src/regular_file.cpp
+  src/durable_file.cpp
   src/data_dir.cpp
   src/installation_def.cpp
   src/world_def.cpp

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <optional>
 
@@ -18,6 +17,7 @@
 #include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/runtime/tag_reporter.hpp"
 #include "kobito/tracking/detection_log.hpp"
 #include "kobito/tracking/frame_source.hpp"
@@ -45,12 +45,7 @@ struct TrackArgs {
   bool print_config = false;
 };
 
-// Ctrl-C ends a live run like the end of the source: the pose log is completed and renamed.
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void OnInterrupt(int) { g_interrupted = 1; }
-
-// Per-second figures for the console. A held static camera pose (re-measured only on full-frame
-// passes) shows as "table held", with the tags of the checks since it is held if there were any.
+// Per-second figures for the console.
 struct Second {
   int frames = 0, table_frames = 0, can_frames = 0, tracked = 0;
   double table_tags = 0, table_err = 0, can_tags = 0, can_err = 0;
@@ -79,6 +74,7 @@ struct Second {
 };
 
 int RunTrack(const TrackArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito track: {}\n", what);
     return code;
@@ -142,11 +138,12 @@ int RunTrack(const TrackArgs& args) {
                             s));
   }
 
-  std::optional<TrackRecorder> recorder;
+  if (StopRequested()) return ReportStopped("kobito track", "nothing written");
+  std::optional<tr::TagTrackWriter> writer;
   if (!args.record.empty()) {
-    auto created = TrackRecorder::Create(args.record, tr::HeaderFor(def));
+    auto created = tr::TagTrackWriter::Create(args.record, tr::HeaderFor(def), args.force);
     if (!created) return fail(kExitBadInput, created.error().message());
-    recorder = std::move(*created);
+    writer = std::move(*created);
   }
   std::optional<PartialFile> log, detections_file;
   if (!args.out.empty()) {
@@ -213,16 +210,16 @@ int RunTrack(const TrackArgs& args) {
     return {};
   };
 
-  g_interrupted = 0;
-  std::signal(SIGINT, OnInterrupt);
-  // A failed run keeps the tag track recorded so far (its records are whole).
-  auto failed = [&](const std::string& what) {
-    if (recorder) (void)recorder->Commit();
-    return fail(kExitFailure, what);
+  // Ctrl-C or SIGTERM ends the run like the end of the source (stop_signals.hpp).
+  auto record = [&](const tr::TagTrackFrame& f) {
+    return writer ? writer->Append(f) : Result<void>{};
   };
   if (replay) {
+    // --record keeps the replayed detections: a copy of the track (cut at --frames).
     for (const tr::TagTrackFrame& f : replay->frames) {
-      if (frames > 0 && done >= frames) break;
+      if ((frames > 0 && done >= frames) || StopRequested()) break;
+      if (auto appended = record(f); !appended)
+        return fail(kExitFailure, appended.error().message());
       if (detection_log) {
         // The track holds no regions: those the replaying tracker plans are the live run's when
         // it plans the pass the track recorded (the same tracking settings).
@@ -230,32 +227,30 @@ int RunTrack(const TrackArgs& args) {
         auto logged = log_detections(
             f, plan.full_frame ? std::nullopt
                                : std::optional<std::span<const tr::PixelRect>>(plan.regions));
-        if (!logged) return failed(logged.error().message());
+        if (!logged) return fail(kExitFailure, logged.error().message());
       }
       auto emitted = emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame),
                           f.detections, std::nullopt);
-      if (!emitted) return failed(emitted.error().message());
+      if (!emitted) return fail(kExitFailure, emitted.error().message());
     }
   } else {
-    while ((frames == 0 || done < frames) && !g_interrupted) {
+    while ((frames == 0 || done < frames) && !StopRequested()) {
       auto status = source->Next(frame);
-      if (!status) return failed(status.error().message());
+      if (!status) return fail(kExitFailure, status.error().message());
       if (*status == tr::SourceStatus::kEnd) break;
       if (*status == tr::SourceStatus::kWaiting) continue;
       const tr::DetectionPlan plan = detection_log ? tracker.Plan() : tr::DetectionPlan{};
       const tr::TrackOutput& out = tr::TrackFrame(*detector, tracker, frame, found);
       const tr::TagTrackFrame recorded{frame.index,        frame.stamp_ns, frame.image.width,
                                        frame.image.height, out.full_frame, found};
-      if (recorder) {
-        if (auto appended = recorder->writer().Append(recorded); !appended)
-          return failed(appended.error().message());
-      }
+      if (auto appended = record(recorded); !appended)
+        return fail(kExitFailure, appended.error().message());
       if (detection_log) {
         if (auto logged = log_detections(recorded, plan.regions); !logged)  // TrackFrame's plan
-          return failed(logged.error().message());
+          return fail(kExitFailure, logged.error().message());
       }
       if (auto emitted = emit(out, found, source->truth()); !emitted)
-        return failed(emitted.error().message());
+        return fail(kExitFailure, emitted.error().message());
     }
   }
 
@@ -277,10 +272,14 @@ int RunTrack(const TrackArgs& args) {
   for (std::optional<PartialFile>* file : {&log, &detections_file})
     if (*file)
       if (auto committed = (*file)->Commit(); !committed)
-        return failed(committed.error().message());
-  if (recorder)
-    if (auto committed = recorder->Commit(); !committed)
-      return fail(kExitFailure, committed.error().message());
+        return fail(kExitFailure, committed.error().message());
+  if (writer) {
+    if (auto closed = writer->Close(); !closed) return fail(kExitFailure, closed.error().message());
+    if (writer->frames() == 0)
+      fmt::print(console, "no frames recorded: {} not written\n", args.record);
+  }
+  if (StopRequested())
+    return ReportStopped("kobito track", "its outputs end at the last frame it tracked");
   return kExitOk;
 }
 
@@ -296,7 +295,8 @@ void AddTrackCommand(CLI::App& app, int& exit_code) {
                 "print the effective tracking config (--config over the defaults) as TOML, exit");
   cmd->add_option("--config", args->config,
                   "tracking.toml (default: the data folder's tracking/tracking.toml)");
-  cmd->add_option("--record", args->record, "record a tag track to this file");
+  cmd->add_option("--record", args->record,
+                  "record a tag track to this file; with track:X, the replayed detections");
   cmd->add_option("--out", args->out, "write the pose log (JSON Lines) here");
   cmd->add_option("--detections", args->detections,
                   "write every frame's tag detections (JSON Lines) here; - for stdout (the "

@@ -276,7 +276,7 @@ TEST_F(CalibrateLayoutCli, AMisplacedFirstTagNoLongerCarriesTheCanFrame) {
   EXPECT_LT(fit.deg, 0.75);
 
   // Tied to the misplaced tag (the old default), every other tag seems moved and turned.
-  r = CalibrateRendered(truth, "--reference 0");
+  r = CalibrateRendered(truth, "--reference 0 --force");  // over the first run's file
   ASSERT_EQ(r.exit_code, 0) << r.text;
   layout = tracking::LoadTagLayout(dir_ / "can_tags.toml");
   ASSERT_TRUE(layout) << layout.error().message();
@@ -317,7 +317,7 @@ TEST_F(CalibrateLayoutCli, TagsOnOtherFacesThanTheLayoutSaysAreRefused) {
   std::swap(truth.tags[1].T_object_tag, truth.tags[3].T_object_tag);
   const auto out = dir_ / "can_tags.toml";
   std::ofstream(out) << "the technician's own file\n";
-  Output r = CalibrateRendered(truth);
+  Output r = CalibrateRendered(truth, "--force");  // refused by the check, not the output rule
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(std::regex_search(
       r.text,
@@ -332,7 +332,7 @@ TEST_F(CalibrateLayoutCli, TagsOnOtherFacesThanTheLayoutSaysAreRefused) {
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "the technician's own file\n");
   EXPECT_FALSE(std::filesystem::exists(out.string() + ".partial"));
 
-  r = CalibrateRendered(truth, "--accept-large-changes");
+  r = CalibrateRendered(truth, "--accept-large-changes --force");
   EXPECT_EQ(r.exit_code, 0) << r.text;
   EXPECT_NE(r.text.find("(written: --accept-large-changes)"), std::string::npos) << r.text;
   auto layout = tracking::LoadTagLayout(out);

@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "../run_kobito.hpp"
 #include "cli_fixture.hpp"
@@ -75,6 +76,11 @@ TEST(OutputRule, TrackRefusesEachExistingOutputAndReplacesItWithForce) {
   const Output replay = RunKobito("track --source track:" + (dir / "run.ktt").string());
   EXPECT_EQ(replay.exit_code, 0) << replay.text;
   EXPECT_NE(replay.text.find("3 frames in"), std::string::npos) << replay.text;
+  // Recorded in place and renamed over the old file at its first frame: nothing else is left.
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"run.ktt"});
 }
 
 TEST(OutputRule, DemoRefusesAnExistingStateLogAndReplacesItWithForce) {

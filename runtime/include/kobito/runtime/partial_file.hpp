@@ -1,6 +1,8 @@
 // Output files that are never seen half-written: a PartialFile writes TARGET.partial beside the
 // target and Commit() renames it over the target, so a failed or interrupted run leaves the
-// user's old file as it was (shared/DESIGN.md, "Errors"). Errors name the path.
+// user's old file as it was (shared/DESIGN.md, "Errors"); the commit is durable (fsync of the file
+// before the rename and of its folder after), so a power cut leaves the old file or the new one
+// whole, never an empty one. Errors name the path.
 #pragma once
 
 #include <filesystem>
@@ -24,7 +26,7 @@ class PartialFile {
 
   std::ostream& stream() { return out_; }
   const std::filesystem::path& target() const { return target_; }
-  // Flushes, closes and renames the .partial over the target.
+  // Flushes, closes and renames the .partial over the target, durably (durable_file.hpp).
   Result<void> Commit();
 
  private:
@@ -45,8 +47,8 @@ struct OutputFile {
 // Checks before any work that every output can be written where the user asked: its folder
 // exists, it is not itself a folder, no two options name the same file (the later would replace
 // the earlier), and it does not exist yet unless `force` (README "Commands": an existing output is
-// refused without --force; with it, it is replaced through a PartialFile). Errors name the option
-// and the path.
+// refused without --force; with it, it is replaced through a PartialFile, a tag track by its
+// writer at its first frame, tag_track.hpp). Errors name the option and the path.
 Result<void> CheckOutputFiles(std::span<const OutputFile> outputs, bool force);
 // The same for the files `names` a command writes into `folder` (the folder `option` names,
 // created if missing): each one that exists is refused unless `force`.
