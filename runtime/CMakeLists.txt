@@ -29,6 +29,8 @@ kobito_module(runtime SOURCES
   src/frame_timing.cpp
   src/partial_file.cpp
   src/faults.cpp
+  src/tag_reporter.cpp
+  src/stop_signals.cpp
   src/sim_data.cpp
   src/demo_world.cpp
   src/demo_drive.cpp

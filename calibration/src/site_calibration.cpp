@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "kobito/config/durable_file.hpp"
 #include "kobito/config/reader.hpp"
 
 namespace kobito::calibration {
@@ -66,7 +67,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
   if (root.ok() && !date)
     root.Error("date", fmt::format("'{}' is not a date written YYYY-MM-DD", date_text));
   if (date) s.date = *date;
-  s.max_age_days = root.Integer("max_age_days", NonNegative());
+  s.max_age_days = root.Integer("max_age_days", Between(0, 36500));
 
   TableReader camera = root.Table("camera");
   s.camera_identity.card = camera.String("card");
@@ -112,7 +113,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
               : mapping == "homography" ? ScreenMapping::kHomography
                                         : ScreenMapping::kFit;
   if (d.mapping == ScreenMapping::kHomography) {
-    const std::vector<double> h = display.NumberList("homography");
+    const std::vector<double> h = display.NumberList("homography", Between(-1e6, 1e6));
     if (display.ok() && h.size() != 9)
       display.Error("homography",
                     fmt::format("expected 9 numbers (3x3, row-major), found {}", h.size()));
@@ -125,7 +126,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
   if (root.Has("actuator")) {
     TableReader actuator = root.Table("actuator");
     ActuatorCalibration a;
-    a.T_table_stage.p = actuator.Vec3("p");
+    a.T_table_stage.p = actuator.Vec3("p", Between(-10.0, 10.0));
     a.T_table_stage.q = actuator.Quat("q");
     s.actuator = a;
   }
@@ -206,6 +207,31 @@ Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def) {
   return {};
 }
 
+namespace {
+
+// Whether `line` is a table header; `in_section` becomes whether that table is [name] or one of
+// its subtables.
+void TrackSection(std::string_view line, std::string_view name, bool& in_section) {
+  const size_t start = line.find_first_not_of(" \t");
+  const std::string_view head =
+      start == std::string::npos ? std::string_view{} : line.substr(start);
+  if (!head.starts_with('[')) return;
+  const size_t close = head.find(']');
+  std::string table(head.substr(1, close == std::string::npos ? 0 : close - 1));
+  std::erase(table, ' ');
+  in_section = table == name || table.starts_with(std::string(name) + ".");
+}
+
+}  // namespace
+
+bool HasSiteSection(const std::filesystem::path& file, std::string_view name) {
+  std::ifstream in(file);
+  bool in_section = false;
+  for (std::string line; !in_section && std::getline(in, line);)
+    TrackSection(line, name, in_section);
+  return in_section;
+}
+
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section) {
   std::string kept;
@@ -216,15 +242,7 @@ Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view
     std::string line;
     bool in_section = false;
     while (std::getline(in, line)) {
-      const size_t start = line.find_first_not_of(" \t");
-      const std::string_view head =
-          start == std::string::npos ? std::string_view{} : std::string_view(line).substr(start);
-      if (head.starts_with('[')) {
-        const size_t close = head.find(']');
-        std::string table(head.substr(1, close == std::string::npos ? 0 : close - 1));
-        std::erase(table, ' ');
-        in_section = table == name || table.starts_with(std::string(name) + ".");
-      }
+      TrackSection(line, name, in_section);
       if (!in_section) kept += line + '\n';
     }
     while (kept.ends_with("\n\n")) kept.pop_back();
@@ -236,8 +254,10 @@ Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view
     out << kept << section;
     if (!out.flush()) return Fail(file.string(), "cannot write the calibration file");
   }
-  std::filesystem::rename(partial, file, ec);
-  if (ec) return Fail(file.string(), fmt::format("cannot replace the file: {}", ec.message()));
+  if (auto placed = ReplaceDurably(partial, file); !placed) {
+    std::filesystem::remove(partial, ec);
+    return Fail(file.string(), fmt::format("cannot replace the file: {}", placed.error().what));
+  }
   return {};
 }
 

@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <fstream>
 
 #include "commands.hpp"
 #include "kobito/calibration/layout_calibration.hpp"
@@ -12,6 +11,7 @@
 #include "kobito/calibration/synthetic_capture.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -31,8 +31,10 @@ struct LayoutArgs {
   std::string config;
   std::string site;
   std::string synthetic_truth;
-  int reference = -1;  // -1: the nominal layout's first tag
+  int reference = -1;  // -1: the can's frame by the fit of all tags, the table's by its plane
   int frames = 0;      // synthetic views; 0: layout.toml's
+  bool force = false;  // replace an existing --out
+  bool accept_large_changes = false;
 };
 
 std::string TodayText() {
@@ -97,7 +99,7 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
         return std::unexpected(ok.error());
     }
     capture.truth = ObjectLayout(scene, args.object);
-    auto look = tr::LoadSyntheticSceneDef(config.parent_path() / "synthetic.toml");
+    auto look = tr::LoadSyntheticSceneDef(SyntheticSceneFile(config));
     if (!look) return std::unexpected(look.error());
     cal::SyntheticCaptureDef motion = synthetic;
     if (args.frames > 0) motion.frames = args.frames;
@@ -124,9 +126,13 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
   return capture;
 }
 
-void PrintReport(const cal::LayoutCalibration& r, int reference, bool table) {
-  fmt::print("{} layout: {} of {} frames used, reference tag {}, RMS {:.3f} px\n", r.layout.name,
-             r.frames_used, r.frames_total, reference, r.rms_px);
+void PrintReport(const cal::LayoutCalibration& r, const cal::LayoutProblem& problem, bool table) {
+  fmt::print("{} layout: {} of {} frames used, {}, RMS {:.3f} px\n", r.layout.name, r.frames_used,
+             r.frames_total,
+             problem.frame == cal::ObjectFrame::kNominalFit
+                 ? fmt::format("frame fitted onto all {} nominal tags", problem.nominal.tags.size())
+                 : fmt::format("reference tag {}", problem.reference_id),
+             r.rms_px);
   fmt::print("  tag  views  rms px  max px  moved mm  turned deg{}\n",
              table ? "  off-plane mm" : "");
   for (const cal::TagReport& t : r.tags)
@@ -140,11 +146,9 @@ int RunCalibrateLayout(const LayoutArgs& args) {
     fmt::print(stderr, "kobito calibrate layout: {}\n", what);
     return code;
   };
-  const std::filesystem::path out_dir = std::filesystem::path(args.out).parent_path();
-  std::error_code not_a_folder;  // a symlink loop or a name too long is no folder either
-  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, not_a_folder))
-    return fail(kExitBadInput,
-                fmt::format("{}: no such folder to write the layout to", out_dir.string()));
+  const OutputFile outputs[] = {{"--out", args.out}};
+  if (auto ok = CheckOutputFiles(outputs, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   const std::filesystem::path data = DefaultDataDir();
   auto loaded = LoadTrackingConfig(args.config);
   if (!loaded) return fail(kExitBadInput, loaded.error().message());
@@ -160,11 +164,12 @@ int RunCalibrateLayout(const LayoutArgs& args) {
   problem.camera = def.camera;
   problem.nominal = ObjectLayout(def, args.object);
   problem.reference_id = args.reference >= 0 ? args.reference : problem.nominal.tags.front().id;
-  problem.frame =
-      args.object == "table" ? cal::ObjectFrame::kTablePlane : cal::ObjectFrame::kReferenceTag;
+  problem.frame = args.object == "table" ? cal::ObjectFrame::kTablePlane
+                  : args.reference >= 0  ? cal::ObjectFrame::kReferenceTag
+                                         : cal::ObjectFrame::kNominalFit;
   auto result = cal::CalibrateLayout(problem, capture->frames, settings->solver);
   if (!result) return fail(kExitBadInput, result.error().message());
-  PrintReport(*result, problem.reference_id, args.object == "table");
+  PrintReport(*result, problem, args.object == "table");
   for (const cal::TagReport& t : result->tags)
     if (t.suspect)
       fmt::print(stderr,
@@ -172,19 +177,38 @@ int RunCalibrateLayout(const LayoutArgs& args) {
                  "RMS (more than {:.2f}): is it flat, firmly stuck and the right size?\n",
                  t.id, t.rms_px, settings->solver.warn_tag_rms_px);
   if (capture->truth) {
+    // The truth in the frame the calibration defines (for the can by default: fitted onto the
+    // nominal layout, as the measurement is).
+    auto truth_layout = cal::InObjectFrame(problem, *capture->truth);
+    if (!truth_layout) return fail(kExitBadInput, truth_layout.error().message());
     double mm = 0, deg = 0;
     for (const tr::TagPlacement& t : result->layout.tags) {
-      const tr::TagPlacement* truth = capture->truth->Find(t.id);
+      const tr::TagPlacement* truth = truth_layout->Find(t.id);
       mm = std::max(mm, 1000 * glm::length(t.T_object_tag.p - truth->T_object_tag.p));
       deg = std::max(deg, glm::degrees(tr::AngleBetween(t.T_object_tag.q, truth->T_object_tag.q)));
     }
     fmt::print("vs the synthetic truth: every tag within {:.3f} mm and {:.3f} deg\n", mm, deg);
+  }
+  if (auto plausible = cal::CheckMeasuredLayout(
+          *result, problem.nominal,
+          args.object == "can" ? std::optional(world.can_size_m) : std::nullopt, settings->checks);
+      !plausible) {
+    if (!args.accept_large_changes)
+      return fail(kExitBadInput, fmt::format("{}. Nothing written: check the layout and the "
+                                             "config, or pass --accept-large-changes to write it",
+                                             plausible.error().message()));
+    fmt::print(stderr, "kobito calibrate layout: warning: {} (written: --accept-large-changes)\n",
+               plausible.error().message());
   }
 
   const std::string frame =
       args.object == "table"
           ? "The table frame: the tags' fitted plane is the table top (y up); in it the tags are\n"
             "fitted onto the nominal layout's, which places the origin and the axes."
+      : problem.frame == cal::ObjectFrame::kNominalFit
+          ? std::string(
+                "The can frame: the tags' corners rigidly fitted onto the nominal "
+                "layout's (least squares).")
           : fmt::format("The can frame: reference tag {} kept at its nominal pose.",
                         problem.reference_id);
   const std::string header = fmt::format(
@@ -192,20 +216,10 @@ int RunCalibrateLayout(const LayoutArgs& args) {
       "{}\nTag frame: x right, y down the printed tag, z into the surface.\nPer tag: views, RMS "
       "corner residual, change from the nominal layout.",
       args.object, TodayText(), result->frames_used, result->frames_total, args.source, frame);
-  const std::string partial = args.out + ".partial";
-  std::error_code ec;
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out << cal::LayoutToml(*result, header);
-    if (out.close(); !out) ec = std::make_error_code(std::errc::io_error);
-  }
-  if (!ec) std::filesystem::rename(partial, args.out, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
-    return fail(kExitFailure,
-                fmt::format("{}: cannot write the layout file: {}", args.out, ec.message()));
-  }
+  if (auto written =
+          WriteFileAtomically(args.out, cal::LayoutToml(*result, header), "the layout file");
+      !written)
+    return fail(kExitFailure, written.error().message());
   fmt::print("wrote {}\n", args.out);
   return kExitOk;
 }
@@ -230,12 +244,17 @@ void AddCalibrateLayoutCommand(CLI::App& calibrate, int& exit_code) {
   cmd->add_option("--site", args->site,
                   "site calibration whose camera and layouts to use instead of the config's");
   cmd->add_option("--reference", args->reference,
-                  "id of the tag that defines the object frame (default: the layout's first)")
+                  "can: id of the tag whose nominal pose defines the can frame (default: the "
+                  "best rigid fit of all tags onto the nominal layout)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--accept-large-changes", args->accept_large_changes,
+                "write the layout even if a tag moved or turned beyond layout.toml's [checks] or "
+                "the can's opposite faces measure other than its edge");
   cmd->add_option("--frames", args->frames, "synthetic: number of views (default: layout.toml's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--synthetic-truth", args->synthetic_truth,
                   "synthetic: the layout the rendered object really has (default: the nominal)");
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunCalibrateLayout(*args); });
 }
 

@@ -18,6 +18,7 @@
 #include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -37,11 +38,13 @@ struct DemoArgs {
   std::string config;  // installation.toml; empty: the embedded default
   bool headless = false;
   bool no_drive = false;   // the can rests where it is put (no simulated prop drive)
+  bool force = false;      // replace existing outputs
   std::string faults;      // a fault spec (faults.hpp); empty: none
   std::uint64_t seed = 1;  // of the faults' random draws
 };
 
 int RunDemo(const DemoArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito demo: {}\n", what);
     return code;
@@ -50,7 +53,7 @@ int RunDemo(const DemoArgs& args) {
                                       {"--record", args.record},
                                       {"--screenshot", args.screenshot},
                                       {"--frame", args.frame}};
-  if (auto ok = CheckOutputFiles(outputs_asked); !ok)
+  if (auto ok = CheckOutputFiles(outputs_asked, args.force); !ok)
     return fail(kExitBadInput, ok.error().message());
   std::optional<FaultPlan> plan;
   if (!args.faults.empty()) {
@@ -105,7 +108,8 @@ int RunDemo(const DemoArgs& args) {
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
   }
-  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
+  if (StopRequested()) return ReportStopped("kobito demo", "nothing written");
+  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world(), args.force);
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
   std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
   std::optional<PartialFile>& state_log = outputs->state_log;
@@ -147,10 +151,8 @@ int RunDemo(const DemoArgs& args) {
              faults->AfterFrame(out, *pipeline, drive ? &status : nullptr);
            }});
   auto ran = loop.Run();
-  if (state_log) {
-    if (auto committed = state_log->Commit(); !committed)
-      return fail(kExitFailure, committed.error().message());
-  }
+  if (auto finished = outputs->Finish(); !finished)
+    return fail(kExitFailure, finished.error().message());
   if (!ran) return fail(kExitFailure, ran.error().message());
   if (!args.screenshot.empty()) {
     if (auto saved = window->SaveScreenshot(args.screenshot); !saved)
@@ -191,6 +193,8 @@ int RunDemo(const DemoArgs& args) {
         faults->unexplained_gaps(), faults->unexplained_wall_gaps());
   }
   if (!args.screenshot.empty()) fmt::print("screenshot: {}\n", args.screenshot);
+  if (ran->end == LoopEnd::kInterrupted)
+    return ReportStopped("kobito demo", "its outputs end at the last frame it took");
   return kExitOk;
 }
 
@@ -215,8 +219,9 @@ void AddDemoCommand(CLI::App& app, int& exit_code) {
                   "Inject faults while running (docs/faults.md), e.g. "
                   "'camera-unplug:every=60s,for=3s;garbage:p=0.01'");
   cmd->add_option("--seed", args->seed, "Seed of the injected faults' random draws")
-      ->check(CLI::NonNegativeNumber);
+      ->check(SeedRange());
   AddConfigOption(*cmd, args->config);
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunDemo(*args); });
 }
 

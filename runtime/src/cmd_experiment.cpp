@@ -6,14 +6,15 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "kobito/config/json_writer.hpp"
 #include "kobito/runtime/force_experiment.hpp"
 #include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/projection.hpp"
 
 namespace kobito::runtime {
@@ -27,6 +28,7 @@ struct ExperimentArgs {
   std::uint64_t seed = 0;
   std::string data_dir;
   bool no_sheets = false;
+  bool force = false;  // replace existing outputs in the folder
 };
 
 std::filesystem::path DataDir(const std::string& data) {
@@ -39,6 +41,14 @@ Result<void> WriteText(const std::filesystem::path& file, const std::string& wha
   if (!out) return std::unexpected(out.error());
   out->stream() << text;
   return out->Commit();
+}
+
+// A report (summary.json, observe.json) through the JSON writer, indented.
+Result<void> WriteJson(const std::filesystem::path& file, const json::Json& doc) {
+  const std::string name = file.filename().string();
+  auto text = json::Write(doc, {.layout = json::Layout::kPretty});
+  if (!text) return Fail(name + ": " + text.error().where, text.error().what);
+  return WriteText(file, name, *text + "\n");
 }
 
 // The virtual camera of a contact sheet: a pinhole of the thumbnail's size, fixed for the run,
@@ -148,6 +158,7 @@ std::string ForceText(const ExperimentDef& def, const Force& f) {
 }
 
 int RunForces(const ExperimentArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& m) {
     fmt::print(stderr, "kobito experiment forces: {}\n", m);
     return code;
@@ -160,13 +171,24 @@ int RunForces(const ExperimentArgs& args) {
   auto settings = LoadWindowSettings(data_dir / "window.toml");
   if (!settings) return fail(kExitBadInput, settings.error().message());
   const std::filesystem::path dir = args.out_dir, logs = dir / "runs";
+  const std::vector<Condition> grid = ExperimentGrid(*def, args.doubles);
+  // An earlier experiment's files (its contact sheets are named after its own patterns).
+  std::vector<std::string> outputs = {"runs.csv", "patterns.md", "summary.json"};
+  for (const Condition& c : grid) outputs.push_back("runs/" + c.id + ".jsonl");
+  if (auto ok = CheckOutputFolder("--out", dir, outputs, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   std::error_code ec;
   std::filesystem::create_directories(logs, ec);
   if (ec)
     return fail(kExitBadInput,
                 fmt::format("{}: cannot create the folder: {}", logs.string(), ec.message()));
 
-  const std::vector<Condition> grid = ExperimentGrid(*def, args.doubles);
+  // Ctrl-C or SIGTERM: after the run or contact sheet being made, whose files are whole; what
+  // is not written yet is not written.
+  auto stopped = [](const std::string& written) {
+    return ReportStopped("kobito experiment forces",
+                         written + "; the experiment's other outputs not written");
+  };
   std::map<std::string, std::string> single_pattern;  // first force's id -> its pattern
   struct PatternInfo {
     int count = 0;
@@ -182,9 +204,12 @@ int RunForces(const ExperimentArgs& args) {
       "postures,rest_s,rested,pattern,changed_by_second\n";
   int doubles_changed = 0, timeouts = 0;
   for (size_t i = 0; i < grid.size(); ++i) {
+    if (StopRequested())
+      return stopped(
+          fmt::format("the state logs of {} of {} runs are in {}", i, grid.size(), logs.string()));
     const Condition& c = grid[i];
     auto run = RunCondition(*data, *def, c, args.seed);
-    if (!run) return fail(kExitBadInput, run.error().message());
+    if (!run) return fail(kExitFailure, run.error().message());  // e.g. a NaN in a state log
     const std::filesystem::path log_file = logs / (c.id + ".jsonl");
     std::string text;
     for (const std::string& line : run->lines) text += line + '\n';
@@ -262,6 +287,8 @@ int RunForces(const ExperimentArgs& args) {
     md += fmt::format("## {}. {}{}\n\n{} run{}. Representative: `{}` ({}).\n\n![{}]({})\n\n", n,
                       name, info.single ? "" : " (new with a second force)", info.count,
                       info.count == 1 ? "" : "s", c.id, cond, name, sheet);
+    if (StopRequested())
+      return stopped(fmt::format("runs.csv and {} contact sheets written", window ? n - 1 : 0));
     if (window) {
       auto drawn = DrawSheet(*data, *def, c, args.seed, *window,
                              fmt::format("{}. {}  [{}]", n, name, c.id), dir / sheet);
@@ -270,19 +297,18 @@ int RunForces(const ExperimentArgs& args) {
   }
   if (auto w = WriteText(dir / "patterns.md", "patterns.md", md); !w)
     return fail(kExitFailure, w.error().message());
-  nlohmann::ordered_json summary = {
-      {"runs", grid.size()},
-      {"single_patterns", single_count},
-      {"double_new_patterns", total - single_count},
-      {"patterns", total},
-      {"doubles_changed_by_second", doubles_changed},
-      {"timeouts", timeouts},
-      {"seed", args.seed},
-      {"paper", {{"single_patterns", 17}, {"double_new_patterns", 13}}}};
-  nlohmann::ordered_json counts = nlohmann::ordered_json::object();
+  json::Json summary = {{"runs", grid.size()},
+                        {"single_patterns", single_count},
+                        {"double_new_patterns", total - single_count},
+                        {"patterns", total},
+                        {"doubles_changed_by_second", doubles_changed},
+                        {"timeouts", timeouts},
+                        {"seed", args.seed},
+                        {"paper", {{"single_patterns", 17}, {"double_new_patterns", 13}}}};
+  json::Json counts = json::Json::object();
   for (const std::string& name : pattern_order) counts[name] = patterns.at(name).count;
   summary["pattern_counts"] = counts;
-  if (auto w = WriteText(dir / "summary.json", "summary.json", summary.dump(2) + "\n"); !w)
+  if (auto w = WriteJson(dir / "summary.json", summary); !w)
     return fail(kExitFailure, w.error().message());
   fmt::print(
       "{} runs: {} single-force patterns (paper 17), {} new with double forces (paper 13), {} in "
@@ -304,6 +330,9 @@ int RunObserve(const ExperimentArgs& args) {
   auto def = LoadExperimentDef(data_dir / "experiment.toml");
   if (!def) return fail(kExitBadInput, def.error().message());
   const std::filesystem::path dir = args.out_dir;
+  const std::string report_name[] = {"observe.json"};
+  if (auto ok = CheckOutputFolder("--runs", dir, report_name, args.force); !ok)
+    return fail(kExitBadInput, ok.error().message());
   struct Trial {
     Force force;
     std::vector<double> x;
@@ -363,7 +392,7 @@ int RunObserve(const ExperimentArgs& args) {
                                  rank(def->observed_heights, truth.height)) <= 1;
   }
   const double n = double(trials.size());
-  nlohmann::ordered_json report = {
+  json::Json report = {
       {"trials", trials.size()},
       {"method", "leave-one-out nearest neighbour over the state-log features"},
       {"accuracy",
@@ -375,7 +404,7 @@ int RunObserve(const ExperimentArgs& args) {
       {"paper_subjects",
        "about half or more right for strength, lateral point and direction; both point "
        "coordinates within one option in over 90 %"}};
-  if (auto w = WriteText(dir / "observe.json", "observe.json", report.dump(2) + "\n"); !w)
+  if (auto w = WriteJson(dir / "observe.json", report); !w)
     return fail(kExitFailure, w.error().message());
   fmt::print(
       "observer over {} runs (3x3 points x 3 directions x 2 strengths), leave-one-out nearest "
@@ -406,15 +435,19 @@ void AddExperimentCommand(CLI::App& app, int& exit_code) {
   forces->add_option("--out", args->out_dir, "Output folder")->required();
   forces->add_flag("--double", args->doubles,
                    "Also the double forces (a second force into the response)");
-  forces->add_option("--seed", args->seed,
-                     "Jitter the Kobito's start with this seed (0: exactly as written)");
+  forces
+      ->add_option("--seed", args->seed,
+                   "Jitter the Kobito's start with this seed (0: exactly as written)")
+      ->check(SeedRange());
   forces->add_option("--data", args->data_dir, "Data folder (default: config/default)");
   forces->add_flag("--no-sheets", args->no_sheets, "Skip the contact sheets (no display needed)");
+  AddForceOption(*forces, args->force);
   forces->callback([args, &exit_code] { exit_code = RunForces(*args); });
   CLI::App* observe = group->add_subcommand(
       "observe", "Guess each force of the paper's 5.2 subset back from its run's state log");
   observe->add_option("--runs", args->out_dir, "The folder `experiment forces` wrote")->required();
   observe->add_option("--data", args->data_dir, "Data folder (default: config/default)");
+  AddForceOption(*observe, args->force);
   observe->callback([args, &exit_code] { exit_code = RunObserve(*args); });
 }
 

@@ -14,6 +14,7 @@
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_loop.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
@@ -31,15 +32,17 @@ struct RunArgs {
   std::string record;  // tag track
   bool headless = false;
   bool no_drive = false;  // visual-only: do not look for the prop drive
+  bool force = false;     // replace existing outputs
 };
 
 int RunRun(const RunArgs& args) {
+  const StopSignals stop;
   auto fail = [](int code, const std::string& what) {
     fmt::print(stderr, "kobito run: {}\n", what);
     return code;
   };
   const OutputFile outputs_asked[] = {{"--out", args.out}, {"--record", args.record}};
-  if (auto ok = CheckOutputFiles(outputs_asked); !ok)
+  if (auto ok = CheckOutputFiles(outputs_asked, args.force); !ok)
     return fail(kExitBadInput, ok.error().message());
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
@@ -87,7 +90,8 @@ int RunRun(const RunArgs& args) {
     }
     window = std::move(*created);
   }
-  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world());
+  if (StopRequested()) return ReportStopped("kobito run", "nothing written");
+  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world(), args.force);
   if (!outputs) return fail(kExitBadInput, outputs.error().message());
   std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
   std::optional<PartialFile>& state_log = outputs->state_log;
@@ -124,18 +128,19 @@ int RunRun(const RunArgs& args) {
                    if (prop) prop->Command(out, SteadyNowNs());
                  }});
   auto ran = loop.Run();
-  if (state_log) {
-    if (auto committed = state_log->Commit(); !committed) {
-      log->Error("{}", committed.error().message());
-      return kExitFailure;
-    }
+  if (auto finished = outputs->Finish(); !finished) {
+    log->Error("{}", finished.error().message());
+    return kExitFailure;
   }
   if (!ran) {
     log->Error("{}", ran.error().message());
     return kExitFailure;
   }
-  log->Info("run: {} frames in {:.1f} s, {:.1f} s simulated", ran->frames, ran->wall_s,
-            pipeline->world().time_s());
+  log->Info(
+      "run: {} frames in {:.1f} s, {:.1f} s simulated{}", ran->frames, ran->wall_s,
+      pipeline->world().time_s(),
+      ran->end == LoopEnd::kInterrupted ? fmt::format("; stopped by {}", StopSignalName()) : "");
+  // A signal is how a run is meant to end (a systemd stop, Ctrl-C): exit 0, its outputs finished.
   return kExitOk;
 }
 
@@ -155,6 +160,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--headless", args->headless, "No window (tracking, sim and animation only)");
   cmd->add_flag("--no-drive", args->no_drive,
                 "Visual-only: do not look for the prop drive (prop_drive.toml)");
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunRun(*args); });
 }
 

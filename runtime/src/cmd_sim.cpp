@@ -1,4 +1,5 @@
-// `kobito sim`: a headless scenario run that writes the state log and prints a summary.
+// `kobito sim`: a headless scenario run that writes the state log and prints a summary. Ctrl-C or
+// SIGTERM ends it after the tick being run: the state log is finished there (stop_signals.hpp).
 #include <fmt/format.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/runtime/sim_stats.hpp"
 #include "kobito/runtime/state_log.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/sim/scenario.hpp"
 
 namespace kobito::runtime {
@@ -27,9 +29,16 @@ struct SimArgs {
   int count = 0;
   std::uint64_t seed = 0;
   std::string data_dir;
+  bool force = false;  // replace an existing state log
 };
 
 int RunSim(const SimArgs& args) {
+  const OutputFile outputs[] = {{"--out", args.out}};
+  if (auto ok = CheckOutputFiles(outputs, args.force); !ok) {
+    fmt::print(stderr, "kobito sim: {}\n", ok.error().message());
+    return kExitBadInput;
+  }
+  const StopSignals stop;
   auto data =
       LoadSimData(args.data_dir.empty() ? DefaultDataDir() : std::filesystem::path(args.data_dir));
   if (!data) {
@@ -43,12 +52,20 @@ int RunSim(const SimArgs& args) {
     fmt::print(stderr, "kobito sim: {}\n", scenario.error().message());
     return kExitBadInput;
   }
+  if (args.count > 0 && !(*scenario)->crowd) {
+    fmt::print(stderr,
+               "kobito sim: --count: scenario {} is not a crowd: its Kobitos are listed in "
+               "scenarios.toml (--count is for crowd scenarios)\n",
+               args.scenario);
+    return kExitBadInput;
+  }
   auto run = sim::ScenarioRun::Create(*world_def, data->character, *scenarios, **scenario,
                                       {.count = args.count, .seed = args.seed});
   if (!run) {
     fmt::print(stderr, "kobito sim: {}\n", run.error().message());
     return kExitBadInput;
   }
+  if (StopRequested()) return ReportStopped("kobito sim", "nothing written");
   auto file = PartialFile::Create(args.out, "the state log");
   if (!file) {
     fmt::print(stderr, "kobito sim: {}\n", file.error().message());
@@ -57,15 +74,25 @@ int RunSim(const SimArgs& args) {
   std::ostream& log = file->stream();
   const double seconds = args.seconds > 0 ? args.seconds : (*scenario)->seconds;
   const std::int64_t ticks = StepsIn(seconds, world_def->tick_hz);
-  log << StateLogHeader(args.scenario, run->world(), args.seed) << '\n';
+  auto header = StateLogHeader(args.scenario, run->world(), args.seed);
+  if (!header) {
+    fmt::print(stderr, "kobito sim: {}\n", header.error().message());
+    return kExitBadInput;
+  }
+  log << *header << '\n';
   SimStats stats;
   KobitoPoses poses(data->animation);
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t i = 0; i < ticks; ++i) {
+  for (std::int64_t i = 0; i < ticks && !StopRequested(); ++i) {
     run->Tick();
     poses.Update(run->world());
     stats.Observe(run->world());
-    log << StateLogLine(run->world(), poses) << '\n';
+    auto line = StateLogLine(run->world(), poses);
+    if (!line) {
+      fmt::print(stderr, "kobito sim: {}\n", line.error().message());
+      return kExitFailure;
+    }
+    log << *line << '\n';
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -80,7 +107,7 @@ int RunSim(const SimArgs& args) {
              w.kobito_count(), w.can_count());
   fmt::print("wall time {:.2f} s, {:.2f}x real time, {:.3f} ms per tick\n", wall_s,
              w.time_s() / std::max(wall_s, 1e-9),
-             1e3 * wall_s / double(std::max<std::int64_t>(ticks, 1)));
+             1e3 * wall_s / double(std::max<std::int64_t>(w.tick(), 1)));
   const int shown = std::min(w.kobito_count(), 10);
   for (int i = 0; i < shown; ++i) {
     const KobitoStats& s = stats.kobitos()[size_t(i)];
@@ -97,6 +124,9 @@ int RunSim(const SimArgs& args) {
     fmt::print("  resets after numerical blow-ups or falls off the table: {} Kobitos, {} cans\n",
                w.resets().kobitos, w.resets().cans);
   fmt::print("state log: {}\n", args.out);
+  if (StopRequested())
+    return ReportStopped("kobito sim", fmt::format("the state log {} ends after tick {} of {}",
+                                                   args.out, w.tick(), ticks));
   return kExitOk;
 }
 
@@ -113,10 +143,11 @@ void AddSimCommand(CLI::App& app, int& exit_code) {
       ->check(RunSeconds());
   cmd->add_option("--out", args->out, "State log to write (JSON Lines)")->required();
   cmd->add_option("--count", args->count, "Number of Kobitos in a crowd scenario")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 100000));  // as scenarios.toml's crowd.count
   cmd->add_option("--seed", args->seed, "Jitter the spawns with this seed (0: exactly as written)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(SeedRange());
   cmd->add_option("--data", args->data_dir, "Data folder (default: config/default)");
+  AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });
 }
 

@@ -58,6 +58,23 @@ inline CLI::Validator RunSeconds() {
       "SECONDS (0, 604800]");
 }
 
+// --seed of sim, experiment and demo forces: a whole number in [0, 2^63), so every JSON reader takes
+// the state log's "seed" as the integer it is (-1, 2^63 and 1.5 are refused at the option, exit 2).
+inline CLI::Validator SeedRange() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 19 &&
+                            std::ranges::all_of(text, [](char c) { return c >= '0' && c <= '9'; });
+        if (!digits || std::strtoull(text.c_str(), nullptr, 10) >> 63)
+          return fmt::format(
+              "{} is not a seed: a whole number from 0 to 9223372036854775807 "
+              "(2^63 - 1)",
+              text);
+        return {};
+      },
+      "SEED [0, 2^63)");
+}
+
 // The whole ticks or frames at `rate_hz` in `seconds`, at least one: a run shorter than a tick
 // still runs one.
 inline std::int64_t StepsIn(double seconds, double rate_hz) {
@@ -70,6 +87,15 @@ inline void AddConfigOption(CLI::App& cmd, std::string& config) {
                  "Installation config (default: the embedded config/default/installation.toml)");
 }
 
+// --force of every command that writes files (README "Commands"): without it an existing output
+// is refused before any work (CheckOutputFiles); with it, it is replaced atomically.
+inline void AddForceOption(CLI::App& cmd, bool& force) {
+  cmd.add_flag("--force", force,
+               "Replace existing output files (each is written beside it as .partial, then renamed "
+               "over it; a tag track when its first frame is recorded); without --force an "
+               "existing output is refused");
+}
+
 // What the commands that track without an installation (track, calibrate layout) load: the data
 // folder's world and a tracking config (`config`; empty: the data folder's tracking/tracking.toml).
 struct TrackingConfig {
@@ -77,18 +103,26 @@ struct TrackingConfig {
   WorldDef world;
   tracking::TrackingDef def;
 };
+inline std::filesystem::path TrackingConfigFile(const std::string& config) {
+  return config.empty() ? tracking::DefaultTrackingFile() : std::filesystem::path(config);
+}
 inline Result<TrackingConfig> LoadTrackingConfig(const std::string& config) {
-  const std::filesystem::path data = DefaultDataDir();
-  auto world = LoadWorldDef(data / "world.toml");
+  auto world = LoadWorldDef(DefaultDataDir() / "world.toml");
   if (!world) return std::unexpected(world.error());
-  TrackingConfig out{
-      config.empty() ? data / "tracking" / "tracking.toml" : std::filesystem::path(config),
-      std::move(*world),
-      {}};
+  TrackingConfig out{TrackingConfigFile(config), std::move(*world), {}};
   auto def = tracking::LoadTrackingDef(out.file, out.world.can_size_m);
   if (!def) return std::unexpected(def.error());
   out.def = std::move(*def);
   return out;
+}
+
+// The synthetic scene `--source synthetic` renders: synthetic.toml beside the tracking config, or,
+// when that folder has none (a user's small tracking.toml), the data folder's.
+inline std::filesystem::path SyntheticSceneFile(const std::filesystem::path& tracking_toml) {
+  const std::filesystem::path beside = tracking_toml.parent_path() / "synthetic.toml";
+  std::error_code ec;
+  return std::filesystem::exists(beside, ec) ? beside
+                                             : DefaultDataDir() / "tracking" / "synthetic.toml";
 }
 
 }  // namespace kobito::runtime

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "kobito/runtime/live_loop.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tracker.hpp"
 
 namespace kobito::runtime {
@@ -18,19 +19,26 @@ Result<ReplayResult> ReplayTrack(const tr::TagTrack& track, const tr::TrackingDe
   tr::Tracker tracker(def);
   FrameTiming timing;
   ResetReporter resets;
+  RepeatedTagReporter repeated(def);
   DrawScratch scratch;
   tr::GrayImage background;
   const StampNs start_ns = SteadyNowNs();
   for (const tr::TagTrackFrame& f : track.frames) {
+    if (StopRequested()) break;
     const StampNs in_ns = SteadyNowNs();
     timing.Start(f.frame, f.stamp_ns, in_ns);
     const tr::TrackOutput& out = tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame);
     const StampNs tracked_ns = SteadyNowNs();
     timing[Stage::kTrack] = tracked_ns - in_ns;
     pipeline.Step(out, options.state_log, &timing);
+    // A replay is a tool: a state-log line it cannot write ends it.
+    if (pipeline.refused().count > 0) return std::unexpected(*pipeline.refused().first);
     const StampNs poses_ns = SteadyNowNs();
     timing[Stage::kPosesReady] = poses_ns - in_ns;
-    if (options.log) resets.Observe(pipeline, *options.log, poses_ns);
+    if (options.log) {
+      repeated.Observe(f.detections, f.frame, *options.log);
+      resets.Observe(pipeline, *options.log, poses_ns);
+    }
 
     const bool png = options.frames_every > 0 && result.frames % options.frames_every == 0;
     if (options.window && out.camera_known && (options.window_shown || png)) {

@@ -2,6 +2,9 @@
 #include "kobito/config/reader.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
 
 namespace kobito {
 namespace {
@@ -127,20 +130,144 @@ TEST(Reader, NanIsNotANumberForTheReader) {
 namespace kobito {
 namespace {
 
-// Found by reader_fuzz: toml++ 3.3 has undefined behaviour on many code points of U+00A1..U+FEFE;
-// the reader refuses them with the place named.
-TEST(Reader, CharactersTomlppMishandlesAreRefusedWithTheirPlace) {
-  auto doc = ParseToml("a = 1\n# pitch in \xC2\xB0\n", "u.toml");  // U+00B0 DEGREE SIGN
-  ASSERT_FALSE(doc);
-  EXPECT_EQ(doc.error().message(),
-            "u.toml:2:12: character U+00B0 is not supported (write it as an escape in a string)");
-  EXPECT_FALSE(ParseToml("x = 1 \xC8\xA3\n", "u.toml"));  // U+0223, the fuzzer's find
-  EXPECT_FALSE(ParseToml("# \xEF\xB0\x80\n", "u.toml"));  // U+FC00
+// Text in any script, in strings and comments: U+00A1..U+0499 (ü, é, Cyrillic) reached
+// undefined behaviour in toml++ 3.3 (found by reader_fuzz) and were refused before.
+TEST(Reader, Utf8InStringsAndCommentsIsRead) {
+  const std::string names[] = {
+      "Museum f\xC3\xBCr Naturkunde",              // ü
+      "Caf\xC3\xA9 des \xC2\xA7 \xC2\xB0",         // é, §, °
+      "\xD0\x9C\xD1\x83\xD0\xB7\xD0\xB5\xD0\xB9",  // Музей
+      "\xE5\xB0\x8F\xE4\xBA\xBA",                  // 小人 (CJK)
+      "\xF0\x9F\x8D\xB5 \xF0\x9F\xA7\x9A",         // 🍵 🧚 (beyond the BMP)
+      "\xE2\xB3\x80 \xEF\xB0\x80 \xE3\x80\x81",    // U+2CC0, U+FC00, U+3001
+  };
+  for (const std::string& name : names) {
+    const std::string text = "# " + name + "\nname = \"" + name + "\" # " + name +
+                             "\nlines = \"\"\"\\\n" + name + "\"\"\"\n";
+    auto doc = ParseToml(text, "u.toml");
+    ASSERT_TRUE(doc) << doc.error().message();
+    EXPECT_EQ(doc->root().String("name"), name);
+    EXPECT_EQ(doc->root().String("lines"), name);
+    EXPECT_FALSE(doc->Finish());
+  }
   auto escaped = ParseToml("unit = \"\\u00B0\"\n", "ok.toml");
   ASSERT_TRUE(escaped);
   EXPECT_EQ(escaped->root().String("unit"), "\xC2\xB0");
-  EXPECT_TRUE(ParseToml("name = \"Kobito \xE5\xB0\x8F\xE4\xBA\xBA\"\n",
-                        "ok.toml"));  // most Unicode is fine
+}
+
+TEST(Reader, InvalidUtf8AndControlCharactersAreRefusedWithLineAndColumn) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"a = 1\n# f\xFCr\n", "u.toml:2:4: byte 0xFC is not UTF-8 (save the file as UTF-8)"},
+      {"s = \"\xC3\"\n", "u.toml:1:6: byte 0x22 does not continue a UTF-8 character"},
+      {"s = \"\xE5\xB0", "u.toml:1:6: the last character is cut off: not UTF-8"},
+      {"s = \"\xC0\xAF\"\n", "u.toml:1:6: an invalid UTF-8 sequence (code point U+002F)"},
+      {"# \xED\xA0\x80\n", "u.toml:1:3: an invalid UTF-8 sequence (code point U+D800)"},
+      {"# \xF4\x90\x80\x80\n", "u.toml:1:3: an invalid UTF-8 sequence (code point U+110000)"},
+      {"# \x80\n", "u.toml:1:3: byte 0x80 is not UTF-8 (save the file as UTF-8)"},
+      {"s = \"\xC3\xBC\x07\"\n",
+       "u.toml:1:7: control character U+0007 (in a string, write it as \\u0007)"},
+      {"# \x7F\n", "u.toml:1:3: control character U+007F (in a string, write it as \\u007F)"},
+      {"# \xC2\x85\n", "u.toml:1:3: control character U+0085 (in a string, write it as \\u0085)"},
+  };
+  for (const auto& [text, message] : cases) {
+    auto doc = ParseToml(text, "u.toml");
+    ASSERT_FALSE(doc) << message;
+    EXPECT_EQ(doc.error().message(), message);
+  }
+}
+
+// A scratch folder with `files` (name, text) in it.
+std::filesystem::path Files(const std::vector<std::pair<std::string, std::string>>& files) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("kobito_reader_" +
+                    std::string(testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                    "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "user");
+  for (const auto& [name, text] : files) std::ofstream(dir / name) << text;
+  return dir;
+}
+
+constexpr const char* kDefaults = R"(camera = "camera.toml"
+[detector]
+family = "tag36h11"
+quad_decimate = 2.0
+[roi]
+margin_px = 20
+sizes = [1, 2, 3]
+)";
+
+TEST(Reader, OverlayInheritsWhatTheUserFileDoesNotName) {
+  const auto dir = Files({{"defaults.toml", kDefaults},
+                          {"user/mine.toml",
+                           "[detector]\nquad_decimate = 1.5\n[roi]\n"
+                           "sizes = [7]\n"}});
+  auto doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc) << doc.error().message();
+  TableReader root = doc->root();
+  TableReader det = root.Table("detector");
+  EXPECT_EQ(det.String("family"), "tag36h11");  // inherited
+  EXPECT_EQ(det.Number("quad_decimate"), 1.5);  // the user's
+  TableReader roi = root.Table("roi");
+  EXPECT_EQ(roi.Number("margin_px"), 20);                      // a table merged key by key
+  EXPECT_EQ(roi.NumberList("sizes"), std::vector<double>{7});  // an array replaced whole
+  EXPECT_EQ(root.Path("camera"), dir / "camera.toml");         // relative to the defaults' file
+  EXPECT_FALSE(doc->Finish());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Reader, OverlayReportsTheUsersTypoAtTheirFileAndLine) {
+  const auto dir = Files({{"defaults.toml", kDefaults},
+                          {"user/mine.toml",
+                           "camera = \"cam.yaml\"\n\n[detector]\n"
+                           "quad_decimat = 1.5\n"}});
+  auto doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc) << doc.error().message();
+  TableReader root = doc->root();
+  EXPECT_EQ(root.Path("camera"), dir / "user/cam.yaml");  // relative to the user's file
+  TableReader det = root.Table("detector");
+  det.String("family");
+  det.Number("quad_decimate");
+  root.Table("roi").Number("margin_px");
+  root.Table("roi").NumberList("sizes");
+  auto err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->message(), (dir / "user/mine.toml").string() +
+                                ":4: detector.quad_decimat: unknown field (misspelt, or not used "
+                                "by this version)");
+  // A bad value is reported where it was written, too.
+  std::ofstream(dir / "user/mine.toml", std::ios::trunc) << "[roi]\nmargin_px = -3\n";
+  doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc);
+  doc->root().Table("roi").Number("margin_px", NonNegative());
+  err = doc->Finish();
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->message(),
+            (dir / "user/mine.toml").string() + ":2: roi.margin_px: must be >= 0 (got -3)");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Reader, OverlayTextReloadsToTheSameValuesWithPathsMadeAbsolute) {
+  const auto dir =
+      Files({{"defaults.toml", kDefaults}, {"user/mine.toml", "[roi]\nmargin_px = 0.015\n"}});
+  auto doc = LoadTomlOver(dir / "defaults.toml", dir / "user/mine.toml");
+  ASSERT_TRUE(doc);
+  EXPECT_EQ(doc->root().Path("camera"), dir / "camera.toml");
+  const std::string text = doc->Text();
+  EXPECT_NE(text.find("camera = \"" + (dir / "camera.toml").string() + "\""), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("margin_px = 0.015\n"), std::string::npos) << text;  // not 0.01499999...
+  auto again = ParseToml(text, "printed.toml");
+  ASSERT_TRUE(again) << again.error().message();
+  TableReader root = again->root();
+  EXPECT_EQ(root.Path("camera"), dir / "camera.toml");
+  EXPECT_EQ(root.Table("detector").String("family"), "tag36h11");
+  EXPECT_EQ(root.Table("detector").Number("quad_decimate"), 2.0);
+  EXPECT_EQ(root.Table("roi").Number("margin_px"), 0.015);
+  EXPECT_EQ(root.Table("roi").NumberList("sizes"), (std::vector<double>{1, 2, 3}));
+  EXPECT_FALSE(again->Finish());
+  EXPECT_EQ(again->Text(), text);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

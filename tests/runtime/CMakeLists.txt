@@ -1,9 +1,12 @@
 kobito_test(runtime_tests LABEL integration
-  SOURCES state_log_test.cpp cli_test.cpp hostile_input_cli_test.cpp demo_world_test.cpp
-          installation_test.cpp logger_test.cpp gait_test.cpp experiment_test.cpp
-          frame_timing_test.cpp partial_file_test.cpp live_loop_test.cpp faults_test.cpp
+  SOURCES state_log_test.cpp cli_test.cpp hostile_input_cli_test.cpp signals_cli_test.cpp
+          demo_world_test.cpp installation_test.cpp logger_test.cpp gait_test.cpp
+          experiment_test.cpp frame_timing_test.cpp partial_file_test.cpp live_loop_test.cpp
+          output_rule_cli_test.cpp schema_bounds_test.cpp faults_test.cpp
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+# schema_bounds_test walks the data files with toml++ as the reader includes it (config/src/toml.hpp).
+target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/config/src)
 add_dependencies(runtime_tests kobito)
 
 # Mesa's GL driver, unloaded at exit, leaves 112 bytes that LeakSanitizer reports as leaked from
@@ -32,6 +35,10 @@ kobito_test(propdrive_hardware_tests LABEL hardware SOURCES prop_drive_hardware_
   LIBS kobito::propdrive)
 kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
   CORPUS ${PROJECT_SOURCE_DIR}/tests/data/propdrive/frame_corpus)
+# The typed loaders of every TOML file a user hands the program, seeded with config/default.
+kobito_fuzz(config_loaders_fuzz SOURCES config_loaders_fuzz.cpp
+  LIBS kobito::calibration kobito::propdrive kobito::window
+  CORPUS ${PROJECT_SOURCE_DIR}/config/default DICT ${PROJECT_SOURCE_DIR}/tests/fuzz/toml.dict)
 
 # Issue 5's acceptance of `kobito demo`: runs it for 10 s and checks its screenshot against its
 # state log and its camera frame. Needs a display (scripts/test provides Xvfb).

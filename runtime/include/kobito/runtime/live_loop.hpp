@@ -2,18 +2,21 @@
 // V4L2 camera), shared/DESIGN.md "One frame, end to end". Per frame:
 //   1. before_frame: the demo moves its world (what the synthetic camera films)
 //   2. the source delivers a frame, stamped with its exposure
-//   3. TrackFrame: tag detection where the tracker plans, object poses, the prop state
+//   3. TrackFrame: tag detection where the tracker plans, object poses, the prop state (a layout
+//      tag seen twice in a frame is warned about, tag_reporter.hpp)
 //   4. the tag track record (--record)
 //   5. Pipeline::Step: the world ticks up to the frame's stamp, every Kobito is animated
 //   6. after_step: the prop drive takes the coupling's target (prop_loop.hpp)
 //   7. the Kobito Window draws the CG over that very frame
 // filling a FrameTiming (stage times, latencies) for every frame. A camera that stops delivering
 // is reported (once, naming it) and waited for while the window stays responsive; the source
-// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop like the end of the run.
+// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop between frames like the end of the run
+// (stop_signals.hpp: the command holds the StopSignals).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -24,6 +27,7 @@
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/tag_reporter.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
@@ -67,15 +71,20 @@ struct LiveLoopParts {
 };
 
 // The loop's optional outputs, written while it runs: the tag track (--record) and the state log
-// (--out, committed by the caller when the run ends).
+// (--out), finished by the caller when the run ends.
 struct LoopOutputs {
   std::optional<tracking::TagTrackWriter> recorder;
   std::optional<PartialFile> state_log;
+  // Commits the state log and closes the tag track, both durably.
+  Result<void> Finish();
 };
 // Opens the outputs asked for (an empty path: not written); the state log gets its header line.
+// With `force` an existing file is replaced (the tag track at its first frame, the state log when
+// committed); CheckOutputFiles has refused existing ones without it.
 Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
                                     const std::string& state_log_file,
-                                    const tracking::TrackingDef& def, const sim::World& world);
+                                    const tracking::TrackingDef& def, const sim::World& world,
+                                    bool force);
 
 // What DrawTracked fills per frame for the window and its debug overlay; sized on first use, so
 // steady-state frames do not allocate.
@@ -113,6 +122,7 @@ class LiveLoop {
   FrameTiming timing_;
   TimingStats total_, interval_;
   ResetReporter resets_;
+  RepeatedTagReporter repeated_;
   DrawScratch draw_;
 };
 

@@ -17,7 +17,7 @@ namespace kobito::runtime {
 
 struct ReplayOptions {
   std::ostream* state_log = nullptr;  // the state log's tick lines
-  Logger* log = nullptr;              // resets after blow-ups
+  Logger* log = nullptr;              // resets after blow-ups, layout tags seen twice
   double can_edge_m = 0.08;
   // Drawing: a track holds no images, so the background is the synthetic scene rendered from the
   // tracked camera and can poses. Frames before the camera's pose is known are not drawn.
@@ -29,7 +29,8 @@ struct ReplayOptions {
 };
 
 struct ReplayResult {
-  std::int64_t frames = 0;  // replayed (fewer than the track's if the window was closed)
+  std::int64_t frames = 0;  // replayed (fewer than the track's if the window was closed or a
+                            // signal asked to stop, stop_signals.hpp)
   std::int64_t pngs = 0;
   double wall_s = 0;
   TimingStats timing;  // kTrack, kSim, kAnimation, kLog, kPosesReady, and kDraw, kFrameOut

@@ -64,6 +64,7 @@ struct DetectorSettings {
 struct RoiSettings {
   bool enabled = true;
   double margin_px = 20;
+  double margin_sigmas = 4;  // the margin grows by this many predicted standard deviations
   int full_frame_interval = 30;
   double min_size_px = 48;
 };
@@ -86,9 +87,13 @@ struct PoseSettings {
 struct PropSettings {
   double hold_s = 0.25;
   double held_above_m = 0.015;
-  double min_cutoff_hz = 1.5;
-  double beta = 20.0;
-  double derivative_cutoff_hz = 10.0;
+  double position_noise_m = 1e-4;          // a measurement's standard deviation, per axis
+  double rotation_noise_rad = 8.7e-4;      // the same for rotation
+  double acceleration_psd = 1e-7;          // white acceleration, m^2/s^3
+  double angular_acceleration_psd = 1e-5;  // rad^2/s^3
+  double innovation_gate = 3.0;            // standard deviations; beyond, the motion changed
+  double start_speed_m_s = 1.0;            // velocity uncertainty when the filter (re)starts
+  double start_turn_rad_s = 3.0;
 };
 
 struct TrackingDef {
@@ -102,10 +107,19 @@ struct TrackingDef {
   PropSettings prop;
 };
 
-// Reads tracking.toml and the camera (TOML or YAML) and layout files it names (relative to it).
-// `can_edge_m` comes from the world (config/default/world.toml). Layout tags must be unique, of the
-// detector's family, and the camera's size positive.
+// The defaults a user's tracking.toml inherits: the data folder's tracking/tracking.toml.
+std::filesystem::path DefaultTrackingFile();
+// Reads a tracking.toml over DefaultTrackingFile() (a user's file names only what differs: the
+// rest is inherited key by key, LoadTomlOver) and the camera (TOML or YAML) and layout files it
+// names, each relative to the file that names it. `can_edge_m` comes from the world
+// (config/default/world.toml). Layout tags must be unique, of the detector's family, and the
+// camera's size positive.
 Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m);
+// The effective config LoadTrackingDef reads from `tracking_toml`, as TOML with the files it names
+// as absolute paths (`kobito track --print-config`); loading that text gives the same TrackingDef.
+// Fails as LoadTrackingDef does.
+Result<std::string> EffectiveTrackingConfig(const std::filesystem::path& tracking_toml,
+                                            double can_edge_m);
 // A camera file: TOML (camera.toml) or, for .yaml/.yml, OpenCV FileStorage YAML with
 // image_width, image_height, camera_matrix (3x3, no skew) and distortion_coefficients (k1, k2,
 // p1, p2[, k3], further terms zero) as `kobito calibrate camera` and OpenCV's tools write it.
@@ -114,8 +128,8 @@ Result<CameraModel> LoadCameraModel(const std::filesystem::path& file);
 // from table `t`, which records any problem.
 CameraModel ReadCameraModel(TableReader t);
 Result<TagLayout> LoadTagLayout(const std::filesystem::path& file);
-// The table's and the can's layouts of `def` use the detector's family and share no tag id;
-// errors are reported at `where`.
+// The table's and the can's layouts of `def` have tags, use the detector's family and share no
+// tag id; errors are reported at `where`. Config files and tag-track headers are held to it.
 Result<void> CheckLayouts(const TrackingDef& def, const std::string& where);
 
 }  // namespace kobito::tracking
