@@ -22,8 +22,10 @@ kobito_module(runtime SOURCES
   src/sim_stats.cpp
   src/kobito_poses.cpp
   src/pipeline.cpp
-  src/live_loop.cpp
-  src/replay.cpp
+  src/detection_source.cpp
+  src/frame_loop.cpp
+  src/window_sink.cpp
+  src/installation_loop.cpp
   src/installation.cpp
   src/logger.cpp
   src/frame_timing.cpp

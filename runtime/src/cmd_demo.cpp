@@ -1,6 +1,6 @@
 // `kobito demo`: the whole installation on the embedded default scene, without a camera. The
-// synthetic camera's frames go through the installation's loop (live_loop.hpp): detection ->
-// poses -> prop state -> simulation (the tracked can is a kinematic body) -> animation -> the
+// synthetic camera's frames go through the installation's loop (installation_loop.hpp): detection
+// -> poses -> prop state -> simulation (the tracked can is a kinematic body) -> animation -> the
 // Kobito Window, which draws the CG over the very frame the poses came from. The camera sees the
 // can where the demo world (demo_world.hpp) has it: held by the scripted visitor who pokes the
 // Kobitos with it, dragged with the mouse, or on the table, where the simulated prop drive's magnet
@@ -12,17 +12,12 @@
 #include "commands.hpp"
 #include "kobito/runtime/demo_drive.hpp"
 #include "kobito/runtime/demo_world.hpp"
+#include "kobito/runtime/detection_source.hpp"
 #include "kobito/runtime/faults.hpp"
-#include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/kobito_window.hpp"
-#include "kobito/runtime/live_loop.hpp"
-#include "kobito/runtime/partial_file.hpp"
-#include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/installation_loop.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
-#include "kobito/tracking/tag_track.hpp"
-#include "kobito/tracking/tracker.hpp"
 
 namespace kobito::runtime {
 namespace {
@@ -79,102 +74,80 @@ int RunDemo(const DemoArgs& args) {
     faults.emplace(std::move(*plan), *log);
     faulty_source.emplace(**source, *faults, !args.headless);
   }
-  auto detector = tr::TagDetector::Create(def.detector);
-  if (!detector) return fail(kExitBadInput, detector.error().message());
-  auto pipeline = Pipeline::Create(inst->sim);
-  if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
   const DemoGeometry geometry{inst->table_top_m(), inst->sim.world.can_size_m,
                               inst->sim.character.height_m};
   auto visitor = LoadVisitorDef(inst->def.data.visitor, geometry);
   if (!visitor) return fail(kExitBadInput, visitor.error().message());
   // The demo world: where the can is that the synthetic camera films, moved once per frame
-  // before the camera renders it (LiveLoopParts::before_frame).
+  // before the camera renders it (CameraDetections' before_frame).
   DemoWorld demo_world(*visitor, geometry);
   std::unique_ptr<DemoDrive> drive;
   if (!args.no_drive) {
-    auto created =
-        DemoDrive::Create(inst->def.data.prop_drive, inst->sim.world, demo_world.T_table_can(),
-                          *pipeline, *log, faults ? &*faults : nullptr);
+    auto created = DemoDrive::Create(inst->def.data.prop_drive, inst->sim.world,
+                                     demo_world.T_table_can(), *log, faults ? &*faults : nullptr);
     if (!created) return fail(kExitBadInput, created.error().message());
     drive = std::move(*created);
   }
-  std::vector<Pose> T_table_kobitos(size_t(pipeline->world().kobito_count()));
-
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
-  std::optional<KobitoWindow> window;
-  if (!args.headless || !args.screenshot.empty()) {
-    auto created = OpenInstallationWindow(
-        *inst, def.camera, args.headless ? Presentation::kHidden : Presentation::kVisible);
-    if (!created) return fail(kExitFailure, created.error().message());
-    window = std::move(*created);
-  }
-  if (StopRequested()) return ReportStopped("kobito demo", "nothing written");
-  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world(), args.force);
-  if (!outputs) return fail(kExitBadInput, outputs.error().message());
-  std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
-  std::optional<PartialFile>& state_log = outputs->state_log;
+  std::optional<Presentation> presentation;
+  if (!args.headless || !args.screenshot.empty())
+    presentation = args.headless ? Presentation::kHidden : Presentation::kVisible;
+  auto installation = InstallationLoop::Open(*inst, *log,
+                                             {.record = args.record,
+                                              .out = args.out,
+                                              .force = args.force,
+                                              .window = presentation,
+                                              .drive = drive ? &drive->loop() : nullptr});
+  if (!installation) return ReportSetupFailure("kobito demo", installation.error());
+  Pipeline& pipeline = (*installation)->pipeline();
+  KobitoWindow* window = (*installation)->window();
 
-  tr::Tracker tracker(def);
-  LiveLoop loop(
-      {.source_name = "synthetic camera",
-       .real_time = !args.headless,
-       .timing_every_s = inst->def.log.timing_every_s,
-       .display_latency_ms = DisplayLatencyMs(*inst)},
-      {.source = faulty_source ? &*faulty_source : static_cast<tr::FrameSource*>(source->get()),
-       .detector = &*detector,
-       .tracker = &tracker,
-       .pipeline = &*pipeline,
-       .log = &*log,
-       .can_edge_m = inst->sim.world.can_size_m,
-       .window = window ? &*window : nullptr,
-       .window_shown = window && !args.headless,
-       .recorder = recorder ? &*recorder : nullptr,
-       .state_log = state_log ? &state_log->stream() : nullptr,
-       .before_frame =
-           [&](std::int64_t) {
-             // A visitor at the window drags the can with the mouse (button held).
-             if (window && !args.headless)
-               demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable()
-                                                           : std::nullopt);
-             const sim::World& world = pipeline->world();
-             for (int k = 0; k < world.kobito_count(); ++k)
-               T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
-             const double t_s = double((*source)->next_stamp_ns()) * 1e-9;
-             (*source)->SetCanPose(drive ? drive->Film(demo_world, t_s, T_table_kobitos)
-                                         : demo_world.Update(t_s, T_table_kobitos));
-           },
-       .after_step =
-           [&](const tr::TrackOutput& out) {
-             if (drive) drive->Command(out);
-             if (!faults) return;
-             const PropDriveStatus status = drive ? drive->drive().Status() : PropDriveStatus{};
-             faults->AfterFrame(out, *pipeline, drive ? &status : nullptr);
-           }});
-  auto ran = loop.Run();
-  if (auto finished = outputs->Finish(); !finished)
-    return fail(kExitFailure, finished.error().message());
+  std::vector<Pose> T_table_kobitos(size_t(pipeline.world().kobito_count()));
+  auto film = [&](std::int64_t) {
+    // A visitor at the window drags the can with the mouse (button held).
+    if (window && !args.headless)
+      demo_world.SetPointer(window->PointerHeld() ? window->PointerOnTable() : std::nullopt);
+    const sim::World& world = pipeline.world();
+    for (int k = 0; k < world.kobito_count(); ++k)
+      T_table_kobitos[size_t(k)] = world.kobito(k).T_table_body;
+    const double t_s = double((*source)->next_stamp_ns()) * 1e-9;
+    (*source)->SetCanPose(drive ? drive->Film(demo_world, t_s, T_table_kobitos)
+                                : demo_world.Update(t_s, T_table_kobitos));
+  };
+  CameraDetections camera("synthetic camera",
+                          faulty_source ? static_cast<tr::FrameSource&>(*faulty_source) : **source,
+                          (*installation)->detector(), /*stamps_are_exposures=*/false, film);
+  auto inject = [&](const FrameResult& result) -> Result<void> {
+    const PropDriveStatus status = drive ? drive->drive().Status() : PropDriveStatus{};
+    faults->AfterFrame(result.track, pipeline, drive ? &status : nullptr);
+    return {};
+  };
+  auto ran = (*installation)
+                 ->Run(camera, {.real_time = !args.headless},
+                       faults ? std::function<Result<void>(const FrameResult&)>(inject) : nullptr);
   if (!ran) return fail(kExitFailure, ran.error().message());
   if (!args.screenshot.empty()) {
     if (auto saved = window->SaveScreenshot(args.screenshot); !saved)
       return fail(kExitFailure, saved.error().message());
   }
   if (!args.frame.empty()) {
-    const tr::GrayImage& image = loop.last_frame().image;
+    const tr::GrayImage& image = camera.last_frame().image;
     if (auto saved = tr::SavePng(args.frame, image.width, image.height, 1, image.pixels); !saved)
       return fail(kExitFailure, saved.error().message());
   }
-  const sim::World& world = pipeline->world();
+  const sim::World& world = pipeline.world();
+  const TimingStats& timing = (*installation)->timing();
   fmt::print(
       "demo: {} frames, {:.1f} s simulated in {:.1f} s; per frame {:.2f} ms to poses, {:.2f} ms to "
       "draw\n",
-      ran->frames, world.time_s(), ran->wall_s, loop.timing().MeanMs(Stage::kPosesReady),
-      loop.timing().MeanMs(Stage::kDraw));
-  if (loop.timing().count(Stage::kMotionToPhoton) > 0)
+      ran->frames, world.time_s(), ran->wall_s, timing.MeanMs(Stage::kPosesReady),
+      timing.MeanMs(Stage::kDraw));
+  if (timing.count(Stage::kMotionToPhoton) > 0)
     fmt::print(
         "  motion to photon {:.1f} ms (median; the display's {:.1f} ms from the blink test)\n",
-        loop.timing().PercentileMs(Stage::kMotionToPhoton, 0.5), *DisplayLatencyMs(*inst));
+        timing.PercentileMs(Stage::kMotionToPhoton, 0.5), *DisplayLatencyMs(*inst));
   for (int k = 0; k < world.kobito_count(); ++k) {
-    const KobitoStats& s = pipeline->stats().kobitos()[size_t(k)];
+    const KobitoStats& s = pipeline.stats().kobitos()[size_t(k)];
     fmt::print("  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}\n", k, s.distance_m,
                s.falls, s.standups, s.pushes);
   }

@@ -1,5 +1,5 @@
 // `kobito replay TRACK --out DIR [--headless] [--frames-every N]`: a recorded tag track through
-// poses -> sim -> animation (replay.hpp), writing the state log and summary.json; the Kobito
+// poses -> sim -> animation (frame_loop.hpp), writing the state log and summary.json; the Kobito
 // Window shows it at the recorded speed when there is a display, and every N-th frame can be kept
 // as PNG. The state log is byte for byte what the live run (kobito demo --record) wrote, and two
 // replays give identical state logs.
@@ -10,10 +10,11 @@
 
 #include "commands.hpp"
 #include "kobito/config/json_writer.hpp"
+#include "kobito/runtime/detection_source.hpp"
+#include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/installation.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
-#include "kobito/runtime/replay.hpp"
 #include "kobito/runtime/state_log.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tag_track.hpp"
@@ -42,7 +43,8 @@ Json Percentiles(const TimingStats& t, Stage s) {
 }
 
 // Figures rounded to what they mean (mm, 0.1 mm, ms, 0.001 px).
-Result<std::string> Summary(const Pipeline& p, const tr::TagTrack& track, const ReplayResult& r) {
+Result<std::string> Summary(const Pipeline& p, const tr::TagTrack& track, const FrameLoopResult& r,
+                            const TimingStats& timing) {
   const sim::World& w = p.world();
   const double duration_s =
       track.frames.empty()
@@ -60,8 +62,8 @@ Result<std::string> Summary(const Pipeline& p, const tr::TagTrack& track, const 
   // Per-stage times of the stages that ran; "frame_ms" is a frame's time to its poses.
   Json stages = Json::object();
   for (int s = 0; s < kStageCount; ++s)
-    if (r.timing.count(Stage(s)) > 0)
-      stages[std::string(StageName(Stage(s)))] = Percentiles(r.timing, Stage(s));
+    if (timing.count(Stage(s)) > 0)
+      stages[std::string(StageName(Stage(s)))] = Percentiles(timing, Stage(s));
   auto text = json::Write({{"frames", r.frames},
                            {"duration_s", Rounded(duration_s, 3)},
                            {"ticks", w.tick()},
@@ -69,7 +71,7 @@ Result<std::string> Summary(const Pipeline& p, const tr::TagTrack& track, const 
                            {"resets", {{"kobitos", w.resets().kobitos}, {"cans", w.resets().cans}}},
                            {"can_travel_m", Rounded(p.stats().can_travel_m(), 4)},
                            {"max_can_reprojection_error_px", Rounded(p.max_can_err_px(), 3)},
-                           {"frame_ms", Percentiles(r.timing, Stage::kPosesReady)},
+                           {"frame_ms", Percentiles(timing, Stage::kPosesReady)},
                            {"stage_ms", std::move(stages)}},
                           {.layout = json::Layout::kPretty});
   if (!text) return Fail("summary.json: " + text.error().where, text.error().what);
@@ -139,21 +141,26 @@ int RunReplay(const ReplayArgs& args) {
   if (!header) return fail(kExitBadInput, header.error().message());
   state_log->stream() << *header << '\n';
 
-  Logger log;  // console only: a replay's results are its files
-  auto replayed = ReplayTrack(*track, *recorded, *pipeline,
-                              {.state_log = &state_log->stream(),
-                               .log = &log,
-                               .can_edge_m = inst->sim.world.can_size_m,
-                               .window = window ? &*window : nullptr,
-                               .window_shown = shown,
-                               .background = background ? &*background : nullptr,
-                               .frames_every = args.frames_every,
-                               .frames_dir = frames_dir});
-  if (!replayed) return fail(kExitFailure, replayed.error().message());
+  Logger log(LogLevel::kWarn);  // console only, warnings: a replay's results are its files
+  std::optional<WindowSink> window_sink;
+  if (window)
+    window_sink.emplace(*window, WindowSinkOptions{.shown = shown,
+                                                   .can_edge_m = inst->sim.world.can_size_m,
+                                                   .background = &*background,
+                                                   .png_every = args.frames_every,
+                                                   .png_dir = frames_dir});
+  TrackDetections source(args.track, *track);
+  tr::Tracker tracker(*recorded);
+  // A replay is a tool: a state-log line it cannot write ends it.
+  FrameLoop loop(
+      {.real_time = shown, .timing_every_s = 0, .refused_line_ends_run = true}, source, tracker,
+      &*pipeline, log,
+      {.window = window_sink ? &*window_sink : nullptr, .state_log = &state_log->stream()});
+  auto replayed = loop.Run();
   if (auto committed = state_log->Commit(); !committed)
     return fail(kExitFailure, committed.error().message());
   const std::filesystem::path summary = dir / "summary.json";
-  auto summary_text = Summary(*pipeline, *track, *replayed);
+  auto summary_text = Summary(*pipeline, *track, *replayed, loop.timing());
   if (!summary_text) return fail(kExitFailure, summary_text.error().message());
   if (auto written = WriteFileAtomically(summary, *summary_text, "the summary"); !written)
     return fail(kExitFailure, written.error().message());
@@ -166,7 +173,8 @@ int RunReplay(const ReplayArgs& args) {
                track->frames.size());
   fmt::print("state log: {}\nsummary: {}\n", state_log->target().string(), summary.string());
   if (args.frames_every > 0)
-    fmt::print("frames: {} PNG in {}\n", replayed->pngs, frames_dir.string());
+    fmt::print("frames: {} PNG in {}\n", window_sink ? window_sink->pngs() : 0,
+               frames_dir.string());
   if (StopRequested())
     return ReportStopped("kobito replay", fmt::format("its outputs hold the first {} of {} frames",
                                                       replayed->frames, track->frames.size()));

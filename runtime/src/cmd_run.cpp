@@ -1,22 +1,17 @@
 // `kobito run --config FILE`: the installation on its V4L2 camera, through the same loop as
-// `kobito demo` (live_loop.hpp), until the window is closed, Escape, Ctrl-C or SIGTERM. A camera
-// missing at the start is an error naming it; one lost later is logged and reopened while the
-// window stays up. The prop drive's stage moves the can after the Kobitos' pushes (prop_loop.hpp);
-// without it the run is visual-only.
+// `kobito demo` (installation_loop.hpp), until the window is closed, Escape, Ctrl-C or SIGTERM. A
+// camera missing at the start is an error naming it; one lost later is logged and reopened while
+// the window stays up. The prop drive's stage moves the can after the Kobitos' pushes
+// (prop_loop.hpp); without it the run is visual-only.
 #include <fmt/format.h>
 
 #include <optional>
 
 #include "commands.hpp"
-#include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/kobito_window.hpp"
-#include "kobito/runtime/live_loop.hpp"
-#include "kobito/runtime/partial_file.hpp"
-#include "kobito/runtime/pipeline.hpp"
+#include "kobito/runtime/detection_source.hpp"
+#include "kobito/runtime/installation_loop.hpp"
 #include "kobito/runtime/prop_loop.hpp"
 #include "kobito/runtime/stop_signals.hpp"
-#include "kobito/tracking/tag_track.hpp"
-#include "kobito/tracking/tracker.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
 
 namespace kobito::runtime {
@@ -77,68 +72,36 @@ int RunRun(const RunArgs& args) {
   log->Info("camera {}: '{}'{}, {}x{}, {} frames/s asked", device, identity->card,
             identity->serial.empty() ? "" : fmt::format(" (serial {})", identity->serial),
             camera.size_px.x, camera.size_px.y, camera.fps);
-  auto detector = tr::TagDetector::Create(def.detector);
-  if (!detector) return fail(kExitBadInput, detector.error().message());
-  auto pipeline = Pipeline::Create(inst->sim);
-  if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
-  std::optional<KobitoWindow> window;
-  if (!args.headless) {
-    auto created = OpenInstallationWindow(*inst, def.camera, Presentation::kVisible);
-    if (!created) {
-      log->Error("{}", created.error().message());
-      return kExitFailure;
-    }
-    window = std::move(*created);
-  }
-  if (StopRequested()) return ReportStopped("kobito run", "nothing written");
-  auto outputs = OpenLoopOutputs(args.record, args.out, def, pipeline->world(), args.force);
-  if (!outputs) return fail(kExitBadInput, outputs.error().message());
-  std::optional<tr::TagTrackWriter>& recorder = outputs->recorder;
-  std::optional<PartialFile>& state_log = outputs->state_log;
-
   std::unique_ptr<PropLoop> prop;
   if (!args.no_drive) {
     // Where the stage is on the table: the site calibration's [actuator] (kobito calibrate
     // actuator); without it the run is visual-only.
     std::optional<Pose> T_table_stage;
     if (inst->site && inst->site->actuator) T_table_stage = inst->site->actuator->T_table_stage;
-    auto started = StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, T_table_stage,
-                                     *pipeline, *log);
+    auto started =
+        StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, T_table_stage, *log);
     if (!started) return fail(kExitBadInput, started.error().message());
     prop = std::move(*started);
   }
-
-  tr::Tracker tracker(def);
-  LiveLoop loop({.source_name = device,
-                 .stamps_are_exposures = true,
-                 .max_seconds = args.seconds,
-                 .timing_every_s = inst->def.log.timing_every_s,
-                 .display_latency_ms = DisplayLatencyMs(*inst)},
-                {.source = source->get(),
-                 .detector = &*detector,
-                 .tracker = &tracker,
-                 .pipeline = &*pipeline,
-                 .log = &*log,
-                 .can_edge_m = inst->sim.world.can_size_m,
-                 .window = window ? &*window : nullptr,
-                 .window_shown = window.has_value(),
-                 .recorder = recorder ? &*recorder : nullptr,
-                 .state_log = state_log ? &state_log->stream() : nullptr,
-                 .after_step = [&](const tr::TrackOutput& out) {
-                   if (prop) prop->Command(out, SteadyNowNs());
-                 }});
-  auto ran = loop.Run();
-  if (auto finished = outputs->Finish(); !finished) {
-    log->Error("{}", finished.error().message());
-    return kExitFailure;
-  }
+  auto installation = InstallationLoop::Open(
+      *inst, *log,
+      {.record = args.record,
+       .out = args.out,
+       .force = args.force,
+       .window = args.headless ? std::nullopt : std::optional(Presentation::kVisible),
+       .drive = prop.get()});
+  if (!installation) return ReportSetupFailure("kobito run", installation.error());
+  CameraDetections detections(device, **source, (*installation)->detector(),
+                              /*stamps_are_exposures=*/true);
+  auto ran = (*installation)->Run(detections, {.max_seconds = args.seconds});
   if (!ran) {
     log->Error("{}", ran.error().message());
     return kExitFailure;
   }
+  const Pipeline& pipeline = (*installation)->pipeline();
   log->Info(
       "run: {} frames in {:.1f} s, {:.1f} s simulated{}", ran->frames, ran->wall_s,
-      pipeline->world().time_s(),
+      pipeline.world().time_s(),
       ran->end == LoopEnd::kInterrupted ? fmt::format("; stopped by {}", StopSignalName()) : "");
   // A signal is how a run is meant to end (a systemd stop, Ctrl-C): exit 0, its outputs finished.
   return kExitOk;

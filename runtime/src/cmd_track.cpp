@@ -13,12 +13,12 @@
 #include "commands.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/detection_source.hpp"
+#include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/frame_timing.hpp"
-#include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/stop_signals.hpp"
-#include "kobito/runtime/tag_reporter.hpp"
 #include "kobito/tracking/detection_log.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/pose_log.hpp"
@@ -161,10 +161,7 @@ int RunTrack(const TrackArgs& args) {
   auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
   tr::Tracker tracker(def);
-  Logger console_log;  // warnings: a layout tag seen twice in a frame
-  RepeatedTagReporter repeated(def);
-  tr::Frame frame;
-  std::vector<tr::TagDetection> found;
+  Logger console_log(LogLevel::kWarn);  // warnings: a layout tag seen twice in a frame
   std::optional<StampNs> first_stamp;
   Second second;
   const auto wall_start = std::chrono::steady_clock::now();
@@ -172,30 +169,27 @@ int RunTrack(const TrackArgs& args) {
   int done = 0;
   std::vector<double> truth_err_mm;
 
-  // The detection log's line of a frame and the regions of its pass, if known.
-  const bool detection_log = detections_file || detections_out;
-  auto log_detections = [&](const tr::TagTrackFrame& f,
-                            std::optional<std::span<const tr::PixelRect>> regions) {
-    if (!first_stamp) first_stamp = f.stamp_ns;
-    auto line = tr::DetectionLogLine(f, double(f.stamp_ns - *first_stamp) * 1e-9, regions);
-    if (!line) return Result<void>(std::unexpected(line.error()));
-    if (detections_file) detections_file->stream() << *line << '\n';
-    if (detections_out) fmt::print(detections_out, "{}\n", *line);
-    return Result<void>();
-  };
-  // A frame's pose-log line (a NaN refused, naming the frame: the run ends) and its figures.
-  auto emit = [&](const tr::TrackOutput& out, std::span<const tr::TagDetection> detections,
-                  const std::optional<tr::SceneTruth>& truth) -> Result<void> {
+  // After the recorder: the frame's detection-log line (with the regions of its pass, if
+  // known), its pose-log line (a NaN refused, naming the frame: the run ends) and its figures.
+  auto emit = [&](const FrameResult& result) -> Result<void> {
+    const tr::TagTrackFrame& f = *result.input.detections;
+    const tr::TrackOutput& out = result.track;
     if (!first_stamp) first_stamp = out.stamp_ns;
-    repeated.Observe(detections, out.frame, console_log);
+    const double t_s = double(out.stamp_ns - *first_stamp) * 1e-9;
+    if (detections_file || detections_out) {
+      auto line = tr::DetectionLogLine(f, t_s, result.input.regions);
+      if (!line) return std::unexpected(line.error());
+      if (detections_file) detections_file->stream() << *line << '\n';
+      if (detections_out) fmt::print(detections_out, "{}\n", *line);
+    }
     if (log) {
-      auto line = tr::PoseLogLine(out, double(out.stamp_ns - *first_stamp) * 1e-9, truth);
+      auto line = tr::PoseLogLine(out, t_s, result.input.truth);
       if (!line) return std::unexpected(line.error());
       log->stream() << *line << '\n';
     }
-    if (truth && out.T_table_can_measured)
-      truth_err_mm.push_back(1000 *
-                             glm::length(out.T_table_can_measured->p - truth->T_table_can.p));
+    if (result.input.truth && out.T_table_can_measured)
+      truth_err_mm.push_back(
+          1000 * glm::length(out.T_table_can_measured->p - result.input.truth->T_table_can.p));
     second.Add(out);
     ++done;
     const auto now = std::chrono::steady_clock::now();
@@ -210,49 +204,19 @@ int RunTrack(const TrackArgs& args) {
     return {};
   };
 
-  // Ctrl-C or SIGTERM ends the run like the end of the source (stop_signals.hpp).
-  auto record = [&](const tr::TagTrackFrame& f) {
-    return writer ? writer->Append(f) : Result<void>{};
-  };
-  if (replay) {
-    // --record keeps the replayed detections: a copy of the track (cut at --frames).
-    for (const tr::TagTrackFrame& f : replay->frames) {
-      if ((frames > 0 && done >= frames) || StopRequested()) break;
-      if (auto appended = record(f); !appended)
-        return fail(kExitFailure, appended.error().message());
-      if (detection_log) {
-        // The track holds no regions: those the replaying tracker plans are the live run's when
-        // it plans the pass the track recorded (the same tracking settings).
-        const tr::DetectionPlan plan = tracker.Plan();
-        auto logged = log_detections(
-            f, plan.full_frame ? std::nullopt
-                               : std::optional<std::span<const tr::PixelRect>>(plan.regions));
-        if (!logged) return fail(kExitFailure, logged.error().message());
-      }
-      auto emitted = emit(tracker.Update(f.stamp_ns, f.frame, f.detections, f.full_frame),
-                          f.detections, std::nullopt);
-      if (!emitted) return fail(kExitFailure, emitted.error().message());
-    }
-  } else {
-    while ((frames == 0 || done < frames) && !StopRequested()) {
-      auto status = source->Next(frame);
-      if (!status) return fail(kExitFailure, status.error().message());
-      if (*status == tr::SourceStatus::kEnd) break;
-      if (*status == tr::SourceStatus::kWaiting) continue;
-      const tr::DetectionPlan plan = detection_log ? tracker.Plan() : tr::DetectionPlan{};
-      const tr::TrackOutput& out = tr::TrackFrame(*detector, tracker, frame, found);
-      const tr::TagTrackFrame recorded{frame.index,        frame.stamp_ns, frame.image.width,
-                                       frame.image.height, out.full_frame, found};
-      if (auto appended = record(recorded); !appended)
-        return fail(kExitFailure, appended.error().message());
-      if (detection_log) {
-        if (auto logged = log_detections(recorded, plan.regions); !logged)  // TrackFrame's plan
-          return fail(kExitFailure, logged.error().message());
-      }
-      if (auto emitted = emit(out, found, source->truth()); !emitted)
-        return fail(kExitFailure, emitted.error().message());
-    }
-  }
+  // Live frames through the detector, or a recorded track straight to the tracker (--record
+  // then keeps the replayed detections: a copy of the track, cut at --frames). Ctrl-C or SIGTERM
+  // ends the run like the end of the source (stop_signals.hpp).
+  std::optional<CameraDetections> camera;
+  std::optional<TrackDetections> recorded;
+  if (replay)
+    recorded.emplace(s.substr(6), *replay, /*regions=*/detections_file || detections_out);
+  else
+    camera.emplace(s, *source, *detector, /*stamps_are_exposures=*/s.starts_with("v4l2:"));
+  DetectionSource& detections = camera ? static_cast<DetectionSource&>(*camera) : *recorded;
+  FrameLoop loop({.max_frames = frames, .timing_every_s = 0}, detections, tracker, nullptr,
+                 console_log, {.recorder = writer ? &*writer : nullptr, .command = emit});
+  if (auto ran = loop.Run(); !ran) return fail(kExitFailure, ran.error().message());
 
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

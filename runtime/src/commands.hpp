@@ -14,6 +14,8 @@
 
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/runtime/installation_loop.hpp"
+#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 
 namespace kobito::runtime {
@@ -22,6 +24,14 @@ namespace kobito::runtime {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;   // the job ran and failed (e.g. a device vanished)
 inline constexpr int kExitBadInput = 2;  // bad arguments, data files or config: nothing was run
+
+// Prints why `run`'s or `demo`'s set-up failed ("kobito run: ...") and returns the exit code for
+// it.
+inline int ReportSetupFailure(std::string_view command, const SetupFailure& failure) {
+  if (failure.kind == SetupFailure::kStopped) return ReportStopped(command, failure.error.what);
+  fmt::print(stderr, "{}: {}\n", command, failure.error.message());
+  return failure.kind == SetupFailure::kWindow ? kExitFailure : kExitBadInput;
+}
 
 void AddSimCommand(CLI::App& app, int& exit_code);
 void AddDemoCommand(CLI::App& app, int& exit_code);
@@ -58,8 +68,9 @@ inline CLI::Validator RunSeconds() {
       "SECONDS (0, 604800]");
 }
 
-// --seed of sim, experiment and demo forces: a whole number in [0, 2^63), so every JSON reader takes
-// the state log's "seed" as the integer it is (-1, 2^63 and 1.5 are refused at the option, exit 2).
+// --seed of sim, experiment and demo forces: a whole number in [0, 2^63), so every JSON reader
+// takes the state log's "seed" as the integer it is (-1, 2^63 and 1.5 are refused at the option,
+// exit 2).
 inline CLI::Validator SeedRange() {
   return CLI::Validator(
       [](std::string& text) -> std::string {

@@ -20,8 +20,7 @@ double YawOf(const glm::dquat& q) {
 
 Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path& prop_drive_file,
                                                      const WorldDef& world, const Pose& T_table_can,
-                                                     Pipeline& pipeline, Logger& log,
-                                                     FaultInjector* faults) {
+                                                     Logger& log, FaultInjector* faults) {
   auto config = LoadPropDriveConfig(prop_drive_file);
   if (!config) return std::unexpected(config.error());
   auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
@@ -42,7 +41,8 @@ Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path
       PropDrive::Start(config->drive, *workspace, config->sim.T_table_stage, std::move(transport),
                        PropDrive::Threading::kCallerSteps, LoggerPropLog(log));
   if (!drive) return std::unexpected(drive.error());
-  d->loop_ = std::make_unique<PropLoop>(pipeline, std::move(*drive), *workspace);
+  d->loop_ =
+      std::make_unique<PropLoop>(std::move(*drive), *workspace, [self] { return self->now_ns_; });
   return d;
 }
 

@@ -9,29 +9,27 @@
 
 namespace kobito::runtime {
 
-Result<Pipeline> Pipeline::Create(const SimData& data, std::string_view scenario) {
-  auto found = data.scenarios.Find(std::string(scenario));
+Result<Pipeline> Pipeline::Create(const SimData& data, const PipelineOptions& options) {
+  const std::string scenario(options.scenario);
+  auto found = data.scenarios.Find(scenario);
   if (!found) return std::unexpected(found.error());
   auto run = sim::ScenarioRun::Create(data.world, data.character, data.scenarios, **found, {});
   if (!run) return std::unexpected(run.error());
   if (run->world().can_count() != 1 || run->world().can(0).mode != CanMode::kKinematic)
     return Fail(fmt::format("scenarios.toml: {}", scenario),
                 "needs exactly one kinematic can, the tracked one");
-  return Pipeline(data, std::move(*run));
+  if (options.drive) run->mutable_world().EnableDrive(0, *options.drive);
+  return Pipeline(data, std::move(*run), options.drive.has_value());
 }
 
-Pipeline::Pipeline(const SimData& data, sim::ScenarioRun run)
+Pipeline::Pipeline(const SimData& data, sim::ScenarioRun run, bool drive)
     : data_(&data),
       run_(std::move(run)),
       poses_(data.animation),
-      can_target_(run_.world().can(0).T_table_can) {}
+      can_target_(run_.world().can(0).T_table_can),
+      drive_(drive) {}
 
-void Pipeline::EnableDrive(const sim::DriveReach& reach) {
-  run_.mutable_world().EnableDrive(0, reach);
-  drive_ = true;
-}
-
-void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
+void Pipeline::Step(const tracking::TrackOutput& out, std::string* state_log_lines,
                     FrameTiming* timing) {
   if (!first_stamp_ns_) first_stamp_ns_ = out.stamp_ns;
   if (out.can) max_can_err_px_ = std::max(max_can_err_px_, out.can->err_px);
@@ -63,17 +61,18 @@ void Pipeline::Step(const tracking::TrackOutput& out, std::ostream* state_log,
     poses_.Update(world);
     stats_.Observe(world);
     const StampNs t2 = timing ? SteadyNowNs() : 0;
-    if (state_log) {
+    if (state_log_lines) {
       // A line that cannot be written (a NaN) is left out; the run goes on (refused()).
-      if (auto line = StateLogLine(world, poses_))
-        *state_log << *line << '\n';
-      else if (refused_.count++ == 0)
+      if (auto line = StateLogLine(world, poses_)) {
+        *state_log_lines += *line;
+        *state_log_lines += '\n';
+      } else if (refused_.count++ == 0)
         refused_.first = line.error();
     }
     if (timing) {
       timing->Add(Stage::kSim, t1 - t0);
       timing->Add(Stage::kAnimation, t2 - t1);
-      if (state_log) timing->Add(Stage::kLog, SteadyNowNs() - t2);
+      if (state_log_lines) timing->Add(Stage::kLog, SteadyNowNs() - t2);
     }
   }
 }

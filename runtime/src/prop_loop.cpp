@@ -2,27 +2,30 @@
 
 #include <algorithm>
 
+#include "kobito/runtime/frame_loop.hpp"
+#include "kobito/runtime/frame_timing.hpp"
+
 namespace kobito::runtime {
 
-PropLoop::PropLoop(Pipeline& pipeline, std::unique_ptr<PropDrive> drive, const Workspace& workspace)
-    : pipeline_(&pipeline), drive_(std::move(drive)) {
-  // The virtual can goes no farther than the stage can take the real one.
-  pipeline_->EnableDrive({workspace.min_xz_m, workspace.max_xz_m});
-}
+PropLoop::PropLoop(std::unique_ptr<PropDrive> drive, const Workspace& workspace,
+                   std::function<StampNs()> now_ns)
+    : drive_(std::move(drive)),
+      reach_{workspace.min_xz_m, workspace.max_xz_m},
+      now_ns_(std::move(now_ns)) {}
 
-void PropLoop::Command(const tracking::TrackOutput& out, StampNs now_ns) {
-  const tracking::PropState& prop = out.prop;
+void PropLoop::Command(const FrameResult& result) {
+  const tracking::PropState& prop = result.track.prop;
   if (!prop.tracked) {
     drive_->ClearTarget();  // nothing to follow: brake, release the magnet
     return;
   }
   // Yielded, the view is the tracked can and the magnet is off: the stage stays under the can
   // and can take it again the moment the drive does.
-  const sim::DriveView& d = pipeline_->world().drive(0);
-  drive_->SetTarget(
-      {.p_xz_m = {d.T_table_can.p.x, d.T_table_can.p.z},
-       .magnet = d.has_target(),
-       .tracking_age_s = prop.unseen_s + std::max(0.0, double(now_ns - out.stamp_ns) * 1e-9)});
+  const sim::DriveView& d = result.pipeline->world().drive(0);
+  const StampNs age_ns = now_ns_() - result.track.stamp_ns;
+  drive_->SetTarget({.p_xz_m = {d.T_table_can.p.x, d.T_table_can.p.z},
+                     .magnet = d.has_target(),
+                     .tracking_age_s = prop.unseen_s + std::max(0.0, double(age_ns) * 1e-9)});
 }
 
 PropLog LoggerPropLog(Logger& log) {
@@ -32,7 +35,7 @@ PropLog LoggerPropLog(Logger& log) {
 Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path& prop_drive_file,
                                                     const WorldDef& world,
                                                     const std::optional<Pose>& T_table_stage,
-                                                    Pipeline& pipeline, Logger& log,
+                                                    Logger& log,
                                                     const PropTransportOpener& open_transport) {
   auto config = LoadPropDriveConfig(prop_drive_file);
   if (!config) return std::unexpected(config.error());
@@ -57,7 +60,7 @@ Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path&
       PropDrive::Start(config->drive, *workspace, StageTransform::FromPose(*T_table_stage),
                        std::move(transport), PropDrive::Threading::kOwnThread, LoggerPropLog(log));
   if (!drive) return std::unexpected(drive.error());
-  return std::make_unique<PropLoop>(pipeline, std::move(*drive), *workspace);
+  return std::make_unique<PropLoop>(std::move(*drive), *workspace, SteadyNowNs);
 }
 
 }  // namespace kobito::runtime

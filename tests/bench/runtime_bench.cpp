@@ -15,10 +15,9 @@
 #include <optional>
 #include <type_traits>
 
+#include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/partial_file.hpp"
-#include "kobito/runtime/replay.hpp"
 #include "kobito/runtime/state_log.hpp"
 
 namespace kobito::runtime {
@@ -76,15 +75,11 @@ TimingStats LiveRun(const Installation& inst, const std::vector<tr::Frame>& fram
   tr::Tracker tracker(inst.tracking);
   auto pipeline = Must(Pipeline::Create(inst.sim));
   Logger quiet(LogLevel::kError);
-  LiveLoop loop({.source_name = "synthetic camera", .timing_every_s = 0},
-                {.source = &source,
-                 .detector = &detector,
-                 .tracker = &tracker,
-                 .pipeline = &pipeline,
-                 .log = &quiet,
-                 .can_edge_m = inst.sim.world.can_size_m,
-                 .window = window,
-                 .recorder = recorder});
+  std::optional<WindowSink> sink;
+  if (window) sink.emplace(*window, WindowSinkOptions{.can_edge_m = inst.sim.world.can_size_m});
+  CameraDetections camera("synthetic camera", source, detector, false);
+  FrameLoop loop({.timing_every_s = 0}, camera, tracker, &pipeline, quiet,
+                 {.window = sink ? &*sink : nullptr, .recorder = recorder});
   Must(loop.Run());
   return loop.timing();
 }
@@ -152,13 +147,16 @@ void BM_Replay(benchmark::State& state) {
     auto pipeline = Must(Pipeline::Create(d.inst.sim));
     auto log = Must(PartialFile::Create(TempFile("state.jsonl"), "the state log"));
     log.stream() << Must(StateLogHeader("demo", pipeline.world(), 0)) << '\n';
-    auto replayed =
-        Must(ReplayTrack(d.track, def, pipeline,
-                         {.state_log = &log.stream(), .can_edge_m = d.inst.sim.world.can_size_m}));
+    TrackDetections source("demo.ktt", d.track);
+    tr::Tracker tracker(def);
+    Logger quiet(LogLevel::kError);
+    FrameLoop loop({.timing_every_s = 0}, source, tracker, &pipeline, quiet,
+                   {.state_log = &log.stream()});
+    const FrameLoopResult replayed = Must(loop.Run());
     Must(log.Commit());
     sim_s += pipeline.world().time_s();
     wall_s += replayed.wall_s;
-    g_replay = replayed.timing;
+    g_replay = loop.timing();
   }
   std::filesystem::remove(TempFile("state.jsonl"));
   g_replay_x = sim_s / wall_s;

@@ -7,8 +7,8 @@
 #include <optional>
 
 #include "../runtime/temp_dir.hpp"
+#include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/live_loop.hpp"
 #include "render_scene.hpp"
 
 namespace kobito::runtime {
@@ -40,16 +40,10 @@ Ran RunThreeFrames(std::optional<double> display_latency_ms) {
   const auto log_file = test_support::FreshDir("m2p") / "kobito.log";
   auto log = Logger::Open({.file = log_file, .max_file_bytes = 1'000'000}, false);
   EXPECT_TRUE(log);
-  LiveLoop loop({.source_name = "synthetic camera",
-                 .max_frames = 3,
-                 .timing_every_s = 0,
-                 .display_latency_ms = display_latency_ms},
-                {.source = camera->get(),
-                 .detector = &*detector,
-                 .tracker = &tracker,
-                 .pipeline = &*pipeline,
-                 .log = &*log,
-                 .window = &*window});
+  WindowSink sink(*window, {.can_edge_m = inst->sim.world.can_size_m});
+  CameraDetections detections("synthetic camera", **camera, *detector, false);
+  FrameLoop loop({.max_frames = 3, .timing_every_s = 0, .display_latency_ms = display_latency_ms},
+                 detections, tracker, &*pipeline, *log, {.window = &sink});
   auto ran = loop.Run();
   EXPECT_TRUE(ran) << ran.error().message();
   std::ifstream in(log_file);

@@ -1,6 +1,6 @@
 // Issue 6's acceptance of the closed prop-drive loop in `kobito demo`, headless: the demo's wiring
 // (synthetic camera -> tracker -> pipeline with the coupling -> PropLoop -> driver -> simulated
-// device, whose magnet moves the can the camera films) through the installation's LiveLoop. A
+// device, whose magnet moves the can the camera films) through the installation's FrameLoop. A
 // crowd of Kobitos pushes and the real can follows the virtual one, never yielding; a hand stops
 // the can on the table, or a visitor picks it up, and the drive yields; nobody touches it and it
 // stays put. And `kobito run`'s start without a transform or a device: visual-only, said once.
@@ -17,8 +17,8 @@
 #include <thread>
 
 #include "kobito/runtime/demo_drive.hpp"
+#include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/live_loop.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "temp_dir.hpp"
@@ -68,9 +68,6 @@ class ClosedDemo {
     auto detector = tr::TagDetector::Create(inst_.tracking.detector);
     EXPECT_TRUE(detector);
     detector_.emplace(std::move(*detector));
-    auto pipeline = Pipeline::Create(inst_.sim, scenario);
-    EXPECT_TRUE(pipeline) << pipeline.error().message();
-    pipeline_.emplace(std::move(*pipeline));
     const DemoGeometry geometry{inst_.table_top_m(), inst_.sim.world.can_size_m,
                                 inst_.sim.character.height_m};
     auto visitor = LoadVisitorDef(inst_.def.data.visitor, geometry);
@@ -79,9 +76,13 @@ class ClosedDemo {
     visitor->drag_lift_m = 0.0;  // a hand (the pointer) holds the can on the table, not above it
     demo_world_.emplace(*visitor, geometry);
     auto drive = DemoDrive::Create(inst_.def.data.prop_drive, inst_.sim.world,
-                                   demo_world_->T_table_can(), *pipeline_, log_);
+                                   demo_world_->T_table_can(), log_);
     EXPECT_TRUE(drive) << drive.error().message();
     drive_ = std::move(*drive);
+    auto pipeline =
+        Pipeline::Create(inst_.sim, {.scenario = scenario, .drive = drive_->loop().reach()});
+    EXPECT_TRUE(pipeline) << pipeline.error().message();
+    pipeline_.emplace(std::move(*pipeline));
   }
 
   // Runs `seconds` of frames, collecting a FrameSample per frame. From the first frame after one
@@ -94,38 +95,30 @@ class ClosedDemo {
     std::vector<FrameSample> samples;
     FrameSample next;
     bool held = false;
-    LiveLoop loop({.source_name = "synthetic camera",
-                   .max_frames = std::int64_t(std::llround(seconds * fps_)),
-                   .timing_every_s = 0},
-                  {.source = source_.get(),
-                   .detector = &*detector_,
-                   .tracker = &tracker,
-                   .pipeline = &*pipeline_,
-                   .log = &log_,
-                   .can_edge_m = inst_.sim.world.can_size_m,
-                   .before_frame =
-                       [&](std::int64_t frame) {
-                         for (int k = 0; k < world.kobito_count(); ++k)
-                           kobitos[size_t(k)] = world.kobito(k).T_table_body;
-                         next.t_s = double(frame) / fps_;
-                         if (!held && hold_when && !samples.empty() && hold_when(samples.back())) {
-                           const glm::dvec2 at = drive_->can().p_xz_m;
-                           demo_world_->SetPointer(glm::dvec3(at.x, 0.0, at.y));
-                           held = true;
-                         }
-                         source_->SetCanPose(drive_->Film(*demo_world_, next.t_s, kobitos));
-                         next.real_m = drive_->can().p_xz_m;
-                         next.holder = demo_world_->holder();
-                       },
-                   .after_step =
-                       [&](const tr::TrackOutput& out) {
-                         drive_->Command(out);
-                         next.prop = out.prop;
-                         next.drive = world.drive(0);
-                         next.stage = drive_->stage();
-                         next.magnet_m = drive_->magnet_xz_m();
-                         samples.push_back(next);
-                       }});
+    CameraDetections camera(
+        "synthetic camera", *source_, *detector_, false, [&](std::int64_t frame) {
+          for (int k = 0; k < world.kobito_count(); ++k)
+            kobitos[size_t(k)] = world.kobito(k).T_table_body;
+          next.t_s = double(frame) / fps_;
+          if (!held && hold_when && !samples.empty() && hold_when(samples.back())) {
+            const glm::dvec2 at = drive_->can().p_xz_m;
+            demo_world_->SetPointer(glm::dvec3(at.x, 0.0, at.y));
+            held = true;
+          }
+          source_->SetCanPose(drive_->Film(*demo_world_, next.t_s, kobitos));
+          next.real_m = drive_->can().p_xz_m;
+          next.holder = demo_world_->holder();
+        });
+    FrameLoop loop({.max_frames = std::int64_t(std::llround(seconds * fps_)), .timing_every_s = 0},
+                   camera, tracker, &*pipeline_, log_,
+                   {.drive = &drive_->loop(), .command = [&](const FrameResult& result) {
+                      next.prop = result.track.prop;
+                      next.drive = world.drive(0);
+                      next.stage = drive_->stage();
+                      next.magnet_m = drive_->magnet_xz_m();
+                      samples.push_back(next);
+                      return Result<void>();
+                    }});
     auto ran = loop.Run();
     EXPECT_TRUE(ran) << ran.error().message();
     return samples;
@@ -314,29 +307,28 @@ int Count(const std::string& text, const std::string& part) {
   return n;
 }
 
-// What `kobito run` has when it starts the prop drive: the default installation, its pipeline
-// and a log file of the test's own.
+// What `kobito run` has when it starts the prop drive: the default installation and a log file
+// of the test's own.
 struct RunStart {
   struct Parts {
     Result<Installation> inst = LoadInstallation({});
-    Result<Pipeline> pipeline = inst ? Pipeline::Create(inst->sim) : std::unexpected(inst.error());
     std::filesystem::path file = test_support::FreshDir("log") / "kobito.log";
     Result<Logger> log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, false);
   } parts;
-  bool ready = parts.inst && parts.pipeline && parts.log;
+  bool ready = parts.inst && parts.log;
 };
 
 // `kobito run` before a site calibration has its [actuator]: visual-only, said once.
 TEST(PropLoop, RunWithoutAStageTransformIsVisualOnlyAndSaysSo) {
   RunStart run;
   ASSERT_TRUE(run.ready);
-  auto& [inst, pipeline, file, log] = run.parts;
+  auto& [inst, file, log] = run.parts;
   bool opened = false;
-  auto started = StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, std::nullopt,
-                                   *pipeline, *log, [&] {
-                                     opened = true;
-                                     return Result<std::unique_ptr<PropTransport>>(nullptr);
-                                   });
+  auto started =
+      StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, std::nullopt, *log, [&] {
+        opened = true;
+        return Result<std::unique_ptr<PropTransport>>(nullptr);
+      });
   ASSERT_TRUE(started) << started.error().message();
   EXPECT_EQ(*started, nullptr);
   EXPECT_FALSE(opened) << "looked for a device it could not drive";
@@ -348,7 +340,7 @@ TEST(PropLoop, RunWithoutAStageTransformIsVisualOnlyAndSaysSo) {
 TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
   RunStart run;
   ASSERT_TRUE(run.ready);
-  auto& [inst, pipeline, file, log] = run.parts;
+  auto& [inst, file, log] = run.parts;
   auto config = LoadPropDriveConfig(inst->def.data.prop_drive);
   ASSERT_TRUE(config);
   SimPropBus bus(config->sim, inst->sim.world.can_mass_kg, {});
@@ -356,18 +348,22 @@ TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
   // Upright under the table top, 5 cm below it.
   const Pose T_table_stage = StageTransform::Similarity(0.0, 1.0, {0.0, 0.0}).ToPose(-0.05);
   auto started =
-      StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, T_table_stage, *pipeline, *log,
+      StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, T_table_stage, *log,
                         [&] { return Result<std::unique_ptr<PropTransport>>(bus.Transport()); });
   ASSERT_TRUE(started) << started.error().message();
   ASSERT_NE(*started, nullptr);
   PropLoop& loop = **started;
+  auto pipeline = Pipeline::Create(inst->sim, {.drive = loop.reach()});
+  ASSERT_TRUE(pipeline) << pipeline.error().message();
+  const FrameInput input;
+  const FrameTiming timing;
   tr::TrackOutput out;
   out.prop.tracked = true;
   out.prop.T_table_can.p = {0.1, 0.04, 0.0};
   // Several reconnect intervals (500 ms) of frames.
   for (int i = 0; i < 60; ++i) {
     out.stamp_ns = SteadyNowNs();
-    loop.Command(out, SteadyNowNs());
+    loop.Command({input, out, &*pipeline, timing});
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
   const PropDriveStatus status = loop.drive().Status();

@@ -134,24 +134,30 @@ DetectionPlan Tracker::Plan() const {
   return plan;
 }
 
-const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,
-                              std::vector<TagDetection>& detections, std::int64_t* detect_ns) {
-  const DetectionPlan plan = tracker.Plan();
+bool DetectPlanned(TagDetector& detector, const Tracker& tracker, const DetectionPlan& plan,
+                   const GrayImage& image, std::vector<TagDetection>& detections,
+                   std::int64_t* detect_ns) {
   const auto start = std::chrono::steady_clock::now();
-  detections = plan.full_frame ? detector.Detect(frame.image)
-                               : detector.DetectInRegions(frame.image, plan.regions);
+  detections =
+      plan.full_frame ? detector.Detect(image) : detector.DetectInRegions(image, plan.regions);
   // The can not found where it was expected: look in the whole frame rather than lose it.
   bool full_frame = plan.full_frame;
   if (!full_frame && std::ranges::none_of(detections, [&](const TagDetection& d) {
         return tracker.def().can.Find(d.id) != nullptr;
       })) {
-    detections = detector.Detect(frame.image);
+    detections = detector.Detect(image);
     full_frame = true;
   }
   if (detect_ns)
     *detect_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                      std::chrono::steady_clock::now() - start)
                      .count();
+  return full_frame;
+}
+
+const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,
+                              std::vector<TagDetection>& detections) {
+  const bool full_frame = DetectPlanned(detector, tracker, tracker.Plan(), frame.image, detections);
   return tracker.Update(frame.stamp_ns, frame.index, detections, full_frame);
 }
 

@@ -16,29 +16,26 @@
 #include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/faults.hpp"
 #include "kobito/runtime/logger.hpp"
-#include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_drive_sim.hpp"
 #include "kobito/runtime/prop_loop.hpp"
-#include "kobito/tracking/tracker.hpp"
 
 namespace kobito::runtime {
 
 class DemoDrive {
  public:
   // The device from `prop_drive_file`'s [sim], mounted as the driver believes (no calibration
-  // error), the can at `T_table_can` (the demo world's start). Enables the pipeline's coupling.
+  // error), the can at `T_table_can` (the demo world's start); its PropLoop on the demo's clock.
   // With `faults`, the driver's link to the device is a FaultyPropTransport on the demo's clock.
   static Result<std::unique_ptr<DemoDrive>> Create(const std::filesystem::path& prop_drive_file,
                                                    const WorldDef& world, const Pose& T_table_can,
-                                                   Pipeline& pipeline, Logger& log,
-                                                   FaultInjector* faults = nullptr);
+                                                   Logger& log, FaultInjector* faults = nullptr);
 
   // Before the camera films the frame at `t_s` (non-decreasing): runs the device and the driver up
   // to it, then the demo world (DemoWorld::Update), and returns where the can is: the visitor's or
   // the pointer's pose while they have it, else where the magnet left it.
   const Pose& Film(DemoWorld& world, double t_s, std::span<const Pose> T_table_kobitos);
-  // After the frame's Pipeline::Step: the coupling's target to the driver.
-  void Command(const tracking::TrackOutput& out) { loop_->Command(out, now_ns_); }
+  // The frame loop's prop-drive sink.
+  PropLoop& loop() { return *loop_; }
 
   SimCan can() const { return bus_->can(); }  // the real can
   SimStage stage() const { return bus_->stage(); }

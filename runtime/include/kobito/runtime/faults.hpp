@@ -103,7 +103,7 @@ class FaultInjector {
   // A frame source withheld a frame (an outage: the gap it leaves is not the installation's).
   void Withheld() { withheld_ = true; }
 
-  // After each frame's Pipeline::Step (and the prop drive's command): injects this frame's NaN
+  // The frame loop's last sink, after the prop drive's (frame_loop.hpp): injects this frame's NaN
   // body and slow frame, and counts the recoveries the frame shows: frames again after an
   // outage, the camera's pose known again after garbage or occlusion, the prop drive connected
   // again, the NaN body reset by the world. Also counts frames more than 1 s apart (stream time,

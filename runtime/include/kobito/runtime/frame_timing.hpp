@@ -1,6 +1,6 @@
 // Where a frame's time goes (issue 5, "Timing"): the time of each stage of one frame, and the
-// latency from the frame coming in to its poses being ready and to its being drawn. The live loop
-// fills one FrameTiming per frame (LiveLoop::last_timing(), for the overlay) and gathers them in
+// latency from the frame coming in to its poses being ready and to its being drawn. The frame loop
+// fills one FrameTiming per frame (FrameLoop::last_timing(), for the overlay) and gathers them in
 // TimingStats, whose percentiles it logs; replay writes them to summary.json.
 #pragma once
 

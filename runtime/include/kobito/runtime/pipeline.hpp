@@ -6,7 +6,7 @@
 
 #include <cstdint>
 #include <optional>
-#include <ostream>
+#include <string>
 #include <string_view>
 
 #include "kobito/runtime/frame_timing.hpp"
@@ -14,31 +14,34 @@
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/runtime/sim_stats.hpp"
+#include "kobito/sim/prop_coupling.hpp"
 #include "kobito/sim/scenario.hpp"
 #include "kobito/tracking/tracker.hpp"
 
 namespace kobito::runtime {
 
+struct PipelineOptions {
+  std::string_view scenario = "demo";  // its Kobitos and its kinematic can: the installation's
+  // Couples the tracked can to a prop drive of this reach (docs/prop-coupling.md): every Step
+  // shows the world the frame's tracked can before its ticks, and world().drive(0) is the
+  // drive's target after them (prop_loop.hpp). Unset: what replay's golden expects.
+  std::optional<sim::DriveReach> drive = std::nullopt;
+};
+
 class Pipeline {
  public:
-  // The scenario's Kobitos and its kinematic can ("demo": the installation's). Keeps a reference
-  // to `data`.
-  static Result<Pipeline> Create(const SimData& data, std::string_view scenario = "demo");
-
-  // Couples the tracked can to a prop drive (docs/prop-coupling.md): from now on every Step shows
-  // the world the frame's tracked can before its ticks, and world().drive(0) is the drive's
-  // target after them (prop_loop.hpp). Without it the pipeline is what replay's golden expects.
-  void EnableDrive(const sim::DriveReach& reach);
+  // Keeps a reference to `data`.
+  static Result<Pipeline> Create(const SimData& data, const PipelineOptions& options = {});
 
   // Ticks the world from the last frame's time to this frame's stamp (tick_hz, counted from the
   // first frame's stamp), moving the can from its last target to the tracked pose over those
-  // ticks (with the drive enabled, the world observes the tracked can first); animates the Kobitos
-  // and appends each tick's state-log line to `state_log` if given (a line the state log refuses,
-  // a NaN in it, is left out and counted in refused()). A gap over kMaxCatchUpS since
+  // ticks (with the drive, the world observes the tracked can first); animates the Kobitos and
+  // appends each tick's state-log line to `state_log_lines` if given (a line the state log
+  // refuses, a NaN in it, is left out and counted in refused()). A gap over kMaxCatchUpS since
   // the last frame (a camera outage, a stamp gap in a track) is not caught up tick by tick: the
   // world ticks kMaxCatchUpS and jumps the rest, counted in jumps().
-  // With `timing`, adds the time spent to its kSim, kAnimation and (with a state log) kLog.
-  void Step(const tracking::TrackOutput& out, std::ostream* state_log,
+  // With `timing`, adds the time spent to its kSim, kAnimation and (with lines) kLog.
+  void Step(const tracking::TrackOutput& out, std::string* state_log_lines,
             FrameTiming* timing = nullptr);
 
   // Pushes Kobito `kobito` from the next tick on (a fault injected into its state, faults.hpp).
@@ -65,7 +68,7 @@ class Pipeline {
   double max_can_err_px() const { return max_can_err_px_; }
 
  private:
-  Pipeline(const SimData& data, sim::ScenarioRun run);
+  Pipeline(const SimData& data, sim::ScenarioRun run, bool drive);
   const SimData* data_;
   sim::ScenarioRun run_;
   KobitoPoses poses_;
@@ -76,7 +79,7 @@ class Pipeline {
   Jumps jumps_;
   Refused refused_;
   double max_can_err_px_ = 0.0;
-  bool drive_ = false;
+  bool drive_ = false;  // PipelineOptions::drive
 };
 
 // Logs the world's resets after numerical blow-ups (shared/DESIGN.md, "Errors") at most once a

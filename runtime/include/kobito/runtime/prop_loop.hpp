@@ -14,28 +14,35 @@
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/logger.hpp"
-#include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_drive.hpp"
-#include "kobito/tracking/tracker.hpp"
+#include "kobito/sim/prop_coupling.hpp"
 
 namespace kobito::runtime {
 
+struct FrameResult;
+
+// The frame loop's last installation sink (frame_loop.hpp).
 class PropLoop {
  public:
-  // Enables the coupling of the pipeline's tracked can (Pipeline::EnableDrive) and commands
-  // `drive` from it. Keeps a reference to `pipeline`.
-  PropLoop(Pipeline& pipeline, std::unique_ptr<PropDrive> drive, const Workspace& workspace);
+  // Commands `drive` within `workspace`; `now_ns` is the clock of the frames' stamps (the
+  // tracking's age is measured against it).
+  PropLoop(std::unique_ptr<PropDrive> drive, const Workspace& workspace,
+           std::function<StampNs()> now_ns);
 
-  // After Pipeline::Step of the frame `out` came from; `now_ns` on the clock of the frames'
-  // stamps (the tracking's age is measured against it).
-  void Command(const tracking::TrackOutput& out, StampNs now_ns);
+  // The pipeline's coupling for this drive (PipelineOptions::drive): the virtual can goes no
+  // farther than the stage can take the real one.
+  sim::DriveReach reach() const { return reach_; }
+
+  // After the frame's Pipeline::Step (a pipeline with reach()'s coupling).
+  void Command(const FrameResult& result);
 
   PropDrive& drive() { return *drive_; }
   const PropDrive& drive() const { return *drive_; }
 
  private:
-  Pipeline* pipeline_;
   std::unique_ptr<PropDrive> drive_;
+  sim::DriveReach reach_;
+  std::function<StampNs()> now_ns_;
 };
 
 // The driver's lines into the installation's log, "prop drive: ..." (from any thread).
@@ -50,7 +57,7 @@ using PropTransportOpener = std::function<Result<std::unique_ptr<PropTransport>>
 // prop_drive.toml or transform.
 Result<std::unique_ptr<PropLoop>> StartLivePropLoop(
     const std::filesystem::path& prop_drive_file, const WorldDef& world,
-    const std::optional<Pose>& T_table_stage, Pipeline& pipeline, Logger& log,
+    const std::optional<Pose>& T_table_stage, Logger& log,
     const PropTransportOpener& open_transport = OpenLibusbTransport);
 
 }  // namespace kobito::runtime

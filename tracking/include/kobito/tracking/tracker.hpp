@@ -74,12 +74,16 @@ class Tracker {
   std::vector<glm::dvec3> can_corners_;     // the cube's corners, can frame
 };
 
-// One live frame: detect where the tracker plans to (the regions or the full frame, and the full
-// frame when the regions hold none of the can's tags), then update.
-// `detections` receives what was detected, for recording; `detect_ns`, if given, the time the
-// detection took (steady_clock ns; the rest of the call is the tracker's).
+// Detects in `image` as `plan` says (the regions or the full frame), and in the full frame when
+// the regions hold none of the can's tags; returns whether the detections are a full-frame pass.
+// `detect_ns`, if given, receives the time the detection took (steady_clock ns).
+bool DetectPlanned(TagDetector& detector, const Tracker& tracker, const DetectionPlan& plan,
+                   const GrayImage& image, std::vector<TagDetection>& detections,
+                   std::int64_t* detect_ns = nullptr);
+
+// One live frame: DetectPlanned as the tracker plans, then update. `detections` receives what
+// was detected, for recording.
 const TrackOutput& TrackFrame(TagDetector& detector, Tracker& tracker, const Frame& frame,
-                              std::vector<TagDetection>& detections,
-                              std::int64_t* detect_ns = nullptr);
+                              std::vector<TagDetection>& detections);
 
 }  // namespace kobito::tracking

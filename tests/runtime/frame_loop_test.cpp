@@ -1,7 +1,7 @@
-// The installation's loop on a camera that stops delivering for a while: it says so once, naming
-// the camera, keeps going, says when frames are back, and every frame is tracked, simulated and
-// timed.
-#include "kobito/runtime/live_loop.hpp"
+// The installation's one frame loop on a camera that stops delivering for a while: it says so once,
+// naming the camera, keeps going, says when frames are back, and every frame is tracked, simulated
+// and timed.
+#include "kobito/runtime/frame_loop.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -42,7 +42,7 @@ class GappyCamera final : public tr::FrameSource {
   int before_, waits_, after_, delivered_ = 0;
 };
 
-TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
+TEST(FrameLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
   auto inst = LoadInstallation({});
   ASSERT_TRUE(inst) << inst.error().message();
   auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
@@ -61,14 +61,10 @@ TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
   std::ostringstream state_log;
   std::vector<std::int64_t> asked;
 
-  LiveLoop loop({.source_name = "/dev/video7", .lost_after_s = 0.02, .timing_every_s = 0},
-                {.source = &camera,
-                 .detector = &*detector,
-                 .tracker = &tracker,
-                 .pipeline = &*pipeline,
-                 .log = &*log,
-                 .state_log = &state_log,
-                 .before_frame = [&](std::int64_t frame) { asked.push_back(frame); }});
+  CameraDetections detections("/dev/video7", camera, *detector, false,
+                              [&](std::int64_t frame) { asked.push_back(frame); });
+  FrameLoop loop({.lost_after_s = 0.02, .timing_every_s = 0}, detections, tracker, &*pipeline, *log,
+                 {.state_log = &state_log});
   auto ran = loop.Run();
   ASSERT_TRUE(ran) << ran.error().message();
   EXPECT_EQ(ran->frames, 4);
@@ -102,7 +98,7 @@ TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
 // A state-log line that cannot be written (a NaN: here a tracked can pose that is not a number,
 // for two frames) is left out: the installation logs the first, naming the tick and the field,
 // counts them all at the end, and goes on writing the lines after it.
-TEST(LiveLoop, AStateLogLineWithANanIsLeftOutReportedOnceAndTheRunGoesOn) {
+TEST(FrameLoop, AStateLogLineWithANanIsLeftOutReportedOnceAndTheRunGoesOn) {
   auto inst = LoadInstallation({});
   ASSERT_TRUE(inst) << inst.error().message();
   auto pipeline = Pipeline::Create(inst->sim);
@@ -110,7 +106,7 @@ TEST(LiveLoop, AStateLogLineWithANanIsLeftOutReportedOnceAndTheRunGoesOn) {
   const auto log_file = test_support::FreshDir("nan_log") / "kobito.log";
   auto log = Logger::Open({.file = log_file, .max_file_bytes = 1'000'000}, false);
   ASSERT_TRUE(log);
-  std::ostringstream state_log;
+  std::string state_log;
   ResetReporter reporter;
   tr::TrackOutput out;
   out.prop.ever_seen = out.prop.tracked = true;
@@ -126,7 +122,7 @@ TEST(LiveLoop, AStateLogLineWithANanIsLeftOutReportedOnceAndTheRunGoesOn) {
 
   const std::int64_t refused = pipeline->refused().count;
   EXPECT_GT(refused, 0);
-  const std::string lines = state_log.str();
+  const std::string& lines = state_log;
   EXPECT_EQ(std::ranges::count(lines, '\n') + refused, pipeline->world().tick());
   EXPECT_EQ(lines.find("nan"), std::string::npos);
   std::ifstream in(log_file);
