@@ -9,6 +9,7 @@ kobito_module(config SOURCES
   src/json_writer.cpp
   src/regular_file.cpp
   src/durable_file.cpp
+  src/record_file.cpp
   src/data_dir.cpp
   src/installation_def.cpp
   src/world_def.cpp

@@ -75,9 +75,13 @@ int RunDemo(const DemoArgs& args) {
   // With --faults, the camera's frames and the prop drive's bytes go through the injector.
   std::optional<FaultInjector> faults;
   std::optional<FaultyFrameSource> faulty_source;
+  std::optional<FaultyDisk> faulty_disk;  // and the log's, the tag track's, the state log's writes
+  std::optional<ScopedDiskSeam> disk_seam;
   if (plan) {
     faults.emplace(std::move(*plan), *log);
     faulty_source.emplace(**source, *faults, !args.headless);
+    faulty_disk.emplace(*faults);
+    disk_seam.emplace(*faulty_disk);
   }
   auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return fail(kExitBadInput, detector.error().message());
@@ -129,7 +133,7 @@ int RunDemo(const DemoArgs& args) {
        .window = window ? &*window : nullptr,
        .window_shown = window && !args.headless,
        .recorder = recorder ? &*recorder : nullptr,
-       .state_log = state_log ? &state_log->stream() : nullptr,
+       .state_log = state_log ? &*state_log : nullptr,
        .before_frame =
            [&](std::int64_t) {
              // A visitor at the window drags the can with the mouse (button held).
@@ -148,7 +152,7 @@ int RunDemo(const DemoArgs& args) {
              if (drive) drive->Command(out);
              if (!faults) return;
              const PropDriveStatus status = drive ? drive->drive().Status() : PropDriveStatus{};
-             faults->AfterFrame(out, *pipeline, drive ? &status : nullptr);
+             faults->AfterFrame(out, *pipeline, drive ? &status : nullptr, &*faulty_disk);
            }});
   auto ran = loop.Run();
   if (auto finished = outputs->Finish(); !finished)
@@ -184,6 +188,10 @@ int RunDemo(const DemoArgs& args) {
   if (world.resets().kobitos + world.resets().cans > 0)
     fmt::print("  resets after numerical blow-ups: {} Kobitos, {} cans\n", world.resets().kobitos,
                world.resets().cans);
+  if (const std::string lost = outputs->DiskLoss(*log); !lost.empty()) {
+    log->Warn("not written, the disk was full: {}", lost);
+    fmt::print("  not written, the disk was full: {}\n", lost);
+  }
   if (faults) {
     const std::string summary = faults->Summary();
     log->Info("faults injected/recovered: {}", summary);

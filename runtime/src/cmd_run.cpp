@@ -123,7 +123,7 @@ int RunRun(const RunArgs& args) {
                  .window = window ? &*window : nullptr,
                  .window_shown = window.has_value(),
                  .recorder = recorder ? &*recorder : nullptr,
-                 .state_log = state_log ? &state_log->stream() : nullptr,
+                 .state_log = state_log ? &*state_log : nullptr,
                  .after_step = [&](const tr::TrackOutput& out) {
                    if (prop) prop->Command(out, SteadyNowNs());
                  }});
@@ -140,6 +140,8 @@ int RunRun(const RunArgs& args) {
       "run: {} frames in {:.1f} s, {:.1f} s simulated{}", ran->frames, ran->wall_s,
       pipeline->world().time_s(),
       ran->end == LoopEnd::kInterrupted ? fmt::format("; stopped by {}", StopSignalName()) : "");
+  if (const std::string lost = outputs->DiskLoss(*log); !lost.empty())
+    log->Warn("not written, the disk was full: {}", lost);
   // A signal is how a run is meant to end (a systemd stop, Ctrl-C): exit 0, its outputs finished.
   return kExitOk;
 }

@@ -83,7 +83,8 @@ int RunSim(const SimArgs& args) {
   SimStats stats;
   KobitoPoses poses(data->animation);
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t i = 0; i < ticks && !StopRequested(); ++i) {
+  // A write that failed (a full disk) ends the run: the commit says why.
+  for (std::int64_t i = 0; i < ticks && !StopRequested() && log; ++i) {
     run->Tick();
     poses.Update(run->world());
     stats.Observe(run->world());

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <linux/videodev2.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -38,6 +39,7 @@ const std::vector<KindSpec>& Kinds() {
       {FaultKind::kDriveDelay, "drive-delay", {"every", "for", "ms"}, {"every", "for", "ms"}},
       {FaultKind::kNanBody, "nan-body", {"every"}, {"every"}},
       {FaultKind::kSlowFrame, "slow-frame", {"every", "ms"}, {"every", "ms"}},
+      {FaultKind::kDiskFull, "disk-full", {"at", "every", "for"}, {"for"}},
   };
   return kinds;
 }
@@ -45,7 +47,7 @@ const std::vector<KindSpec>& Kinds() {
 bool Periodic(FaultKind k) {
   return k == FaultKind::kCameraUnplug || k == FaultKind::kStall || k == FaultKind::kOcclude ||
          k == FaultKind::kDriveUnplug || k == FaultKind::kDriveDelay || k == FaultKind::kNanBody ||
-         k == FaultKind::kSlowFrame;
+         k == FaultKind::kSlowFrame || k == FaultKind::kDiskFull;
 }
 
 std::string_view Trim(std::string_view s) {
@@ -147,13 +149,20 @@ Result<FaultPlan> ParseFaultSpec(std::string_view spec, std::uint64_t seed) {
       if (!(*s > 0) || *s > most)
         return Fail(where,
                     fmt::format("{}: {} must be more than 0 and at most {} s", key, value, most));
-      (key == "every" ? item.every_ns : key == "for" ? item.for_ns : item.ms_ns) = Ns(*s);
+      (key == "every" ? item.every_ns
+       : key == "at"  ? item.at_ns
+       : key == "for" ? item.for_ns
+                      : item.ms_ns) = Ns(*s);
     }
     for (std::string_view need : kind->required)
       if (std::ranges::find(seen, need) == seen.end())
         return Fail(where, fmt::format("{}: missing ({} needs {})", need, name,
                                        fmt::join(kind->required, ", ")));
-    if (item.for_ns >= item.every_ns && item.for_ns > 0)
+    if (item.kind == FaultKind::kDiskFull && item.at_ns > 0 && item.every_ns > 0)
+      return Fail(where, "every: not with at (one window at a time, or one every period)");
+    if (item.kind == FaultKind::kDiskFull && item.at_ns <= 0 && item.every_ns <= 0)
+      return Fail(where, "at: missing (disk-full needs at or every, and for)");
+    if (item.every_ns > 0 && item.for_ns >= item.every_ns)
       return Fail(where, "for: must be shorter than every (the fault would never end)");
     plan.items.push_back(item);
   }
@@ -197,9 +206,10 @@ bool FaultInjector::Active(FaultKind kind, StampNs t_ns) {
   bool active = false;
   for (size_t i = 0; i < plan_.items.size(); ++i) {
     const FaultItem& item = plan_.items[i];
-    if (item.kind != kind || item.every_ns <= 0) continue;
-    const std::int64_t k = t_ns / item.every_ns;
-    const StampNs start = k * item.every_ns;
+    if (item.kind != kind || (item.every_ns <= 0 && item.at_ns <= 0)) continue;
+    // A window at `at` is the item's first and only one.
+    const std::int64_t k = item.at_ns > 0 ? (t_ns >= item.at_ns ? 1 : 0) : t_ns / item.every_ns;
+    const StampNs start = item.at_ns > 0 ? item.at_ns : k * item.every_ns;
     const bool open = k >= 1 && t_ns - start < std::max<StampNs>(item.for_ns, 1);
     if (k > window_[i] && (open || item.for_ns == 0)) {
       window_[i] = k;
@@ -243,8 +253,10 @@ StampNs FaultInjector::DelayNs(StampNs t_ns) {
   return delay;
 }
 
+void FaultInjector::AtFrame(StampNs t_ns) { disk_full_ = Active(FaultKind::kDiskFull, t_ns); }
+
 void FaultInjector::AfterFrame(const tr::TrackOutput& out, Pipeline& pipeline,
-                               const PropDriveStatus* drive) {
+                               const PropDriveStatus* drive, const FaultyDisk* disk) {
   const StampNs t = out.stamp_ns;
   const StampNs wall = SteadyNowNs();
   if (last_stamp_ns_ && t - *last_stamp_ns_ > Ns(1) && !withheld_) {
@@ -285,6 +297,11 @@ void FaultInjector::AfterFrame(const tr::TrackOutput& out, Pipeline& pipeline,
       world.resets().kobitos > pending(FaultKind::kNanBody).before)
     Recover(FaultKind::kNanBody, t, "the world reset the Kobito");
   if (after(FaultKind::kSlowFrame)) Recover(FaultKind::kSlowFrame, t, "the next frame");
+  if (Pending& full = pending(FaultKind::kDiskFull); disk && full.count > 0) {
+    if (full.before < 0) full.before = disk->written();
+    if (past(FaultKind::kDiskFull) && disk->written() > full.before)
+      Recover(FaultKind::kDiskFull, t, "written to the disk again");
+  }
 
   if (Active(FaultKind::kNanBody, t) && world.kobito_count() > 0) {
     const int k = std::uniform_int_distribution<int>(0, world.kobito_count() - 1)(rng_);
@@ -326,6 +343,7 @@ Result<tr::SourceStatus> FaultyFrameSource::Next(tr::Frame& out) {
   if (!status || *status != tr::SourceStatus::kFrame) return status;
   const StampNs t = out.stamp_ns;
   if (!origin_ns_) origin_ns_ = SteadyNowNs() - t;
+  faults_->AtFrame(t);  // the disk, full or not, for this frame's writes
   // Both asked, so each window is counted when it opens.
   const bool unplugged = faults_->Active(FaultKind::kCameraUnplug, t);
   const bool stalled = faults_->Active(FaultKind::kStall, t);
@@ -351,6 +369,16 @@ Result<tr::SourceStatus> FaultyFrameSource::Next(tr::Frame& out) {
                   std::min(r.width, image.width - r.x), std::uint8_t(128));
   }
   return tr::SourceStatus::kFrame;
+}
+
+ssize_t FaultyDisk::Write(int fd, std::span<const std::byte> bytes, off_t at) {
+  if (faults_->disk_full()) {
+    errno = ENOSPC;
+    return -1;
+  }
+  const ssize_t n = ::pwrite(fd, bytes.data(), bytes.size(), at);
+  if (n > 0) ++written_;
+  return n;
 }
 
 FaultyV4l2Device::FaultyV4l2Device(std::unique_ptr<tr::V4l2Device> inner, FaultInjector& faults)

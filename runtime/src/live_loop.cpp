@@ -1,5 +1,7 @@
 #include "kobito/runtime/live_loop.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <thread>
 
@@ -13,6 +15,20 @@ namespace {
 namespace tr = kobito::tracking;
 
 double Seconds(StampNs ns) { return double(ns) * 1e-9; }
+
+// A loop output's full disk, said once when its outage starts and once when it ends;
+// `lost_from` keeps the outage's first frame.
+void ReportDisk(Appended appended, const RecordFile& records, const std::filesystem::path& file,
+                std::int64_t frame, std::int64_t& lost_from, Logger& log) {
+  if (appended == Appended::kFull) {
+    lost_from = frame;
+    log.Error("disk full: {}: records from frame {} are not written; retrying", file.string(),
+              frame);
+  } else if (appended == Appended::kResumed) {
+    log.Info("disk space again: {}: written again from frame {} on; {} frames were lost ({} to {})",
+             file.string(), frame, records.dropped(), lost_from, frame - 1);
+  }
+}
 
 }  // namespace
 
@@ -32,8 +48,29 @@ Result<LoopOutputs> OpenLoopOutputs(const std::string& record_file,
     if (!header) return std::unexpected(header.error());
     outputs.state_log.emplace(std::move(*created));
     outputs.state_log->stream() << *header << '\n';
+    // On the disk before the run starts: a disk already full is refused here.
+    if (auto flushed = outputs.state_log->Flush(); !flushed)
+      return std::unexpected(flushed.error());
   }
   return outputs;
+}
+
+std::string LoopOutputs::DiskLoss(const Logger& log) const {
+  std::string text;
+  auto add = [&text](std::int64_t lost, std::string_view what, const std::filesystem::path& file,
+                     bool full) {
+    if (lost > 0)
+      text += fmt::format("{}{} {} of {}{}", text.empty() ? "" : ", ", lost, what,
+                          file.filename().string(), full ? " (still full at the end)" : "");
+  };
+  if (recorder)
+    add(recorder->records().dropped_total(), "frames", recorder->path(),
+        recorder->records().full());
+  if (state_log)
+    add(state_log->records().dropped_total(), "frames", state_log->target(),
+        state_log->records().full());
+  add(log.lost_lines(), "lines", log.file(), false);
+  return text;
 }
 
 Result<void> LoopOutputs::Finish() {
@@ -151,18 +188,29 @@ Result<LiveLoopResult> LiveLoop::Run() {
     timing_[Stage::kTrack] = tracked_ns - now - detect_ns;
     repeated_.Observe(found, frame.index, log);
     if (parts_.recorder) {
-      auto appended = parts_.recorder->Append({.frame = frame.index,
-                                               .stamp_ns = frame.stamp_ns,
-                                               .width_px = frame.image.width,
-                                               .height_px = frame.image.height,
-                                               .full_frame = out.full_frame,
-                                               .detections = found});
+      auto appended = parts_.recorder->AppendOrDrop({.frame = frame.index,
+                                                     .stamp_ns = frame.stamp_ns,
+                                                     .width_px = frame.image.width,
+                                                     .height_px = frame.image.height,
+                                                     .full_frame = out.full_frame,
+                                                     .detections = found});
       if (!appended) return std::unexpected(appended.error());
+      ReportDisk(*appended, parts_.recorder->records(), parts_.recorder->path(), frame.index,
+                 track_lost_from_, log);
       timing_.Add(Stage::kLog, SteadyNowNs() - tracked_ns);
     }
 
-    // Simulation and animation up to the frame's stamp.
-    parts_.pipeline->Step(out, parts_.state_log, &timing_);
+    // Simulation and animation up to the frame's stamp; its ticks' lines are one record.
+    parts_.pipeline->Step(out, parts_.state_log ? &ticks_ : nullptr, &timing_);
+    if (parts_.state_log && !ticks_.view().empty()) {
+      const StampNs logging_ns = SteadyNowNs();
+      auto appended = parts_.state_log->Append(ticks_.view(), frame.stamp_ns);
+      ticks_.str({});
+      if (!appended) return std::unexpected(appended.error());
+      ReportDisk(*appended, parts_.state_log->records(), parts_.state_log->target(), frame.index,
+                 state_lost_from_, log);
+      timing_.Add(Stage::kLog, SteadyNowNs() - logging_ns);
+    }
     if (parts_.after_step) parts_.after_step(out);
     const StampNs poses_ns = SteadyNowNs();
     timing_[Stage::kPosesReady] = poses_ns - in_ns;

@@ -10,6 +10,9 @@
 #include <ctime>
 #include <mutex>
 
+#include "kobito/config/record_file.hpp"
+#include "kobito/runtime/frame_timing.hpp"
+
 namespace kobito::runtime {
 namespace {
 
@@ -31,7 +34,8 @@ struct Logger::Impl {
   std::int64_t max_bytes = 0;
   int keep = 0;
   int fd = -1;
-  std::int64_t size = 0;  // bytes in the current file
+  RecordFile records;     // the current file's end
+  std::int64_t lost = 0;  // lines not written to the file because the disk was full
   std::mutex mutex;
 
   // Opens (appending to) the log file; false with errno set on failure.
@@ -39,7 +43,7 @@ struct Logger::Impl {
     fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd < 0) return false;
     struct stat st {};
-    size = ::fstat(fd, &st) == 0 ? std::int64_t(st.st_size) : 0;
+    records = RecordFile(fd, ::fstat(fd, &st) == 0 ? std::int64_t(st.st_size) : 0);
     return true;
   }
 
@@ -59,13 +63,13 @@ struct Logger::Impl {
       for (int i = keep - 1; i >= 1; --i) std::filesystem::rename(Numbered(i), Numbered(i + 1), ec);
       std::filesystem::rename(file, Numbered(1), ec);
     }
-    if (!OpenFile()) Lose(errno);
+    if (!OpenFile()) Lose(std::strerror(errno));
   }
 
   // The file failed: said once on the console, which goes on alone.
-  void Lose(int err) {
+  void Lose(std::string_view reason) {
     const std::string line = fmt::format("kobito: log file {}: {}; logging to the console only\n",
-                                         file.string(), std::strerror(err));
+                                         file.string(), reason);
     WriteAll(STDERR_FILENO, line);
   }
 };
@@ -120,18 +124,41 @@ void Logger::Write(LogLevel level, std::string_view text) {
   std::lock_guard lock(impl_->mutex);
   if (impl_->console) WriteAll(STDERR_FILENO, bytes);
   if (impl_->fd < 0) return;
-  if (impl_->size > 0 && impl_->size + std::int64_t(n) > impl_->max_bytes) {
+  const std::int64_t size = impl_->records.size();
+  if (size > 0 && size + std::int64_t(n) > impl_->max_bytes) {
     impl_->Rotate();
     if (impl_->fd < 0) return;
   }
-  if (!WriteAll(impl_->fd, bytes)) {
-    const int err = errno;
+  // A full disk: the line is dropped (the console has it), said once; the file is tried again a
+  // second later, and when a line goes in again, the file says how many it lacks.
+  const std::string& name = impl_->file.native();
+  auto appended = impl_->records.Append(bytes, SteadyNowNs(), name);
+  if (!appended) {
     ::close(impl_->fd);
     impl_->fd = -1;
-    impl_->Lose(err);
+    impl_->Lose(appended.error().what);
     return;
   }
-  impl_->size += std::int64_t(n);
+  if (*appended == Appended::kFull)
+    WriteAll(STDERR_FILENO,
+             fmt::format("kobito: disk full: {}: log lines from {} are not written to it (the "
+                         "console has them); retrying\n",
+                         name, std::string_view(line.data(), 23)));
+  if (*appended == Appended::kFull || *appended == Appended::kDropped) ++impl_->lost;
+  if (*appended == Appended::kResumed) {
+    const std::string notice = fmt::format(
+        "{} warn  disk space again: {}: {} log lines were not written to it while the disk was "
+        "full\n",
+        std::string_view(line.data(), 23), name, impl_->records.dropped());
+    if (impl_->console) WriteAll(STDERR_FILENO, notice);
+    (void)impl_->records.Append(notice, SteadyNowNs(), name);
+  }
+}
+
+std::int64_t Logger::lost_lines() const {
+  if (!impl_) return 0;
+  std::lock_guard lock(impl_->mutex);
+  return impl_->lost;
 }
 
 }  // namespace kobito::runtime

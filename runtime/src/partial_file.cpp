@@ -1,12 +1,49 @@
 #include "kobito/runtime/partial_file.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <array>
+#include <optional>
+#include <streambuf>
 #include <utility>
 
 #include "kobito/config/durable_file.hpp"
 
 namespace kobito::runtime {
+
+// The stream's buffer: its bytes go to the file's end through the record file when it fills,
+// and before a record or the commit. The first write that fails is kept for the commit.
+struct PartialFile::Impl final : std::streambuf {
+  explicit Impl(int fd_) : fd(fd_), file(fd_, 0), out(this) {
+    setp(buffer.data(), buffer.data() + buffer.size());
+  }
+  ~Impl() override { ::close(fd); }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  bool Flush() {
+    const std::string_view pending(pbase(), size_t(pptr() - pbase()));
+    setp(buffer.data(), buffer.data() + buffer.size());
+    if (!failed && !pending.empty())
+      if (auto written = file.Write(pending, name); !written) failed = written.error();
+    return !failed;
+  }
+  int_type overflow(int_type c) override {
+    if (!Flush()) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) sputc(traits_type::to_char_type(c));
+    return traits_type::not_eof(c);
+  }
+  int sync() override { return Flush() ? 0 : -1; }
+
+  int fd;
+  RecordFile file;
+  std::string name;  // the .partial, in errors
+  std::optional<Error> failed;
+  std::array<char, 1 << 16> buffer{};
+  std::ostream out;
+};
 
 PartialFile::PartialFile(std::filesystem::path target, std::string what)
     : target_(std::move(target)), partial_(target_.string() + ".partial"), what_(std::move(what)) {}
@@ -14,33 +51,46 @@ PartialFile::PartialFile(std::filesystem::path target, std::string what)
 Result<PartialFile> PartialFile::Create(const std::filesystem::path& target,
                                         std::string_view what) {
   PartialFile f(target, std::string(what));
-  f.out_.open(f.partial_, std::ios::binary | std::ios::trunc);
-  if (!f.out_) return Fail(target.string(), fmt::format("cannot write {}", what));
-  f.open_ = true;
+  const int fd = ::open(f.partial_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Fail(target.string(), fmt::format("cannot write {}", what));
+  f.impl_ = std::make_unique<Impl>(fd);
+  f.impl_->name = f.partial_.string();
   return f;
 }
 
 PartialFile::~PartialFile() {
-  if (!open_) return;
-  out_.close();
+  if (!impl_) return;
+  impl_.reset();
   std::error_code ec;
   std::filesystem::remove(partial_, ec);
 }
 
-PartialFile::PartialFile(PartialFile&& o) noexcept
-    : target_(std::move(o.target_)),
-      partial_(std::move(o.partial_)),
-      what_(std::move(o.what_)),
-      out_(std::move(o.out_)),
-      open_(std::exchange(o.open_, false)) {}
+PartialFile::PartialFile(PartialFile&& o) noexcept = default;
+
+std::ostream& PartialFile::stream() { return impl_->out; }
+
+const RecordFile& PartialFile::records() const { return impl_ ? impl_->file : committed_; }
+
+Result<void> PartialFile::Flush() {
+  if (!impl_->Flush())
+    return Fail(partial_.string(), fmt::format("cannot write {}: {}", what_, impl_->failed->what));
+  return {};
+}
+
+Result<Appended> PartialFile::Append(std::string_view record, StampNs now_ns) {
+  if (auto flushed = Flush(); !flushed) return std::unexpected(flushed.error());
+  return impl_->file.Append(record, now_ns, impl_->name);
+}
 
 Result<void> PartialFile::Commit() {
-  open_ = false;
-  out_.close();
+  const bool flushed = impl_->Flush();
+  const std::optional<Error> failed = impl_->failed;
+  committed_ = impl_->file;
+  impl_.reset();
   std::error_code ec;
-  if (!out_) {
+  if (!flushed) {
     std::filesystem::remove(partial_, ec);
-    return Fail(partial_.string(), fmt::format("writing {} failed", what_));
+    return Fail(partial_.string(), fmt::format("writing {} failed: {}", what_, failed->what));
   }
   if (auto placed = ReplaceDurably(partial_, target_); !placed) {
     std::filesystem::remove(partial_, ec);

@@ -41,6 +41,32 @@ TEST(FaultSpec, ReadsPeriodicAndRandomItemsInStreamTime) {
   EXPECT_EQ(plan->items[3].ms_ns, 100'000'000);
 }
 
+TEST(FaultSpec, AFullDiskIsOneWindowAtATimeOrOneEveryPeriod) {
+  auto plan = ParseFaultSpec("disk-full:at=30s,for=10s;disk-full:every=1h,for=1min", 1);
+  ASSERT_TRUE(plan) << plan.error().message();
+  ASSERT_EQ(plan->items.size(), 2u);
+  EXPECT_EQ(plan->items[0].kind, FaultKind::kDiskFull);
+  EXPECT_EQ(plan->items[0].at_ns, 30'000'000'000);
+  EXPECT_EQ(plan->items[0].every_ns, 0);
+  EXPECT_EQ(plan->items[0].for_ns, 10'000'000'000);
+  EXPECT_EQ(plan->items[1].every_ns, 3'600'000'000'000);
+  auto error = [](std::string_view spec) {
+    auto parsed = ParseFaultSpec(spec, 1);
+    return parsed ? std::string("accepted") : parsed.error().message();
+  };
+  EXPECT_EQ(error("disk-full:for=10s"),
+            "--faults: item 1 \"disk-full:for=10s\": at: missing (disk-full needs at or every, and "
+            "for)");
+  EXPECT_EQ(error("disk-full:at=5s,every=1min,for=10s"),
+            "--faults: item 1 \"disk-full:at=5s,every=1min,for=10s\": every: not with at (one "
+            "window at a time, or one every period)");
+  EXPECT_EQ(error("disk-full:at=5s"),
+            "--faults: item 1 \"disk-full:at=5s\": for: missing (disk-full needs for)");
+  EXPECT_EQ(error("stall:at=5s,for=1s"),
+            "--faults: item 1 \"stall:at=5s,for=1s\": at: not a field of stall (it takes every, "
+            "for)");
+}
+
 TEST(FaultSpec, ErrorsNameTheItemAndTheField) {
   auto error = [](std::string_view spec) {
     auto plan = ParseFaultSpec(spec, 1);

@@ -55,10 +55,12 @@ TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
   tr::Tracker tracker(inst->tracking);
   auto pipeline = Pipeline::Create(inst->sim);
   ASSERT_TRUE(pipeline);
-  const auto log_file = test_support::FreshDir("log") / "kobito.log";
+  const auto dir = test_support::FreshDir("log");
+  const auto log_file = dir / "kobito.log";
   auto log = Logger::Open({.file = log_file, .max_file_bytes = 1'000'000}, false);
   ASSERT_TRUE(log);
-  std::ostringstream state_log;
+  auto state_log = PartialFile::Create(dir / "state.jsonl", "the state log");
+  ASSERT_TRUE(state_log);
   std::vector<std::int64_t> asked;
 
   LiveLoop loop({.source_name = "/dev/video7", .lost_after_s = 0.02, .timing_every_s = 0},
@@ -67,7 +69,7 @@ TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
                  .tracker = &tracker,
                  .pipeline = &*pipeline,
                  .log = &*log,
-                 .state_log = &state_log,
+                 .state_log = &*state_log,
                  .before_frame = [&](std::int64_t frame) { asked.push_back(frame); }});
   auto ran = loop.Run();
   ASSERT_TRUE(ran) << ran.error().message();
@@ -95,7 +97,10 @@ TEST(LiveLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
   EXPECT_EQ(loop.timing().count(Stage::kDraw), 0);
   EXPECT_EQ(loop.last_timing().frame, 3);
   // Ticks at 60 Hz up to the last frame's stamp, 3/30 s.
-  const std::string lines = state_log.str();
+  ASSERT_TRUE(state_log->Commit());
+  std::ifstream state(dir / "state.jsonl");
+  const std::string lines((std::istreambuf_iterator<char>(state)),
+                          std::istreambuf_iterator<char>());
   EXPECT_EQ(std::ranges::count(lines, '\n'), 7);
 }
 

@@ -1,14 +1,20 @@
 // The log: timestamped lines with their level; a file that would pass its size limit is rotated,
-// and only keep_files old ones stay.
+// and only keep_files old ones stay; a full disk keeps lines out of the file, not the console, and
+// the file goes on when there is room again.
 #include "kobito/runtime/logger.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <fstream>
 #include <regex>
+#include <thread>
 #include <vector>
 
+#include "kobito/config/record_file.hpp"
 #include "temp_dir.hpp"
 
 namespace kobito::runtime {
@@ -81,6 +87,50 @@ TEST(Logger, AnUnwritableFolderIsNamed) {
   ASSERT_FALSE(log);
   EXPECT_NE(log.error().message().find(blocker.string()), std::string::npos)
       << log.error().message();
+}
+
+// The disk, full while `full` is set.
+class SwitchedDisk final : public DiskSeam {
+ public:
+  ssize_t Write(int fd, std::span<const std::byte> bytes, off_t at) override {
+    if (full) {
+      errno = ENOSPC;
+      return -1;
+    }
+    return ::pwrite(fd, bytes.data(), bytes.size(), at);
+  }
+  bool full = false;
+};
+
+TEST(Logger, AFullDiskKeepsLinesOutOfTheFileSaysSoOnceAndTheFileGoesOnWithTheCount) {
+  const auto file = FreshDir("log") / "kobito.log";
+  SwitchedDisk disk;
+  const ScopedDiskSeam seam(disk);
+  auto log = Logger::Open({.file = file, .max_file_bytes = 1'000'000}, /*console=*/false);
+  ASSERT_TRUE(log) << log.error().message();
+  log->Info("one");
+  disk.full = true;
+  ::testing::internal::CaptureStderr();
+  log->Info("two");
+  log->Warn("three");
+  disk.full = false;
+  log->Info("four");  // not tried again yet: a second after the failure
+  const std::string said = ::testing::internal::GetCapturedStderr();
+  const std::string full = "kobito: disk full: " + file.string() + ": log lines from ";
+  ASSERT_NE(said.find(full), std::string::npos) << said;
+  EXPECT_EQ(said.find(full, said.find(full) + 1), std::string::npos) << "once:\n" << said;
+  EXPECT_NE(said.find("are not written to it (the console has them); retrying"), std::string::npos)
+      << said;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  log->Info("five");
+  const auto lines = Lines(file);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_TRUE(lines[0].ends_with("info  one")) << lines[0];
+  EXPECT_TRUE(lines[1].ends_with("info  five")) << lines[1];
+  EXPECT_TRUE(lines[2].ends_with("warn  disk space again: " + file.string() +
+                                 ": 3 log lines were not written to it while the disk was full"))
+      << lines[2];
+  EXPECT_EQ(log->lost_lines(), 3);
 }
 
 TEST(Throttle, LetsOneReportThroughPerPeriod) {

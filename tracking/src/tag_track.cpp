@@ -99,19 +99,12 @@ struct In {
   }
 };
 
-// One record: length, CRC, payload, written whole (write(2) until done).
-bool WriteRecord(int fd, std::vector<std::uint8_t>& buffer, size_t payload_at) {
+// Fills in the record's length and CRC in front of its payload (at `payload_at`).
+void SealRecord(std::vector<std::uint8_t>& buffer, size_t payload_at) {
   const auto len = std::uint32_t(buffer.size() - payload_at);
   const std::uint32_t crc = Crc32(std::span(buffer).subspan(payload_at));
   std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes, &len, 4);
   std::memcpy(buffer.data() + payload_at - kRecordHeaderBytes + 4, &crc, 4);
-  for (size_t done = 0; done < buffer.size();) {
-    const ssize_t n = ::write(fd, buffer.data() + done, buffer.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    done += size_t(n);
-  }
-  return true;
 }
 
 std::int64_t SteadyNs() {
@@ -327,6 +320,7 @@ TagTrackWriter::TagTrackWriter(int fd, std::filesystem::path path, std::filesyst
       temporary_(std::move(temporary)),
       named_(named),
       replace_(replace),
+      file_(fd, 0),
       synced_ns_(SteadyNs()) {}
 TagTrackWriter::~TagTrackWriter() { (void)Close(); }
 TagTrackWriter::TagTrackWriter(TagTrackWriter&& o) noexcept
@@ -335,6 +329,7 @@ TagTrackWriter::TagTrackWriter(TagTrackWriter&& o) noexcept
       temporary_(std::move(o.temporary_)),
       named_(o.named_),
       replace_(o.replace_),
+      file_(o.file_),
       frames_(o.frames_),
       synced_ns_(o.synced_ns_),
       buffer_(std::move(o.buffer_)) {}
@@ -346,6 +341,7 @@ TagTrackWriter& TagTrackWriter::operator=(TagTrackWriter&& o) noexcept {
     temporary_ = std::move(o.temporary_);
     named_ = o.named_;
     replace_ = o.replace_;
+    file_ = o.file_;
     frames_ = o.frames_;
     synced_ns_ = o.synced_ns_;
     buffer_ = std::move(o.buffer_);
@@ -401,8 +397,9 @@ Result<TagTrackWriter> TagTrackWriter::Create(const std::filesystem::path& path,
   w.buffer_.resize(w.buffer_.size() + kRecordHeaderBytes);
   const size_t at = w.buffer_.size();
   EncodeHeader(header, w.buffer_);
-  if (!WriteRecord(fd, w.buffer_, at))
-    return Fail(path.string(), fmt::format("cannot write the header: {}", std::strerror(errno)));
+  SealRecord(w.buffer_, at);
+  if (auto written = w.file_.Write(std::as_bytes(std::span(w.buffer_)), path.string()); !written)
+    return Fail(path.string(), fmt::format("cannot write the header: {}", written.error().what));
   return w;
 }
 
@@ -437,20 +434,37 @@ Result<void> TagTrackWriter::Name() {
 }
 
 Result<void> TagTrackWriter::Append(const TagTrackFrame& frame) {
+  if (auto put = Put(frame, false); !put) return std::unexpected(put.error());
+  return {};
+}
+
+Result<Appended> TagTrackWriter::AppendOrDrop(const TagTrackFrame& frame) {
+  return Put(frame, true);
+}
+
+Result<Appended> TagTrackWriter::Put(const TagTrackFrame& frame, bool drop_on_full) {
   buffer_.assign(kRecordHeaderBytes, 0);
   EncodeFrame(frame, buffer_);
-  if (!WriteRecord(fd_, buffer_, kRecordHeaderBytes))
+  SealRecord(buffer_, kRecordHeaderBytes);
+  const auto record = std::as_bytes(std::span(buffer_));
+  Result<Appended> appended = Appended::kWritten;
+  if (drop_on_full)
+    appended = file_.Append(record, frame.stamp_ns, path_.string());
+  else if (auto written = file_.Write(record, path_.string()); !written)
+    appended = std::unexpected(written.error());
+  if (!appended)
     return Fail(path_.string(),
-                fmt::format("cannot write frame {}: {}", frame.frame, std::strerror(errno)));
+                fmt::format("cannot write frame {}: {}", frame.frame, appended.error().what));
+  if (*appended == Appended::kFull || *appended == Appended::kDropped) return appended;
   const std::int64_t now = SteadyNs();
   if (frames_++ == 0) {
-    if (auto named = Name(); !named) return named;
+    if (auto named = Name(); !named) return std::unexpected(named.error());
     synced_ns_ = now;
   } else if (double(now - synced_ns_) * 1e-9 >= kTagTrackSyncEveryS) {
-    if (auto synced = SyncFile(fd_, path_); !synced) return synced;
+    if (auto synced = SyncFile(fd_, path_); !synced) return std::unexpected(synced.error());
     synced_ns_ = now;
   }
-  return {};
+  return appended;
 }
 
 Result<void> TagTrackWriter::Close() {

@@ -7,13 +7,16 @@
 //     garbage and short buffers, so the V4L2 source's own reopening is what recovers;
 //   - the prop drive's byte link (FaultyPropTransport): unplugged and back, bytes dropped,
 //     corrupted or delayed, for any PropTransport (libusb or the simulated device's);
-//   - the world (FaultInjector::AfterFrame): a NaN in a Kobito's state; a frame taking long.
+//   - the world (FaultInjector::AfterFrame): a NaN in a Kobito's state; a frame taking long;
+//   - the disk (FaultyDisk, the record files' seam): full, so the log, the tag track and the
+//     state log drop records and go on when it has room again.
 // Times are stream time (the frames' stamps, the demo's simulated clock): an accelerated run
 // injects on the same schedule as a real-time one. Random draws come from the plan's seed.
 // Each fault injected and each recovery from it is counted per kind and logged.
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -26,6 +29,7 @@
 #include <vector>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/record_file.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/pipeline.hpp"
@@ -50,15 +54,18 @@ enum class FaultKind {
   kDriveDelay,    // every, for, ms: the device's bytes arrive late
   kNanBody,       // every: a Kobito's state becomes NaN
   kSlowFrame,     // every, ms: a frame takes that long
+  kDiskFull,      // at or every, for: every write to the disk fails with ENOSPC
 };
-inline constexpr int kFaultKindCount = 12;
+inline constexpr int kFaultKindCount = 13;
 const char* FaultName(FaultKind kind);  // "camera-unplug", as in a spec
 
 // One item of a spec. Periodic items open a window at every, 2 every, 3 every, ... (stream time),
-// lasting for_ns; random ones strike each frame (camera) or byte (drive) with probability p.
+// or once at at_ns, lasting for_ns; random ones strike each frame (camera) or byte (drive) with
+// probability p.
 struct FaultItem {
   FaultKind kind = FaultKind::kDrop;
   StampNs every_ns = 0;
+  StampNs at_ns = 0;  // disk-full: the one window's start, instead of every
   StampNs for_ns = 0;
   double p = 0.0;
   StampNs ms_ns = 0;  // slow-frame: how long the frame takes; drive-delay: the bytes' latency
@@ -75,6 +82,8 @@ struct FaultPlan {
 // ms, s, min or h (a bare number is seconds; ms=200 is milliseconds). Errors name the item and the
 // field, e.g. `--faults: item 2 "garbage:p=2": p: 2 is not a probability (0 to 1)`.
 Result<FaultPlan> ParseFaultSpec(std::string_view spec, std::uint64_t seed);
+
+class FaultyDisk;
 
 struct FaultCount {
   std::int64_t injected = 0;
@@ -102,14 +111,18 @@ class FaultInjector {
   std::mt19937_64& rng() { return rng_; }
   // A frame source withheld a frame (an outage: the gap it leaves is not the installation's).
   void Withheld() { withheld_ = true; }
+  // A frame at `t_ns` comes (the frame source's call, before anything is written for it):
+  // whether the disk is full for its writes.
+  void AtFrame(StampNs t_ns);
+  bool disk_full() const { return disk_full_; }  // any thread (the log's writes)
 
   // After each frame's Pipeline::Step (and the prop drive's command): injects this frame's NaN
   // body and slow frame, and counts the recoveries the frame shows: frames again after an
   // outage, the camera's pose known again after garbage or occlusion, the prop drive connected
-  // again, the NaN body reset by the world. Also counts frames more than 1 s apart (stream time,
-  // and wall clock) that no injected outage explains.
+  // again, the NaN body reset by the world, the disk written again. Also counts frames more than 1
+  // s apart (stream time, and wall clock) that no injected outage explains.
   void AfterFrame(const tracking::TrackOutput& out, Pipeline& pipeline,
-                  const PropDriveStatus* drive);
+                  const PropDriveStatus* drive, const FaultyDisk* disk = nullptr);
 
   const FaultCount& count(FaultKind kind) const { return counts_[size_t(kind)]; }
   std::int64_t unexplained_gaps() const { return gaps_; }
@@ -139,7 +152,22 @@ class FaultInjector {
   std::array<double, 3> region_share_{};  // occlude: x, y and size, shares of the image
   std::optional<StampNs> last_stamp_ns_, last_wall_ns_;
   bool withheld_ = false;
+  std::atomic<bool> disk_full_ = false;
   std::int64_t gaps_ = 0, wall_gaps_ = 0;
+};
+
+// The disk with the disk-full fault of the plan (installed with ScopedDiskSeam, record_file.hpp):
+// while its window is open at the last frame's stamp (FaultInjector::AtFrame), every write fails
+// with ENOSPC, as on a full disk; else pwrite(2).
+class FaultyDisk final : public DiskSeam {
+ public:
+  explicit FaultyDisk(const FaultInjector& faults) : faults_(&faults) {}
+  ssize_t Write(int fd, std::span<const std::byte> bytes, off_t at) override;
+  std::int64_t written() const { return written_; }  // writes that went through
+
+ private:
+  const FaultInjector* faults_;
+  std::atomic<std::int64_t> written_ = 0;
 };
 
 // A frame source with the camera faults of the plan. While a camera-unplug or stall window is

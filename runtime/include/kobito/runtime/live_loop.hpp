@@ -5,20 +5,24 @@
 //   3. TrackFrame: tag detection where the tracker plans, object poses, the prop state (a layout
 //      tag seen twice in a frame is warned about, tag_reporter.hpp)
 //   4. the tag track record (--record)
-//   5. Pipeline::Step: the world ticks up to the frame's stamp, every Kobito is animated
+//   5. Pipeline::Step: the world ticks up to the frame's stamp, every Kobito is animated; the
+//      ticks' state-log lines go to the state log (--out) as one record
 //   6. after_step: the prop drive takes the coupling's target (prop_loop.hpp)
 //   7. the Kobito Window draws the CG over that very frame
 // filling a FrameTiming (stage times, latencies) for every frame. A camera that stops delivering
 // is reported (once, naming it) and waited for while the window stays responsive; the source
-// reopens it. Ctrl-C (SIGINT) or SIGTERM end the loop between frames like the end of the run
-// (stop_signals.hpp: the command holds the StopSignals).
+// reopens it. A full disk drops the tag track's and the state log's records whole, says so once
+// per outage (naming the file and the frame), and they go on when there is space again, saying
+// how many frames they lack (kobito/config/record_file.hpp). Ctrl-C (SIGINT) or SIGTERM end the
+// loop between frames like the end of the run (stop_signals.hpp: the command holds the
+// StopSignals).
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
-#include <ostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -62,7 +66,7 @@ struct LiveLoopParts {
   KobitoWindow* window = nullptr;                // null: nothing is drawn
   bool window_shown = false;                     // its events are polled; closing it ends the loop
   tracking::TagTrackWriter* recorder = nullptr;  // records every frame's detections
-  std::ostream* state_log = nullptr;             // the state log's tick lines
+  PartialFile* state_log = nullptr;              // the state log: each frame's tick lines
   // Called before each attempt to take frame `frame` (0, 1, ...) from the source: the demo moves
   // its world here (the synthetic can, a visitor, a dragged can) before the camera films it.
   std::function<void(std::int64_t frame)> before_frame = {};
@@ -77,6 +81,9 @@ struct LoopOutputs {
   std::optional<PartialFile> state_log;
   // Commits the state log and closes the tag track, both durably.
   Result<void> Finish();
+  // What a full disk kept out of them and of the log file, for the run's summary: "120 frames
+  // of track.ktt, 120 frames of state.jsonl, 35 lines of kobito.log" (empty: nothing lost).
+  std::string DiskLoss(const Logger& log) const;
 };
 // Opens the outputs asked for (an empty path: not written); the state log gets its header line.
 // With `force` an existing file is replaced (the tag track at its first frame, the state log when
@@ -124,6 +131,9 @@ class LiveLoop {
   ResetReporter resets_;
   RepeatedTagReporter repeated_;
   DrawScratch draw_;
+  std::ostringstream ticks_;  // this frame's state-log lines
+  // The first frame each output (the tag track, the state log) lost in its current outage.
+  std::int64_t track_lost_from_ = 0, state_lost_from_ = 0;
 };
 
 // Draws `image` with the pipeline's Kobitos and the tracked can over it; before the camera's

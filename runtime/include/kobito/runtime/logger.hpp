@@ -1,6 +1,8 @@
 // The installation's log: timestamped lines with a level, to the console (stderr) and to a
 // rotating file (docs/installation.md, "The log"). A line is formatted into a fixed buffer and
-// written with one write(2): logging does not allocate. Safe to call from several threads.
+// written with one write(2) (through the record files' seam, kobito/config/record_file.hpp):
+// logging does not allocate. A full disk drops lines from the file, not from the console, and
+// the file goes on when there is space again. Safe to call from several threads.
 #pragma once
 
 #include <fmt/format.h>
@@ -57,6 +59,8 @@ class Logger {
 
   // The log file, or empty for a console-only logger.
   const std::filesystem::path& file() const;
+  // Lines the file lacks because the disk was full (the console had them).
+  std::int64_t lost_lines() const;
 
  private:
   struct Impl;

@@ -2,16 +2,20 @@
 // target and Commit() renames it over the target, so a failed or interrupted run leaves the
 // user's old file as it was (shared/DESIGN.md, "Errors"); the commit is durable (fsync of the file
 // before the rename and of its folder after), so a power cut leaves the old file or the new one
-// whole, never an empty one. Errors name the path.
+// whole, never an empty one. Its bytes go to the disk through the record files' seam
+// (kobito/config/record_file.hpp): the stream's when its buffer fills, a record's by Append, which
+// a running installation's state log survives a full disk with. Errors name the path.
 #pragma once
 
 #include <filesystem>
-#include <fstream>
+#include <memory>
+#include <ostream>
 #include <span>
 #include <string>
 #include <string_view>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/record_file.hpp"
 
 namespace kobito::runtime {
 
@@ -24,17 +28,25 @@ class PartialFile {
   PartialFile(PartialFile&&) noexcept;
   PartialFile& operator=(PartialFile&&) = delete;
 
-  std::ostream& stream() { return out_; }
+  // Buffered; a write that fails (a full disk too) fails the Commit, naming the reason.
+  std::ostream& stream();
+  // The stream's bytes to the file now; the first write that failed, naming the reason.
+  Result<void> Flush();
+  // The stream's bytes, then `record` whole, or on a full disk dropped (RecordFile::Append;
+  // `now_ns` is the retries' clock).
+  Result<Appended> Append(std::string_view record, StampNs now_ns);
+  const RecordFile& records() const;  // also once committed
   const std::filesystem::path& target() const { return target_; }
   // Flushes, closes and renames the .partial over the target, durably (durable_file.hpp).
   Result<void> Commit();
 
  private:
+  struct Impl;
   PartialFile(std::filesystem::path target, std::string what);
   std::filesystem::path target_, partial_;
   std::string what_;
-  std::ofstream out_;
-  bool open_ = false;  // not yet committed (nor moved from)
+  std::unique_ptr<Impl> impl_;  // null once committed (or moved from)
+  RecordFile committed_;        // the records' figures, once committed
 };
 
 // One file a command will write: the option that names it ("--out") and its path (empty: the

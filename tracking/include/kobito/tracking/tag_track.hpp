@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/record_file.hpp"
 #include "kobito/tracking/detector.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 
@@ -44,7 +45,8 @@ TagTrackHeader HeaderFor(const TrackingDef& def);
 Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHeader& header);
 
 // Appends frames to a new track file (docs/tag-track-format.md, "Crash tolerance"). Each record
-// is written whole with one write, so a crash (kill -9) loses at most the record being written;
+// is written whole with one write (through the record files' seam, record_file.hpp), so a crash
+// (kill -9) loses at most the record being written;
 // the file is fsynced when it gets its name and then at least every kTagTrackSyncEveryS, so a
 // power cut loses at most that much of the recording. Until its first frame the file has no name
 // (O_TMPFILE where the filesystem has it): a track under its name always holds a header and a
@@ -61,20 +63,30 @@ class TagTrackWriter {
   TagTrackWriter(TagTrackWriter&&) noexcept;
   TagTrackWriter& operator=(TagTrackWriter&&) noexcept;
 
+  // Writes the frame's record whole (a record cut short by the disk is cut back); a full disk is
+  // an error (the batch commands').
   Result<void> Append(const TagTrackFrame& frame);
+  // The same in a running installation: on a full disk the record is dropped and the disk tried
+  // again a second later by the frames' stamps (RecordFile::Append). The track then has a gap,
+  // frames and stamps that jump, which a replay steps over like a camera outage.
+  Result<Appended> AppendOrDrop(const TagTrackFrame& frame);
+  const RecordFile& records() const { return file_; }
   // Writes what was appended to the disk and closes the file; without a frame, nothing is left.
   Result<void> Close();
-  std::int64_t frames() const { return frames_; }  // appended
+  std::int64_t frames() const { return frames_; }  // appended (and written)
+  const std::filesystem::path& path() const { return path_; }
 
  private:
   TagTrackWriter(int fd, std::filesystem::path path, std::filesystem::path temporary, bool named,
                  bool replace);
   Result<void> Name();  // the first frame's: the unnamed file gets its path
+  Result<Appended> Put(const TagTrackFrame& frame, bool drop_on_full);
   int fd_ = -1;
   std::filesystem::path path_;
   std::filesystem::path temporary_;  // the file's name in path_'s folder while it replaces path_
   bool named_ = false;               // the file is under path_ (or temporary_, when not empty)
   bool replace_ = false;             // path_ may exist and is then replaced
+  RecordFile file_;                  // fd_'s end
   std::int64_t frames_ = 0;
   std::int64_t synced_ns_ = 0;  // steady clock of the last fsync
   std::vector<std::uint8_t> buffer_;
