@@ -70,9 +70,13 @@ int RunDemo(const DemoArgs& args) {
   // With --faults, the camera's frames and the prop drive's bytes go through the injector.
   std::optional<FaultInjector> faults;
   std::optional<FaultyFrameSource> faulty_source;
+  std::optional<FaultyDisk> faulty_disk;  // and the log's, the tag track's, the state log's writes
+  std::optional<ScopedDiskSeam> disk_seam;
   if (plan) {
     faults.emplace(std::move(*plan), *log);
     faulty_source.emplace(**source, *faults, !args.headless);
+    faulty_disk.emplace(*faults);
+    disk_seam.emplace(*faulty_disk);
   }
   const DemoGeometry geometry{inst->table_top_m(), inst->sim.world.can_size_m,
                               inst->sim.character.height_m};
@@ -119,7 +123,7 @@ int RunDemo(const DemoArgs& args) {
                           (*installation)->detector(), /*stamps_are_exposures=*/false, film);
   auto inject = [&](const FrameResult& result) -> Result<void> {
     const PropDriveStatus status = drive ? drive->drive().Status() : PropDriveStatus{};
-    faults->AfterFrame(result.track, pipeline, drive ? &status : nullptr);
+    faults->AfterFrame(result.track, pipeline, drive ? &status : nullptr, &*faulty_disk);
     return {};
   };
   auto ran = (*installation)
@@ -157,6 +161,10 @@ int RunDemo(const DemoArgs& args) {
   if (world.resets().kobitos + world.resets().cans > 0)
     fmt::print("  resets after numerical blow-ups: {} Kobitos, {} cans\n", world.resets().kobitos,
                world.resets().cans);
+  if (const std::string lost = (*installation)->DiskLoss(); !lost.empty()) {
+    log->Warn("not written, the disk was full: {}", lost);
+    fmt::print("  not written, the disk was full: {}\n", lost);
+  }
   if (faults) {
     const std::string summary = faults->Summary();
     log->Info("faults injected/recovered: {}", summary);

@@ -152,10 +152,9 @@ int RunReplay(const ReplayArgs& args) {
   TrackDetections source(args.track, *track);
   tr::Tracker tracker(*recorded);
   // A replay is a tool: a state-log line it cannot write ends it.
-  FrameLoop loop(
-      {.real_time = shown, .timing_every_s = 0, .refused_line_ends_run = true}, source, tracker,
-      &*pipeline, log,
-      {.window = window_sink ? &*window_sink : nullptr, .state_log = &state_log->stream()});
+  FrameLoop loop({.real_time = shown, .timing_every_s = 0, .tool = true}, source, tracker,
+                 &*pipeline, log,
+                 {.window = window_sink ? &*window_sink : nullptr, .state_log = &*state_log});
   auto replayed = loop.Run();
   if (auto committed = state_log->Commit(); !committed)
     return fail(kExitFailure, committed.error().message());

@@ -103,6 +103,8 @@ int RunRun(const RunArgs& args) {
       "run: {} frames in {:.1f} s, {:.1f} s simulated{}", ran->frames, ran->wall_s,
       pipeline.world().time_s(),
       ran->end == LoopEnd::kInterrupted ? fmt::format("; stopped by {}", StopSignalName()) : "");
+  if (const std::string lost = (*installation)->DiskLoss(); !lost.empty())
+    log->Warn("not written, the disk was full: {}", lost);
   // A signal is how a run is meant to end (a systemd stop, Ctrl-C): exit 0, its outputs finished.
   return kExitOk;
 }

@@ -214,8 +214,8 @@ int RunTrack(const TrackArgs& args) {
   else
     camera.emplace(s, *source, *detector, /*stamps_are_exposures=*/s.starts_with("v4l2:"));
   DetectionSource& detections = camera ? static_cast<DetectionSource&>(*camera) : *recorded;
-  FrameLoop loop({.max_frames = frames, .timing_every_s = 0}, detections, tracker, nullptr,
-                 console_log, {.recorder = writer ? &*writer : nullptr, .command = emit});
+  FrameLoop loop({.max_frames = frames, .timing_every_s = 0, .tool = true}, detections, tracker,
+                 nullptr, console_log, {.recorder = writer ? &*writer : nullptr, .command = emit});
   if (auto ran = loop.Run(); !ran) return fail(kExitFailure, ran.error().message());
 
   const double wall_s =

@@ -1,5 +1,7 @@
 #include "kobito/runtime/frame_loop.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <thread>
 
@@ -11,6 +13,20 @@ namespace {
 namespace tr = kobito::tracking;
 
 double Seconds(StampNs ns) { return double(ns) * 1e-9; }
+
+// A loop output's full disk, said once when its outage starts and once when it ends;
+// `lost_from` keeps the outage's first frame.
+void ReportDisk(Appended appended, const RecordFile& records, const std::filesystem::path& file,
+                std::int64_t frame, std::int64_t& lost_from, Logger& log) {
+  if (appended == Appended::kFull) {
+    lost_from = frame;
+    log.Error("disk full: {}: records from frame {} are not written; retrying", file.string(),
+              frame);
+  } else if (appended == Appended::kResumed) {
+    log.Info("disk space again: {}: written again from frame {} on; {} frames were lost ({} to {})",
+             file.string(), frame, records.dropped(), lost_from, frame - 1);
+  }
+}
 
 }  // namespace
 
@@ -95,7 +111,7 @@ Result<FrameLoopResult> FrameLoop::Run() {
     if (pipeline_) {
       lines_.clear();
       pipeline_->Step(out, sinks_.state_log ? &lines_ : nullptr, &timing_);
-      if (settings_.refused_line_ends_run && pipeline_->refused().count > 0)
+      if (settings_.tool && pipeline_->refused().count > 0)
         return std::unexpected(*pipeline_->refused().first);
     }
     const StampNs poses_ns = SteadyNowNs();
@@ -131,11 +147,28 @@ Result<void> FrameLoop::Sink(const FrameResult& result, std::int64_t n) {
       timing_[Stage::kMotionToPhoton] =
           timing_[Stage::kFrameOut] + std::llround(*settings_.display_latency_ms * 1e6);
   }
+  const tr::TagTrackFrame& frame = *result.input.detections;
   const StampNs log_from_ns = SteadyNowNs();
-  if (sinks_.recorder)
-    if (auto appended = sinks_.recorder->Append(*result.input.detections); !appended)
-      return appended;
-  if (sinks_.state_log) *sinks_.state_log << lines_;
+  if (tracking::TagTrackWriter* recorder = sinks_.recorder) {
+    if (settings_.tool) {
+      if (auto appended = recorder->Append(frame); !appended) return appended;
+    } else {
+      auto appended = recorder->AppendOrDrop(frame);
+      if (!appended) return std::unexpected(appended.error());
+      ReportDisk(*appended, recorder->records(), recorder->path(), frame.frame, track_lost_from_,
+                 *log_);
+    }
+  }
+  if (PartialFile* state_log = sinks_.state_log; state_log && !lines_.empty()) {
+    if (settings_.tool) {
+      state_log->stream() << lines_;  // a failed write fails the commit, naming the reason
+    } else {
+      auto appended = state_log->Append(lines_, frame.stamp_ns);
+      if (!appended) return std::unexpected(appended.error());
+      ReportDisk(*appended, state_log->records(), state_log->target(), frame.frame,
+                 state_lost_from_, *log_);
+    }
+  }
   if (sinks_.recorder || sinks_.state_log) timing_.Add(Stage::kLog, SteadyNowNs() - log_from_ns);
   if (sinks_.drive) sinks_.drive->Command(result);
   if (sinks_.command) return sinks_.command(result);

@@ -45,6 +45,9 @@ std::expected<std::unique_ptr<InstallationLoop>, SetupFailure> InstallationLoop:
     if (!header) return bad(SetupFailure::kBadInput, header.error());
     l->state_log_.emplace(std::move(*created));
     l->state_log_->stream() << *header << '\n';
+    // On the disk before the run starts: a disk already full is refused here.
+    if (auto flushed = l->state_log_->Flush(); !flushed)
+      return bad(SetupFailure::kBadInput, flushed.error());
   }
   l->tracker_.emplace(def);
   return l;
@@ -58,7 +61,7 @@ Result<FrameLoopResult> InstallationLoop::Run(
   loop_.emplace(settings, source, *tracker_, &*pipeline_, *log_,
                 FrameSinks{.window = window_sink_ ? &*window_sink_ : nullptr,
                            .recorder = recorder_ ? &*recorder_ : nullptr,
-                           .state_log = state_log_ ? &state_log_->stream() : nullptr,
+                           .state_log = state_log_ ? &*state_log_ : nullptr,
                            .drive = drive_,
                            .command = std::move(command)});
   auto ran = loop_->Run();
@@ -70,6 +73,24 @@ Result<FrameLoopResult> InstallationLoop::Run(
   if (!ran) return ran;
   if (!finished) return std::unexpected(finished.error());
   return ran;
+}
+
+std::string InstallationLoop::DiskLoss() const {
+  std::string text;
+  auto add = [&text](std::int64_t lost, std::string_view what, const std::filesystem::path& file,
+                     bool full) {
+    if (lost > 0)
+      text += fmt::format("{}{} {} of {}{}", text.empty() ? "" : ", ", lost, what,
+                          file.filename().string(), full ? " (still full at the end)" : "");
+  };
+  if (recorder_)
+    add(recorder_->records().dropped_total(), "frames", recorder_->path(),
+        recorder_->records().full());
+  if (state_log_)
+    add(state_log_->records().dropped_total(), "frames", state_log_->target(),
+        state_log_->records().full());
+  add(log_->lost_lines(), "lines", log_->file(), false);
+  return text;
 }
 
 }  // namespace kobito::runtime

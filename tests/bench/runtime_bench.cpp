@@ -150,8 +150,8 @@ void BM_Replay(benchmark::State& state) {
     TrackDetections source("demo.ktt", d.track);
     tr::Tracker tracker(def);
     Logger quiet(LogLevel::kError);
-    FrameLoop loop({.timing_every_s = 0}, source, tracker, &pipeline, quiet,
-                   {.state_log = &log.stream()});
+    FrameLoop loop({.timing_every_s = 0, .tool = true}, source, tracker, &pipeline, quiet,
+                   {.state_log = &log});
     const FrameLoopResult replayed = Must(loop.Run());
     Must(log.Commit());
     sim_s += pipeline.world().time_s();

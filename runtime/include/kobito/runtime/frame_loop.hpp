@@ -18,12 +18,12 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
-#include <ostream>
 #include <string>
 
 #include "kobito/runtime/detection_source.hpp"
 #include "kobito/runtime/frame_timing.hpp"
 #include "kobito/runtime/logger.hpp"
+#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_loop.hpp"
 #include "kobito/runtime/tag_reporter.hpp"
@@ -44,9 +44,12 @@ struct FrameLoopSettings {
   // The display's latency from the blink test (kobito calibrate display): a drawn frame's
   // motion-to-photon latency is its frame-out latency plus this. Unset: not reported.
   std::optional<double> display_latency_ms = std::nullopt;
-  // A state-log line the pipeline had to leave out (a NaN) ends the run with its error (a tool,
-  // kobito replay); else it is reported and the run goes on (the installation).
-  bool refused_line_ends_run = false;
+  // A tool (replay, track) ends with the error where the installation (run, demo) reports it and
+  // goes on: a state-log line the pipeline had to leave out (a NaN); a full disk, on which the
+  // installation drops the tag track's and the state log's records whole, says so once per
+  // outage naming the file and the frame, and goes on writing when there is space again, saying
+  // how many frames were lost (kobito/config/record_file.hpp).
+  bool tool = false;
 };
 
 // What the sinks get: one frame's input, the tracker's output and, with a pipeline, the world and
@@ -62,7 +65,7 @@ struct FrameResult {
 struct FrameSinks {
   WindowSink* window = nullptr;
   tracking::TagTrackWriter* recorder = nullptr;  // every frame's detections (--record)
-  std::ostream* state_log = nullptr;             // the state log's tick lines (--out)
+  PartialFile* state_log = nullptr;              // each frame's tick lines, one record (--out)
   PropLoop* drive = nullptr;                     // the coupling's target to the prop drive
   // The command's own outputs, last. An error ends the run with it.
   std::function<Result<void>(const FrameResult&)> command = {};
@@ -105,6 +108,8 @@ class FrameLoop {
   TimingStats total_, interval_;
   ResetReporter resets_;
   RepeatedTagReporter repeated_;
+  // The first frame each output (the tag track, the state log) lost in its current outage.
+  std::int64_t track_lost_from_ = 0, state_lost_from_ = 0;
 };
 
 }  // namespace kobito::runtime

@@ -45,6 +45,9 @@ class InstallationLoop {
   Result<FrameLoopResult> Run(DetectionSource& source, FrameLoopSettings settings,
                               std::function<Result<void>(const FrameResult&)> command = {});
   const TimingStats& timing() const { return loop_->timing(); }  // after Run
+  // What a full disk kept out of the outputs and the log file, for the run's summary: "120
+  // frames of track.ktt, 120 frames of state.jsonl, 35 lines of kobito.log" (empty: nothing).
+  std::string DiskLoss() const;
 
  private:
   InstallationLoop(const Installation& inst, Logger& log, PropLoop* drive)
