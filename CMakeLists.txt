@@ -26,6 +26,7 @@ add_subdirectory(animation)
 add_subdirectory(tracking)
 add_subdirectory(sim)
 add_subdirectory(calibration)
+add_subdirectory(propdrive)
 add_subdirectory(runtime)
 
 if(KOBITO_BUILD_TESTS)

@@ -43,5 +43,3 @@ target_link_libraries(kobito PRIVATE kobito::runtime)
 
 # The Kobito Window renderer (kobito::window), docs/kobito-window.md.
 add_subdirectory(window)
-# The prop drive (kobito::propdrive), docs/prop-drive.md.
-add_subdirectory(propdrive)

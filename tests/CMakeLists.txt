@@ -55,6 +55,7 @@ add_subdirectory(bench)
 add_subdirectory(animation)
 add_subdirectory(tracking)
 add_subdirectory(calibration)
+add_subdirectory(propdrive)
 add_subdirectory(render)
 
 # The fuzz targets for scripts/fuzz: name, executable, seed and regression corpora (|), dictionary.

@@ -23,18 +23,6 @@ add_test(NAME ReplayCli.CommittedTrackMatchesItsGoldenStateLog
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cmake)
 set_tests_properties(ReplayCli.CommittedTrackMatchesItsGoldenStateLog PROPERTIES LABELS integration)
 
-# The prop drive (docs/prop-drive.md): protocol, safety limiter and simulated device (unit), the
-# driver against the simulated device (integration), a real device (hardware), the frame decoder
-# (fuzz).
-kobito_test(propdrive_tests LABEL unit
-  SOURCES prop_protocol_test.cpp prop_limits_test.cpp prop_sim_device_test.cpp
-  LIBS kobito::propdrive)
-kobito_test(propdrive_driver_tests LABEL integration SOURCES prop_drive_test.cpp
-  LIBS kobito::propdrive)
-kobito_test(propdrive_hardware_tests LABEL hardware SOURCES prop_drive_hardware_test.cpp
-  LIBS kobito::propdrive)
-kobito_fuzz(prop_frame_fuzz SOURCES prop_frame_fuzz.cpp LIBS kobito::propdrive
-  CORPUS ${PROJECT_SOURCE_DIR}/tests/data/propdrive/frame_corpus)
 # The typed loaders of every TOML file a user hands the program, seeded with config/default.
 kobito_fuzz(config_loaders_fuzz SOURCES config_loaders_fuzz.cpp
   LIBS kobito::calibration kobito::propdrive kobito::window

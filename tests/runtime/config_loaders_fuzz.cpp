@@ -24,8 +24,8 @@
 #include "kobito/config/installation_def.hpp"
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/propdrive/drive.hpp"
 #include "kobito/runtime/kobito_window.hpp"
-#include "kobito/runtime/prop_drive.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 

@@ -1,9 +1,9 @@
 // `kobito demo`'s real can (docs/demo.md, "The prop drive"): the simulated prop device under the
-// table (prop_drive_sim.hpp) whose magnet drags the can the synthetic camera films, commanded by
-// the same driver and PropLoop as `kobito run`'s stage. The device and the driver run on the
-// demo's frame clock, so the demo stays deterministic. While the scripted visitor or the pointer
-// has the can, their pose rules and the device is told the can is held, so its magnet does not
-// fight the hand.
+// table (kobito/propdrive/sim_bus.hpp) whose magnet drags the can the synthetic camera films,
+// commanded by the same driver and PropLoop as `kobito run`'s stage. The device and the driver run
+// on the demo's frame clock, so the demo stays deterministic. While the scripted visitor or the
+// pointer has the can, their pose rules and the device is told the can is held, so its magnet does
+// not fight the hand.
 #pragma once
 
 #include <filesystem>
@@ -13,10 +13,10 @@
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/propdrive/sim_bus.hpp"
 #include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/pipeline.hpp"
-#include "kobito/runtime/prop_drive_sim.hpp"
 #include "kobito/runtime/prop_loop.hpp"
 #include "kobito/tracking/tracker.hpp"
 

@@ -13,9 +13,10 @@
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/propdrive/drive.hpp"
+#include "kobito/propdrive/libusb_transport.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/pipeline.hpp"
-#include "kobito/runtime/prop_drive.hpp"
 #include "kobito/tracking/tracker.hpp"
 
 namespace kobito::runtime {

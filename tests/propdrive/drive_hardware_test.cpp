@@ -12,7 +12,8 @@
 
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
-#include "kobito/runtime/prop_drive.hpp"
+#include "kobito/propdrive/drive.hpp"
+#include "kobito/propdrive/libusb_transport.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -1,13 +1,13 @@
 // PropTransport over libusb-1.0: synchronous bulk transfers with timeouts on the driver's thread,
 // hotplug callbacks where libusb has them (Linux with udev or netlink).
+#include "kobito/propdrive/libusb_transport.hpp"
+
 #include <fmt/format.h>
 #include <libusb.h>
 
 #include <algorithm>
 #include <array>
 #include <optional>
-
-#include "kobito/runtime/prop_drive_transport.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -1,5 +1,6 @@
+#include "kobito/propdrive/settings.hpp"
+
 #include "kobito/config/reader.hpp"
-#include "kobito/runtime/prop_drive.hpp"
 
 namespace kobito::runtime {
 

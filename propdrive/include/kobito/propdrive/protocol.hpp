@@ -1,6 +1,6 @@
 // The prop-drive protocol (docs/prop-drive-protocol.md): frames between the host and the USB stage
 // under the table, as pure functions over byte spans. Both ends use this code: the host driver
-// (prop_drive.hpp) and the simulated device (prop_drive_sim.hpp).
+// (drive.hpp) and the simulated device (sim_device.hpp).
 //
 // A frame, all fields little-endian:
 //   magic "KP" (0x4B 0x50) | version u8 | type u8 | payload length u16 | sequence u32 | payload |

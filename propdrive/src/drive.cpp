@@ -1,6 +1,8 @@
 // The driver's link state machine (docs/prop-drive.md, "Driver"): look for the device, open it,
 // HELLO, then every command period one setpoint through the SafetyLimiter, heartbeats, and the
 // telemetry read back; any failure closes the link and the search starts again.
+#include "kobito/propdrive/drive.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,7 +14,6 @@
 #include <thread>
 
 #include "common.hpp"
-#include "kobito/runtime/prop_drive.hpp"
 
 namespace kobito::runtime {
 

@@ -1,5 +1,5 @@
 // libFuzzer target for the prop-drive frame decoder (clang builds: the fuzz preset, scripts/fuzz):
-//   tests/runtime/prop_frame_fuzz -max_len=4096 CORPUS_DIR
+//   tests/propdrive/protocol_fuzz -max_len=4096 CORPUS_DIR
 // The first byte picks the receiver and how the rest is split into reads; any input must give
 // frames or counted rejections, and every accepted frame must re-encode to the same message.
 #include <array>
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <cstdlib>
 
-#include "kobito/runtime/prop_drive_protocol.hpp"
+#include "kobito/propdrive/protocol.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace p = kobito::runtime::prop;

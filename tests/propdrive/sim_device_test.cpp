@@ -1,11 +1,12 @@
 // The simulated device (docs/prop-drive.md, "Simulated device") driven byte by byte the way a
 // host would: HELLO, targets, magnet; its limits, its watchdog, and the can its magnet drags.
+#include "kobito/propdrive/sim_device.hpp"
+
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
 
 #include "kobito/config/data_dir.hpp"
-#include "kobito/runtime/prop_drive_sim.hpp"
 
 namespace kobito::runtime {
 namespace {

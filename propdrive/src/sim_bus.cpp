@@ -1,12 +1,13 @@
 // The simulated device on an in-process "USB bus": PropTransport over byte queues with latency,
 // lost and corrupted bytes, unplug/replug and stalls.
+#include "kobito/propdrive/sim_bus.hpp"
+
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <random>
 
 #include "common.hpp"
-#include "kobito/runtime/prop_drive_sim.hpp"
 
 namespace kobito::runtime {
 namespace detail {

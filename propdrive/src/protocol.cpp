@@ -1,9 +1,9 @@
+#include "kobito/propdrive/protocol.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cstring>
 #include <numeric>
-
-#include "kobito/runtime/prop_drive_protocol.hpp"
 
 namespace kobito::runtime::prop {
 namespace {

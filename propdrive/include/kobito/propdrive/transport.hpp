@@ -1,6 +1,6 @@
-// The byte link to a prop-drive device: the seam between the driver (prop_drive.hpp) and USB.
-// OpenLibusbTransport() is the real one (libusb-1.0, bulk endpoints of a vendor-class interface);
-// the simulated device has an in-process one with fault injection (prop_drive_sim.hpp).
+// The byte link to a prop-drive device: the seam between the driver (drive.hpp) and USB.
+// OpenLibusbTransport() (libusb_transport.hpp) is the real one; the simulated device has an
+// in-process one with fault injection (sim_bus.hpp).
 //
 // Threading: a transport is used by one thread at a time (the driver's).
 #pragma once
@@ -78,9 +78,5 @@ class PropTransport {
   // (every USB device's: the driver picks its own by VID and PID).
   virtual void PollEvents(int timeout_ms, std::vector<HotplugEvent>& out) = 0;
 };
-
-// libusb-1.0 with one context of its own; hotplug when libusb has the capability. Fails when
-// libusb cannot start (no USB stack); then the installation can only run visual-only.
-Result<std::unique_ptr<PropTransport>> OpenLibusbTransport();
 
 }  // namespace kobito::runtime

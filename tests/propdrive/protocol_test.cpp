@@ -1,12 +1,12 @@
 // The prop-drive protocol (docs/prop-drive-protocol.md): the documented bytes, round trips of every
 // message, and each rejection class counted while the stream resynchronises on the next frame.
+#include "kobito/propdrive/protocol.hpp"
+
 #include <gtest/gtest.h>
 
 #include <limits>
 #include <string>
 #include <vector>
-
-#include "kobito/runtime/prop_drive_protocol.hpp"
 
 namespace kobito::runtime::prop {
 namespace {

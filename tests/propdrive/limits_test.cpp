@@ -9,7 +9,7 @@
 
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
-#include "kobito/runtime/prop_drive.hpp"
+#include "kobito/propdrive/drive.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -1,3 +1,5 @@
+#include "kobito/propdrive/limits.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include <glm/vector_relational.hpp>
 
 #include "common.hpp"
-#include "kobito/runtime/prop_drive_limits.hpp"
 
 namespace kobito::runtime {
 namespace {

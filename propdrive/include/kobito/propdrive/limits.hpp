@@ -13,7 +13,7 @@
 
 #include "kobito/config/error.hpp"
 #include "kobito/config/stage_transform.hpp"
-#include "kobito/runtime/prop_drive_protocol.hpp"
+#include "kobito/propdrive/protocol.hpp"
 
 namespace kobito::runtime {
 

@@ -13,7 +13,8 @@
 
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
-#include "kobito/runtime/prop_drive_sim.hpp"
+#include "kobito/propdrive/libusb_transport.hpp"
+#include "kobito/propdrive/sim_bus.hpp"
 
 namespace kobito::runtime {
 namespace {

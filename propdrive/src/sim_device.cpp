@@ -1,5 +1,7 @@
 // The device side of the protocol as firmware would implement it (docs/prop-drive-protocol.md,
 // "Device behaviour"), on a 1 ms control tick.
+#include "kobito/propdrive/sim_device.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <glm/common.hpp>
@@ -7,7 +9,6 @@
 #include <limits>
 
 #include "common.hpp"
-#include "kobito/runtime/prop_drive_sim.hpp"
 
 namespace kobito::runtime {
 namespace {
