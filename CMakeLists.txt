@@ -27,6 +27,7 @@ add_subdirectory(tracking)
 add_subdirectory(sim)
 add_subdirectory(calibration)
 add_subdirectory(propdrive)
+add_subdirectory(window)
 add_subdirectory(runtime)
 
 if(KOBITO_BUILD_TESTS)

@@ -41,5 +41,3 @@ add_executable(kobito src/main.cpp)
 target_include_directories(kobito PRIVATE src)
 target_link_libraries(kobito PRIVATE kobito::runtime)
 
-# The Kobito Window renderer (kobito::window), docs/kobito-window.md.
-add_subdirectory(window)

@@ -56,7 +56,7 @@ add_subdirectory(animation)
 add_subdirectory(tracking)
 add_subdirectory(calibration)
 add_subdirectory(propdrive)
-add_subdirectory(render)
+add_subdirectory(window)
 
 # The fuzz targets for scripts/fuzz: name, executable, seed and regression corpora (|), dictionary.
 get_property(fuzz_targets GLOBAL PROPERTY KOBITO_FUZZ_TARGETS)

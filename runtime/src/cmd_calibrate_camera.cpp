@@ -19,11 +19,11 @@
 #include "kobito/calibration/image_file.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -13,7 +13,6 @@
 #include "kobito/runtime/demo_drive.hpp"
 #include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
@@ -22,6 +21,7 @@
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 namespace {

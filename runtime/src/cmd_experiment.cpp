@@ -12,10 +12,10 @@
 #include "commands.hpp"
 #include "kobito/config/json_writer.hpp"
 #include "kobito/runtime/force_experiment.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/projection.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -9,7 +9,6 @@
 
 #include "commands.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/live_loop.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
@@ -18,6 +17,7 @@
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -47,3 +47,23 @@ set_tests_properties(ReplayCli.FramesEveryWritesCameraSizedPngs PROPERTIES LABEL
 # (the real can follows the virtual can, a visitor makes the drive yield, an untouched can stays),
 # and `kobito run`'s visual-only start.
 kobito_test(prop_loop_tests LABEL integration SOURCES prop_loop_test.cpp LIBS kobito::runtime)
+
+# The display calibration (docs/calibration.md, "Display"): the mappings on the screen, the blink
+# test on a synthetic delayed loop, and `kobito calibrate display`. Needs a display; uses the
+# window tests' scene (tests/window/render_scene) and the window's pointer math (window/src).
+find_package(glfw3 REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+kobito_test(display_tests LABEL render
+  SOURCES ${PROJECT_SOURCE_DIR}/tests/window/render_scene.cpp display_mapping_test.cpp
+          blink_test.cpp calibrate_display_cli_test.cpp motion_to_photon_test.cpp
+  LIBS kobito::runtime kobito_opencv PkgConfig::IMGUI glfw)
+target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/window/src
+                                                 ${PROJECT_SOURCE_DIR}/tests/window)
+target_compile_definitions(display_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(display_tests kobito)
+
+# `kobito calibrate camera`'s guide window (docs/calibration.md): needs a display.
+kobito_test(guide_window_cli_tests LABEL render SOURCES calibrate_camera_window_cli_test.cpp
+  LIBS kobito::config)
+target_compile_definitions(guide_window_cli_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")
+add_dependencies(guide_window_cli_tests kobito)

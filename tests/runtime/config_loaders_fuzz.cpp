@@ -25,9 +25,9 @@
 #include "kobito/config/scenario_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tracking_def.hpp"
+#include "kobito/window/settings.hpp"
 
 namespace {
 

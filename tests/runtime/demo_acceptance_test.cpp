@@ -19,10 +19,10 @@
 #include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tracking_def.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 namespace {

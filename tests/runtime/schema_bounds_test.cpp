@@ -31,9 +31,9 @@
 #include "kobito/propdrive/drive.hpp"
 #include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/force_experiment.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tracking_def.hpp"
+#include "kobito/window/settings.hpp"
 #include "toml.hpp"  // config/src: toml++ as the reader uses it
 
 namespace kobito {

@@ -10,8 +10,8 @@
 
 #include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/error.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/frame_source.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 

@@ -9,11 +9,11 @@
 
 #include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/installation_def.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 

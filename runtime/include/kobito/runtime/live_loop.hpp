@@ -23,7 +23,6 @@
 #include <vector>
 
 #include "kobito/runtime/frame_timing.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
@@ -31,6 +30,7 @@
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/tag_track.hpp"
 #include "kobito/tracking/tracker.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 

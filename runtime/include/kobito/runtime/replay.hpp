@@ -7,11 +7,11 @@
 #include <ostream>
 
 #include "kobito/runtime/frame_timing.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tag_track.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 

@@ -1,6 +1,6 @@
 // The Kobito Window's debug overlay (docs/kobito-window.md "Debug overlay"): Dear ImGui draws the
 // layers and panels in the output image's pixels, straight over the output image. Internal to
-// runtime/window.
+// window/src.
 #pragma once
 
 #include <array>
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "gl_objects.hpp"
-#include "kobito/runtime/kobito_window.hpp"
+#include "kobito/window/window.hpp"
 #include "lens_warp.hpp"
 
 struct ImGuiContext;

@@ -10,8 +10,8 @@
 
 #include "kobito/animation/model.hpp"
 #include "kobito/config/world_def.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 

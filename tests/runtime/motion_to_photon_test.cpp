@@ -6,10 +6,10 @@
 #include <fstream>
 #include <optional>
 
-#include "../runtime/temp_dir.hpp"
 #include "kobito/runtime/installation.hpp"
 #include "kobito/runtime/live_loop.hpp"
 #include "render_scene.hpp"
+#include "temp_dir.hpp"
 
 namespace kobito::runtime {
 namespace {

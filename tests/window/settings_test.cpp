@@ -1,10 +1,11 @@
 // window.toml: the default loads; bad files give errors naming the file, line and field.
+#include "kobito/window/settings.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "kobito/config/data_dir.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -1,7 +1,8 @@
+#include "kobito/window/settings.hpp"
+
 #include <glm/geometric.hpp>
 
 #include "kobito/config/reader.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 
 namespace kobito::runtime {
 namespace {

@@ -1,4 +1,4 @@
-#include "kobito/runtime/kobito_window.hpp"
+#include "kobito/window/window.hpp"
 
 // epoxy before GLFW, which must not include GL headers itself.
 #include "gl_objects.hpp"
@@ -97,10 +97,6 @@ struct IndexRange {
 };
 
 }  // namespace
-
-FrameView View(const tracking::GrayImage& image) {
-  return {image.width, image.height, 1, image.pixels};
-}
 
 struct KobitoWindow::Impl {
   GLFWwindow* window = nullptr;

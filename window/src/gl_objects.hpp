@@ -1,5 +1,5 @@
 // Owning handles of GL objects and the shader-program builder of the Kobito Window. Internal to
-// runtime/window: GL types stay out of the public header.
+// window/src: GL types stay out of the public header.
 #pragma once
 
 #include <epoxy/gl.h>

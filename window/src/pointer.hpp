@@ -1,6 +1,6 @@
 // From a window position to the table: the display mapping that Present draws the image through,
 // and the undistorted ray through an image pixel met with the table plane. Internal to
-// runtime/window; pure math, so unit tests need no window.
+// window/src; pure math, so unit tests need no window.
 #pragma once
 
 #include <glm/mat3x3.hpp>
@@ -9,8 +9,8 @@
 #include <optional>
 
 #include "kobito/config/types.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/tracking/tracking_def.hpp"
+#include "kobito/window/settings.hpp"
 
 namespace kobito::runtime {
 
