@@ -1,22 +1,8 @@
 find_package(CLI11 REQUIRED)
 
-# Subcommands and the wiring between modules; each cmd_*.cpp adds one `kobito` subcommand.
+# The installation: the frame loop, the pipeline, the demo world, logging, health (shared/DESIGN.md).
 kobito_module(runtime SOURCES
-  src/cmd_demo.cpp
-  src/cmd_run.cpp
-  src/cmd_replay.cpp
-  src/cmd_sim.cpp
-  src/cmd_experiment.cpp
   src/force_experiment.cpp
-  src/cmd_keyframes.cpp
-  src/cmd_track.cpp
-  src/cmd_tags.cpp
-  src/cmd_calibrate.cpp
-  src/cmd_calibrate_camera.cpp
-  src/cmd_calibrate_layout.cpp
-  src/cmd_calibrate_check.cpp
-  src/cmd_calibrate_actuator.cpp
-  src/cmd_calibrate_display.cpp
   src/display_calibration.cpp
   src/state_log.cpp
   src/sim_stats.cpp
@@ -34,10 +20,25 @@ kobito_module(runtime SOURCES
   src/demo_world.cpp
   src/demo_drive.cpp
   src/prop_loop.cpp)
-target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window kobito::propdrive CLI11::CLI11
+target_link_libraries(kobito_runtime PUBLIC kobito::config kobito::sim kobito::animation kobito::tracking kobito::calibration kobito::window kobito::propdrive
                       PRIVATE kobito_opencv)
 
-add_executable(kobito src/main.cpp)
-target_include_directories(kobito PRIVATE src)
-target_link_libraries(kobito PRIVATE kobito::runtime)
-
+# The `kobito` program (README "Commands"): cli/main.cpp and one cli/cmd_*.cpp per subcommand.
+add_executable(kobito
+  cli/main.cpp
+  cli/cmd_demo.cpp
+  cli/cmd_run.cpp
+  cli/cmd_replay.cpp
+  cli/cmd_sim.cpp
+  cli/cmd_experiment.cpp
+  cli/cmd_keyframes.cpp
+  cli/cmd_track.cpp
+  cli/cmd_tags.cpp
+  cli/cmd_calibrate.cpp
+  cli/cmd_calibrate_camera.cpp
+  cli/cmd_calibrate_layout.cpp
+  cli/cmd_calibrate_check.cpp
+  cli/cmd_calibrate_actuator.cpp
+  cli/cmd_calibrate_display.cpp)
+target_include_directories(kobito PRIVATE cli)
+target_link_libraries(kobito PRIVATE kobito::runtime CLI11::CLI11 kobito_opencv)
