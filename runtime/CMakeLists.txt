@@ -3,7 +3,9 @@ find_package(CLI11 REQUIRED)
 # The installation: the frame loop, the pipeline, the demo world, logging, health (shared/DESIGN.md).
 kobito_module(runtime SOURCES
   src/force_experiment.cpp
-  src/display_calibration.cpp
+  src/device_calibration/actuator_rig.cpp
+  src/device_calibration/blink_test.cpp
+  src/device_calibration/live_capture.cpp
   src/state_log.cpp
   src/sim_stats.cpp
   src/kobito_poses.cpp

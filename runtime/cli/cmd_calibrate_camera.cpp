@@ -19,8 +19,8 @@
 #include "kobito/calibration/image_file.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/runtime/device_calibration/live_capture.hpp"
 #include "kobito/runtime/partial_file.hpp"
-#include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
 #include "kobito/window/window.hpp"
@@ -44,15 +44,6 @@ struct CameraArgs {
   bool headless = false;    // no guide window
   bool window = false;      // the guide window even for the synthetic board camera
   bool force = false;       // replace an existing --out and saved views
-};
-
-struct Capture {
-  std::vector<std::string> names;  // per captured view: the file or the frame it came from
-  int width_px = 0, height_px = 0;
-  int images = 0;  // images or frames looked at
-  // Folder: the images where only tags of other ids were seen, and those ids.
-  int foreign_images = 0;
-  std::vector<int> foreign_ids;  // sorted, each once
 };
 
 // "N tags seen, none of the board's ids (board ids A-B, seen X-Y)" for tags of other ids.
@@ -83,12 +74,12 @@ std::string DescribeView(const cal::BoardView& view, cal::BoardKind kind,
 
 // Every image of the folder that shows the board, with a line per image as it is searched; all
 // must have one size, which sizes `guide`.
-Result<Capture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetector& detector,
-                              const cal::CameraCalibrationDef& def, const cal::BoardDef& board,
-                              cal::BoardKind kind, std::optional<cal::CaptureGuide>& guide) {
+Result<BoardCapture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetector& detector,
+                                   const cal::CameraCalibrationDef& def, const cal::BoardDef& board,
+                                   cal::BoardKind kind, std::optional<cal::CaptureGuide>& guide) {
   auto files = tr::ListImageFiles(dir);
   if (!files) return std::unexpected(files.error());
-  Capture c;
+  BoardCapture c;
   for (const std::filesystem::path& file : *files) {
     auto image = cal::ReadGrayImage(file);
     if (!image) return std::unexpected(image.error());
@@ -116,115 +107,6 @@ Result<Capture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetect
     guide->Add(view);
     c.names.push_back(name);
   }
-  return c;
-}
-
-// The guide window's view of one frame: the regions shaded by coverage, the frame's board points
-// and a text panel with the frame's verdict and what the views cover.
-class GuideDisplay {
- public:
-  explicit GuideDisplay(KobitoWindow& window) : window_(window) {}
-
-  // Draws `frame` with the guide's state after `check`; false once the user closed the window.
-  bool Show(const tr::Frame& frame, const cal::BoardView& view, const cal::FrameCheck& check,
-            const cal::CaptureGuide& guide) {
-    // A capture flashes a border for a few frames, long enough to be seen at 30 Hz.
-    constexpr int kFlashFrames = 6;
-    flash_left_ =
-        check.verdict == cal::Verdict::kCaptured ? kFlashFrames : std::max(0, flash_left_ - 1);
-    const cal::Coverage c = guide.GetCoverage();
-    regions_.clear();
-    for (int row = 0; row < c.rows; ++row)
-      for (int col = 0; col < c.cols; ++col) {
-        const auto [lo, hi] = guide.RegionBounds(col, row);
-        regions_.push_back({lo, hi, c.regions[size_t(row * c.cols + col)]});
-      }
-    auto bins = [](std::span<const int> views, std::string_view (*name)(int)) {
-      std::string s;
-      for (size_t i = 0; i < views.size(); ++i)
-        s += fmt::format("{}{} {}", i ? ", " : "", name(int(i)), views[i]);
-      return s;
-    };
-    const std::string missing = guide.Missing();
-    lines_ = {
-        check.text,
-        fmt::format("captured {}/{} views", guide.views().size(), guide.settings().enough_views),
-        "distances (views): " + bins(c.distance_views, cal::DistanceName),
-        "tilts (views): " + bins(c.tilt_views, cal::TiltName),
-        missing.empty() ? std::string("coverage complete") : "still needed: " + missing,
-        "Esc: end the capture and calibrate"};
-    const GuideView guide_view{
-        .regions = regions_, .points_px = view.image_px, .lines = lines_, .flash = flash_left_ > 0};
-    SceneView scene;  // the frame and the guide only: no Kobitos, no can
-    scene.frame = View(frame.image);
-    scene.can_present = false;
-    scene.overlay.guide = &guide_view;
-    window_.Draw(scene);
-    return !window_.PollEvents();
-  }
-
- private:
-  KobitoWindow& window_;
-  std::vector<GuideRegion> regions_;
-  std::vector<std::string> lines_;
-  int flash_left_ = 0;
-};
-
-// Frames from a live source through the guide until it is complete, the source ends, max_frames,
-// Ctrl-C or the guide window is closed; captured frames are saved to `save_dir` if given.
-Result<Capture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detector,
-                            cal::CaptureGuide& guide, int width_px, int height_px, int max_frames,
-                            const std::string& save_dir, KobitoWindow* window) {
-  Capture c;
-  c.width_px = width_px, c.height_px = height_px;
-  const StopSignals
-      stop;  // Ctrl-C or SIGTERM ends the capture early; what was captured is calibrated
-  tr::Frame frame;
-  auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
-  cal::Verdict last_verdict = cal::Verdict::kCaptured;
-  std::optional<GuideDisplay> display;
-  if (window) display.emplace(*window);
-  fmt::print("Hold the board still in view; move it after each capture. Still needed: {}\n",
-             guide.Missing());
-  while (!guide.Complete() && (max_frames == 0 || c.images < max_frames) && !StopRequested()) {
-    auto status = source.Next(frame);
-    if (!status) return std::unexpected(status.error());
-    if (*status == tr::SourceStatus::kEnd) break;
-    if (*status == tr::SourceStatus::kWaiting) {
-      if (window && window->PollEvents()) break;  // Esc works while the camera stalls too
-      continue;
-    }
-    ++c.images;
-    const cal::BoardView view = detector.Detect(frame.image);
-    const cal::FrameCheck check = guide.Offer(view, cal::Sharpness(frame.image, view));
-    const auto now = std::chrono::steady_clock::now();
-    if (check.verdict == cal::Verdict::kCaptured) {
-      const std::string name = fmt::format("frame {}", frame.index);
-      c.names.push_back(name);
-      fmt::print("{}: {}\n", name, check.text);
-      if (!save_dir.empty()) {
-        auto png = cal::EncodePng(frame.image);
-        if (!png) return std::unexpected(png.error());
-        const auto file =
-            std::filesystem::path(save_dir) / fmt::format("view_{:03}.png", guide.views().size());
-        auto w = cal::WriteFileAtomically(
-            file, std::string_view(reinterpret_cast<const char*>(png->data()), png->size()));
-        if (!w) return std::unexpected(w.error());
-      }
-      const std::string missing = guide.Missing();
-      if (!missing.empty()) fmt::print("  still needed: {}\n", missing);
-      fmt::print("{}", guide.GridText());
-      last_print = now;
-    } else if (check.verdict != last_verdict || now - last_print >= std::chrono::seconds(1)) {
-      // Status when it changes, at most once a second otherwise.
-      fmt::print("frame {}: {}\n", frame.index, check.text);
-      last_print = now;
-    }
-    last_verdict = check.verdict;
-    std::fflush(stdout);
-    if (display && !display->Show(frame, view, check, guide)) break;
-  }
-  if (guide.Complete()) fmt::print("coverage complete: {} views\n", guide.views().size());
   return c;
 }
 
@@ -308,7 +190,7 @@ int RunCalibrateCamera(const CameraArgs& args) {
     live_size.emplace();
     live_size->width_px = w, live_size->height_px = h;
   }
-  auto capture = [&]() -> Result<Capture> {
+  auto capture = [&]() -> Result<BoardCapture> {
     if (folder) return CaptureFolder(s, *detector, *def, *board, kind, guide);
     tr::CameraModel size;
     std::unique_ptr<tr::FrameSource> source;

@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "kobito/calibration/display_calibration.hpp"
-#include "kobito/runtime/display_calibration.hpp"
+#include "kobito/runtime/device_calibration/blink_test.hpp"
 #include "kobito/runtime/installation.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/v4l2_source.hpp"

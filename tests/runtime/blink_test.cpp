@@ -1,11 +1,12 @@
 // The blink test's acceptance (issue 7): on a synthetic delayed loop, a camera that returns the
 // window's own screen N frames late, the measured latency is exactly N frames; a camera that
 // never sees the screen gets the message that says where to point it.
+#include "kobito/runtime/device_calibration/blink_test.hpp"
+
 #include <gtest/gtest.h>
 
 #include <deque>
 
-#include "kobito/runtime/display_calibration.hpp"
 #include "render_scene.hpp"
 
 namespace kobito::runtime {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "kobito/runtime/display_calibration.hpp"
+#include "kobito/runtime/installation.hpp"
 #include "pointer.hpp"
 #include "render_scene.hpp"
 

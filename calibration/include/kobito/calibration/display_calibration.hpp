@@ -1,6 +1,7 @@
 // Display calibration's file work (docs/calibration.md, "Display"): the point pairs a technician
 // collects for a homography mapping, the homography fitted to them, and the [display] table of
-// the site file. The blink test that measures latency needs a window: runtime/display_calibration.
+// the site file. The blink test that measures latency needs a window:
+// runtime/device_calibration/blink_test.
 #pragma once
 
 #include <array>

@@ -15,8 +15,8 @@
 namespace kobito::runtime {
 
 // How the drawn image is shown on the window's framebuffer: the display calibration
-// (docs/kobito-window.md "Display mapping"; ApplyDisplay in display_calibration.hpp fills it from
-// the site file). The default is the letterbox.
+// (docs/kobito-window.md "Display mapping"; ApplyDisplay in kobito/runtime/installation.hpp fills
+// it from the site file). The default is the letterbox.
 struct DisplayMapping {
   enum class Fill {
     kFit,         // the whole image, scaled to fit, between black bars

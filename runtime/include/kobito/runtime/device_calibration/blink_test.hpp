@@ -1,6 +1,5 @@
-// The display calibration in the runtime (docs/calibration.md, "Display"): the site file's
-// [display] applied to the Kobito Window, and the blink test that measures how long the camera
-// takes to see what the window shows.
+// The blink test of the display calibration (docs/calibration.md, "Display"): drives the Kobito
+// Window and the camera to measure how long the camera takes to see what the window shows.
 #pragma once
 
 #include <functional>
@@ -8,16 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
-
-// Monitor, fullscreen and the display mapping of `display` into `settings`, for
-// KobitoWindow::Create. Without a site file leave the settings alone: the letterbox of window.toml.
-void ApplyDisplay(const calibration::DisplayCalibration& display, WindowSettings& settings);
 
 // The blink test: the window shows an all-black image, then an all-white one, so that the camera
 // frames say which parts of the camera image see the screen; then it flips between them, and

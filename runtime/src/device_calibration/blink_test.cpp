@@ -1,4 +1,4 @@
-#include "kobito/runtime/display_calibration.hpp"
+#include "kobito/runtime/device_calibration/blink_test.hpp"
 
 #include <fmt/format.h>
 
@@ -6,33 +6,6 @@
 #include <cmath>
 
 namespace kobito::runtime {
-
-namespace cal = kobito::calibration;
-
-void ApplyDisplay(const cal::DisplayCalibration& d, WindowSettings& settings) {
-  settings.monitor = d.monitor;
-  settings.fullscreen = d.fullscreen;
-  DisplayMapping& m = settings.display;
-  m = {};
-  switch (d.mapping) {
-    case cal::ScreenMapping::kFit:
-      m.fill = DisplayMapping::Fill::kFit;
-      break;
-    case cal::ScreenMapping::kCrop:
-      m.fill = DisplayMapping::Fill::kCrop;
-      break;
-    case cal::ScreenMapping::kHomography:
-      m.fill = DisplayMapping::Fill::kHomography;
-      break;
-  }
-  m.rotation_deg = d.rotation_deg;
-  m.mirror_x = d.mirror == cal::Mirror::kHorizontal;
-  m.mirror_y = d.mirror == cal::Mirror::kVertical;
-  // Row-major into glm's columns.
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m.screen_from_image[c][r] = d.H_screen_image[size_t(3 * r + c)];
-  }
-}
 
 namespace {
 
