@@ -55,7 +55,8 @@ add_subdirectory(bench)
 add_subdirectory(animation)
 add_subdirectory(tracking)
 add_subdirectory(calibration)
-add_subdirectory(render)
+add_subdirectory(propdrive)
+add_subdirectory(window)
 
 # The fuzz targets for scripts/fuzz: name, executable, seed and regression corpora (|), dictionary.
 get_property(fuzz_targets GLOBAL PROPERTY KOBITO_FUZZ_TARGETS)

@@ -13,8 +13,10 @@
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
+#include "kobito/propdrive/drive.hpp"
+#include "kobito/propdrive/libusb_transport.hpp"
 #include "kobito/runtime/logger.hpp"
-#include "kobito/runtime/prop_drive.hpp"
+#include "kobito/propdrive/drive.hpp"
 #include "kobito/sim/prop_coupling.hpp"
 
 namespace kobito::runtime {

@@ -11,7 +11,8 @@
 
 #include "kobito/config/error.hpp"
 #include "kobito/runtime/frame_timing.hpp"
-#include "kobito/runtime/kobito_window.hpp"
+#include "kobito/window/scene.hpp"
+#include "kobito/window/window.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tracker.hpp"
