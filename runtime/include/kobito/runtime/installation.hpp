@@ -9,11 +9,11 @@
 
 #include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/installation_def.hpp"
-#include "kobito/runtime/kobito_window.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/tracking/tracking_def.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 
@@ -32,6 +32,11 @@ struct Installation {
 // Reads the config (empty: DefaultInstallationFile()) and the data files it names; the first
 // error names file:line: field.
 Result<Installation> LoadInstallation(const std::filesystem::path& config);
+
+// Monitor, fullscreen and the display mapping of `display` (the site file's [display]) into
+// `settings`, for KobitoWindow::Create. Without a site file leave the settings alone: the letterbox
+// of window.toml.
+void ApplyDisplay(const calibration::DisplayCalibration& display, WindowSettings& settings);
 
 // The site's display latency (the blink test of kobito calibrate display); unset without a site
 // file or a measurement.
