@@ -10,6 +10,7 @@ kobito_module(config SOURCES
   src/regular_file.cpp
   src/durable_file.cpp
   src/record_file.cpp
+  src/toml_edit.cpp
   src/data_dir.cpp
   src/installation_def.cpp
   src/world_def.cpp

@@ -6,10 +6,11 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 
-#include "kobito/config/durable_file.hpp"
+#include "kobito/calibration/image_file.hpp"
 #include "kobito/config/reader.hpp"
+#include "kobito/config/regular_file.hpp"
+#include "kobito/config/toml_edit.hpp"
 
 namespace kobito::calibration {
 namespace {
@@ -207,58 +208,24 @@ Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def) {
   return {};
 }
 
-namespace {
-
-// Whether `line` is a table header; `in_section` becomes whether that table is [name] or one of
-// its subtables.
-void TrackSection(std::string_view line, std::string_view name, bool& in_section) {
-  const size_t start = line.find_first_not_of(" \t");
-  const std::string_view head =
-      start == std::string::npos ? std::string_view{} : line.substr(start);
-  if (!head.starts_with('[')) return;
-  const size_t close = head.find(']');
-  std::string table(head.substr(1, close == std::string::npos ? 0 : close - 1));
-  std::erase(table, ' ');
-  in_section = table == name || table.starts_with(std::string(name) + ".");
-}
-
-}  // namespace
-
-bool HasSiteSection(const std::filesystem::path& file, std::string_view name) {
-  std::ifstream in(file);
-  bool in_section = false;
-  for (std::string line; !in_section && std::getline(in, line);)
-    TrackSection(line, name, in_section);
-  return in_section;
+Result<bool> HasSiteSection(const std::filesystem::path& file, std::string_view name) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return false;
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  return doc->root().Has(name);
 }
 
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section) {
-  std::string kept;
   std::error_code ec;
-  if (std::filesystem::exists(file, ec)) {
-    std::ifstream in(file);
-    if (!in) return Fail(file.string(), "cannot read the calibration file");
-    std::string line;
-    bool in_section = false;
-    while (std::getline(in, line)) {
-      TrackSection(line, name, in_section);
-      if (!in_section) kept += line + '\n';
-    }
-    while (kept.ends_with("\n\n")) kept.pop_back();
-    if (!kept.empty()) kept += '\n';
-  }
-  const std::filesystem::path partial = file.string() + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out << kept << section;
-    if (!out.flush()) return Fail(file.string(), "cannot write the calibration file");
-  }
-  if (auto placed = ReplaceDurably(partial, file); !placed) {
-    std::filesystem::remove(partial, ec);
-    return Fail(file.string(), fmt::format("cannot replace the file: {}", placed.error().what));
-  }
-  return {};
+  if (!std::filesystem::exists(file, ec))
+    return WriteFileAtomically(file, section);
+  auto text = ReadRegularFile(file, kMaxTomlBytes);
+  if (!text) return std::unexpected(text.error());
+  auto replaced = ReplaceTomlTable(*text, file, name, section);
+  if (!replaced) return std::unexpected(replaced.error());
+  return WriteFileAtomically(file, *replaced);
 }
 
 }  // namespace kobito::calibration

@@ -423,7 +423,8 @@ static std::optional<std::string> BadCharacter(std::string_view text) {
   return std::nullopt;
 }
 
-Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name) {
+Result<toml::table> detail::ParseTomlText(std::string_view text,
+                                          const std::filesystem::path& name) {
   if (auto bad = BadCharacter(text)) {
     const size_t colon = bad->find(": ");
     return Fail(name.string() + ":" + bad->substr(0, colon), bad->substr(colon + 2));
@@ -435,9 +436,15 @@ Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& n
         fmt::format("{}:{}:{}", name.string(), e.source().begin.line, e.source().begin.column),
         fmt::format("TOML syntax error: {}", e.description()));
   }
+  return std::move(parsed).table();
+}
+
+Result<TomlFile> ParseToml(std::string_view text, const std::filesystem::path& name) {
+  auto root = detail::ParseTomlText(text, name);
+  if (!root) return std::unexpected(root.error());
   auto state = std::make_shared<detail::ReaderState>();
   state->path = name;
-  state->root = std::move(parsed).table();
+  state->root = *std::move(root);
   return TomlFile(std::move(state));
 }
 

@@ -30,3 +30,16 @@ TOML_IMPL_NAMESPACE_START {
 }
 TOML_IMPL_NAMESPACE_END;
 #include <toml++/toml.h>
+
+#include <filesystem>
+#include <string_view>
+
+#include "kobito/config/error.hpp"
+
+namespace kobito::detail {
+
+// `text` parsed as the TOML file `name`: only UTF-8 without control characters, and a syntax
+// error named by name:line:column (reader.cpp).
+Result<toml::table> ParseTomlText(std::string_view text, const std::filesystem::path& name);
+
+}  // namespace kobito::detail

@@ -70,7 +70,9 @@ int RunActuator(const ActuatorArgs& args) {
   const OutputFile outputs[] = {{"--out", args.out}};
   if (auto ok = CheckOutputFiles(outputs, true); !ok)
     return fail(kExitBadInput, ok.error().message());
-  if (!args.force && cal::HasSiteSection(args.out, "actuator"))
+  auto has_section = cal::HasSiteSection(args.out, "actuator");
+  if (!has_section) return fail(kExitBadInput, "--out " + has_section.error().message());
+  if (!args.force && *has_section)
     return fail(kExitBadInput, fmt::format("--out {}: already has an [actuator] section; use "
                                            "--force to replace it",
                                            args.out));

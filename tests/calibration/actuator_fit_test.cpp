@@ -125,9 +125,9 @@ TEST(ActuatorSection, ReplacesTheOldSectionAndKeepsTheRest) {
   std::ifstream in(file);
   const std::string text{std::istreambuf_iterator<char>(in), {}};
   EXPECT_EQ(text,
-            "version = 1 # a comment\n\n[camera]\ncard = \"x\"\n\n[display]\nmonitor = 0\n\n"
+            "version = 1 # a comment\n\n[camera]\ncard = \"x\"\n\n"
             "[actuator]\n# test\np = [0.010000, -0.020000, 0.030000]\n"
-            "q = [1.000000000, 0.000000000, 0.000000000, 0.000000000]\n");
+            "q = [1.000000000, 0.000000000, 0.000000000, 0.000000000]\n\n[display]\nmonitor = 0\n");
   EXPECT_FALSE(std::filesystem::exists(file.string() + ".partial"));
   std::filesystem::remove(file);
 }

@@ -98,5 +98,29 @@ TEST(CalibrateActuatorCli, BadArgumentsAreRefused) {
   EXPECT_FALSE(std::filesystem::exists(file));
 }
 
+// The site file is parsed before the stage moves: one that is not valid TOML is named by line
+// and column and left as it was, and a [display] table in it (here with a multi-line string
+// holding a line "[actuator]") is kept byte for byte.
+TEST(CalibrateActuatorCli, TheOutputFileIsParsedBeforeAnyWork) {
+  const auto file = TempFile("parsed");
+  std::ofstream(file) << "version = 1\n[camera]\ncard = \"synthetic\"\ncard = \"twice\"\n";
+  const std::string before = Read(file);
+  Output r = RunKobito("calibrate actuator --device sim --grid 3x2 --out " + file.string());
+  EXPECT_EQ(r.exit_code, 2) << r.text;
+  EXPECT_NE(r.text.find("--out " + file.string() + ":4:"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("TOML syntax error"), std::string::npos) << r.text;
+  EXPECT_EQ(r.text.find("RMS"), std::string::npos) << r.text;  // no point measured
+  EXPECT_EQ(Read(file), before);
+
+  const std::string kept = "[display]\nnote = '''\n[actuator]\np = [9.0, 9.0, 9.0]\n'''\n";
+  std::ofstream(file) << "version = 1\n\n" << kept;
+  r = RunKobito("calibrate actuator --device sim --grid 3x2 --out " + file.string());
+  ASSERT_EQ(r.exit_code, 0) << r.text;
+  const std::string text = Read(file);
+  EXPECT_EQ(text.find("version = 1\n\n" + kept + "\n[actuator]\n# kobito calibrate actuator"), 0u)
+      << text;
+  std::filesystem::remove(file);
+}
+
 }  // namespace
 }  // namespace kobito::calibration

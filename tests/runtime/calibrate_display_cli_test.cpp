@@ -69,6 +69,35 @@ TEST_F(CalibrateDisplayCli, SavesRotationMirrorAndMappingKeepingTheRest) {
   EXPECT_FALSE(fs::exists(site_.string() + ".partial"));
 }
 
+// The defect of issue 14: a site name written as a multi-line string with a line "[display]"
+// lost lines and left invalid TOML. The file is rewritten by parsing it: the string, the comments
+// and the CRLF line ends stay as they were.
+TEST_F(CalibrateDisplayCli, AMultiLineStringThatLooksLikeATableIsKept) {
+  std::string text = ReadText(site_);
+  const std::string name = "Museum für Kobito\n[display]\nmonitor = 7\n";
+  const std::string plain = "site = \"default (synthetic scene)\"";
+  text.replace(text.find(plain), plain.size(),
+               "site = \"\"\"\nMuseum für Kobito\n[display]\nmonitor = 7\n\"\"\"  # Größe");
+  for (size_t at = 0; (at = text.find('\n', at)) != std::string::npos; at += 2)
+    text.insert(at, "\r");
+  std::ofstream(site_, std::ios::binary) << text;
+  ASSERT_EQ(calibration::LoadSiteCalibration(site_, {})->site, name);
+
+  Run("--rotation 180", 0);
+  auto site = calibration::LoadSiteCalibration(site_, {});
+  ASSERT_TRUE(site) << site.error().message();
+  EXPECT_EQ(site->site, name);
+  EXPECT_EQ(site->display.rotation_deg, 180);
+  const std::string after = ReadText(site_);
+  const size_t display = text.find("\r\n[display]\r\n", text.find("\"\"\"  # Größe"));
+  ASSERT_NE(display, std::string::npos);
+  EXPECT_EQ(after.substr(0, display), text.substr(0, display));  // all before the table
+  size_t bare_lf = 0;
+  for (size_t i = 0; i < after.size(); ++i)
+    bare_lf += after[i] == '\n' && (i == 0 || after[i - 1] != '\r');
+  EXPECT_EQ(bare_lf, 0u) << after;
+}
+
 TEST_F(CalibrateDisplayCli, FitsAHomographyToPointPairs) {
   // Screen = H * camera for H = [[0.5, 0.02, 100], [-0.01, 0.6, 50], [1e-5, 2e-5, 1]].
   std::ofstream points(dir_ / "points.txt");

@@ -61,8 +61,8 @@ struct ActuatorCalibrationDef {
 Result<ActuatorCalibrationDef> LoadActuatorCalibrationDef(const std::filesystem::path& file);
 
 // Writes `[actuator]` with p = [x, y, z] and q = [w, x, y, z] of T_table_stage into the TOML file
-// `file`: an existing file keeps everything but its old [actuator] section; a missing one gets
-// just the section. Written beside as .partial, then renamed.
+// `file` (SaveSiteSection: an existing file keeps everything but its old [actuator] table; a
+// missing one gets just the table).
 Result<void> SaveActuatorSection(const std::filesystem::path& file, const Pose& T_table_stage,
                                  std::string_view comment);
 

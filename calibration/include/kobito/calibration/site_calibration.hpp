@@ -88,14 +88,16 @@ Result<void> CheckCameraIdentity(const SiteCalibration& site, const CameraIdenti
 // of another family than the detector's, a tag id in both layouts).
 Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def);
 
-// Writes `section` (its `[name]` header first) into the TOML file `file`: an existing file keeps
-// everything but its old [name] table and that table's subtables (its comments and layout
-// too: text, not a TOML round trip) and gets the section at its end; a missing one gets just
-// the section. Written beside as .partial, then renamed durably (durable_file.hpp). Each
-// calibration command saves its own table through this.
+// Writes `section` (its `[name]` header first) into the TOML file `file`: an existing file is
+// parsed and only its [name] table is replaced (ReplaceTomlTable, kobito/config/toml_edit.hpp:
+// every other key, comment and line end kept, the section where the old table was); a missing
+// one gets just the section. Written beside as .partial, then renamed durably
+// (image_file.hpp). Each calibration command saves its own table through this. A file that is
+// not valid TOML is an error naming its line and column, and is left as it was.
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section);
-// Whether the TOML file `file` (if it can be read) has a [name] table or one of its subtables.
-bool HasSiteSection(const std::filesystem::path& file, std::string_view name);
+// Whether the TOML file `file` defines a [name] table (false when there is no file); a file that
+// cannot be read or parsed is an error naming it.
+Result<bool> HasSiteSection(const std::filesystem::path& file, std::string_view name);
 
 }  // namespace kobito::calibration
