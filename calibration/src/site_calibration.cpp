@@ -219,8 +219,7 @@ Result<bool> HasSiteSection(const std::filesystem::path& file, std::string_view 
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section) {
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec))
-    return WriteFileAtomically(file, section);
+  if (!std::filesystem::exists(file, ec)) return WriteFileAtomically(file, section);
   auto text = ReadRegularFile(file, kMaxTomlBytes);
   if (!text) return std::unexpected(text.error());
   auto replaced = ReplaceTomlTable(*text, file, name, section);

@@ -17,7 +17,6 @@
 #include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/faults.hpp"
 #include "kobito/runtime/logger.hpp"
-#include "kobito/propdrive/sim_bus.hpp"
 #include "kobito/runtime/prop_loop.hpp"
 
 namespace kobito::runtime {

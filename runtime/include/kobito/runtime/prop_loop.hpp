@@ -16,7 +16,6 @@
 #include "kobito/propdrive/drive.hpp"
 #include "kobito/propdrive/libusb_transport.hpp"
 #include "kobito/runtime/logger.hpp"
-#include "kobito/propdrive/drive.hpp"
 #include "kobito/sim/prop_coupling.hpp"
 
 namespace kobito::runtime {

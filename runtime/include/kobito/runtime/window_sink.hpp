@@ -11,11 +11,11 @@
 
 #include "kobito/config/error.hpp"
 #include "kobito/runtime/frame_timing.hpp"
-#include "kobito/window/scene.hpp"
-#include "kobito/window/window.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/tracking/tracker.hpp"
+#include "kobito/window/scene.hpp"
+#include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
 
