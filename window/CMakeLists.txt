@@ -11,6 +11,7 @@ kobito_module(window SOURCES
   src/gl_objects.cpp
   src/pointer.cpp
   src/overlay.cpp
+  src/gpu_resources.cpp
   src/window.cpp)
 target_link_libraries(kobito_window
   PUBLIC kobito::config kobito::animation kobito::tracking
