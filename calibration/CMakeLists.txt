@@ -11,6 +11,7 @@ kobito_module(calibration SOURCES
   src/capture_guide.cpp
   src/synthetic_board.cpp
   src/camera_calibration_def.cpp
+  src/layout_bundle.cpp
   src/layout_calibration.cpp
   src/synthetic_capture.cpp
   src/site_calibration.cpp
