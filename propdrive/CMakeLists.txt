@@ -10,6 +10,7 @@ kobito_module(propdrive DETERMINISTIC SOURCES
   src/protocol.cpp
   src/limits.cpp
   src/settings.cpp
+  src/transport.cpp
   src/drive.cpp
   src/sim_device.cpp
   src/sim_bus.cpp

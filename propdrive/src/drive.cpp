@@ -379,11 +379,6 @@ class Link {
 
 }  // namespace
 
-std::string Describe(const PropDeviceInfo& d) {
-  return fmt::format("{:04x}:{:04x}{} at {}", d.vid, d.pid,
-                     d.serial.empty() ? "" : fmt::format(" serial {}", d.serial), d.port);
-}
-
 const char* StateName(PropDriveState s) {
   switch (s) {
     case PropDriveState::kDisabled:
