@@ -121,7 +121,7 @@ int RunDemo(const DemoArgs& args) {
   };
   CameraDetections camera("synthetic camera",
                           faulty_source ? static_cast<tr::FrameSource&>(*faulty_source) : **source,
-                          (*installation)->detector(), /*stamps_are_exposures=*/false, film);
+                          (*installation)->detector(), film);
   auto inject = [&](const FrameResult& result) -> Result<void> {
     const PropDriveStatus status = drive ? drive->drive().Status() : PropDriveStatus{};
     faults->AfterFrame(result.track, pipeline, drive ? &status : nullptr, &*faulty_disk);

@@ -92,8 +92,7 @@ int RunRun(const RunArgs& args) {
        .window = args.headless ? std::nullopt : std::optional(Presentation::kVisible),
        .drive = prop.get()});
   if (!installation) return ReportSetupFailure("kobito run", installation.error());
-  CameraDetections detections(device, **source, (*installation)->detector(),
-                              /*stamps_are_exposures=*/true);
+  CameraDetections detections(device, **source, (*installation)->detector());
   auto ran = (*installation)->Run(detections, {.max_seconds = args.seconds});
   if (!ran) {
     log->Error("{}", ran.error().message());

@@ -212,7 +212,7 @@ int RunTrack(const TrackArgs& args) {
   if (replay)
     recorded.emplace(s.substr(6), *replay, /*regions=*/detections_file || detections_out);
   else
-    camera.emplace(s, *source, *detector, /*stamps_are_exposures=*/s.starts_with("v4l2:"));
+    camera.emplace(s, *source, *detector);
   DetectionSource& detections = camera ? static_cast<DetectionSource&>(*camera) : *recorded;
   FrameLoop loop({.max_frames = frames, .timing_every_s = 0, .tool = true}, detections, tracker,
                  nullptr, console_log, {.recorder = writer ? &*writer : nullptr, .command = emit});

@@ -14,12 +14,11 @@ std::optional<std::span<const tr::PixelRect>> RegionsOf(const tr::DetectionPlan&
 }  // namespace
 
 CameraDetections::CameraDetections(std::string name, tr::FrameSource& source,
-                                   tr::TagDetector& detector, bool stamps_are_exposures,
+                                   tr::TagDetector& detector,
                                    std::function<void(std::int64_t frame)> before_frame)
     : name_(std::move(name)),
       source_(&source),
       detector_(&detector),
-      stamps_are_exposures_(stamps_are_exposures),
       before_frame_(std::move(before_frame)) {}
 
 Result<tr::SourceStatus> CameraDetections::Next(FrameInput& input) {

@@ -77,7 +77,7 @@ TimingStats LiveRun(const Installation& inst, const std::vector<tr::Frame>& fram
   Logger quiet(LogLevel::kError);
   std::optional<WindowSink> sink;
   if (window) sink.emplace(*window, WindowSinkOptions{.can_edge_m = inst.sim.world.can_size_m});
-  CameraDetections camera("synthetic camera", source, detector, false);
+  CameraDetections camera("synthetic camera", source, detector);
   FrameLoop loop({.timing_every_s = 0}, camera, tracker, &pipeline, quiet,
                  {.window = sink ? &*sink : nullptr, .recorder = recorder});
   Must(loop.Run());

@@ -63,7 +63,7 @@ TEST(FrameLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
   ASSERT_TRUE(state_log);
   std::vector<std::int64_t> asked;
 
-  CameraDetections detections("/dev/video7", camera, *detector, false,
+  CameraDetections detections("/dev/video7", camera, *detector,
                               [&](std::int64_t frame) { asked.push_back(frame); });
   FrameLoop loop({.lost_after_s = 0.02, .timing_every_s = 0}, detections, tracker, &*pipeline, *log,
                  {.state_log = &*state_log});

@@ -95,20 +95,19 @@ class ClosedDemo {
     std::vector<FrameSample> samples;
     FrameSample next;
     bool held = false;
-    CameraDetections camera(
-        "synthetic camera", *source_, *detector_, false, [&](std::int64_t frame) {
-          for (int k = 0; k < world.kobito_count(); ++k)
-            kobitos[size_t(k)] = world.kobito(k).T_table_body;
-          next.t_s = double(frame) / fps_;
-          if (!held && hold_when && !samples.empty() && hold_when(samples.back())) {
-            const glm::dvec2 at = drive_->can().p_xz_m;
-            demo_world_->SetPointer(glm::dvec3(at.x, 0.0, at.y));
-            held = true;
-          }
-          source_->SetCanPose(drive_->Film(*demo_world_, next.t_s, kobitos));
-          next.real_m = drive_->can().p_xz_m;
-          next.holder = demo_world_->holder();
-        });
+    CameraDetections camera("synthetic camera", *source_, *detector_, [&](std::int64_t frame) {
+      for (int k = 0; k < world.kobito_count(); ++k)
+        kobitos[size_t(k)] = world.kobito(k).T_table_body;
+      next.t_s = double(frame) / fps_;
+      if (!held && hold_when && !samples.empty() && hold_when(samples.back())) {
+        const glm::dvec2 at = drive_->can().p_xz_m;
+        demo_world_->SetPointer(glm::dvec3(at.x, 0.0, at.y));
+        held = true;
+      }
+      source_->SetCanPose(drive_->Film(*demo_world_, next.t_s, kobitos));
+      next.real_m = drive_->can().p_xz_m;
+      next.holder = demo_world_->holder();
+    });
     FrameLoop loop({.max_frames = std::int64_t(std::llround(seconds * fps_)), .timing_every_s = 0},
                    camera, tracker, &*pipeline_, log_,
                    {.drive = &drive_->loop(), .command = [&](const FrameResult& result) {

@@ -64,7 +64,10 @@ TEST(V4l2Source, NewestFrameWinsAndEveryBufferGoesBack) {
   Frame f;
   ASSERT_EQ(*(*source)->Next(f), SourceStatus::kFrame);
   EXPECT_EQ(f.image.at(5, 5), 30);
+  // The driver's buffer time (the exposure, on the monotonic clock) is the frame's stamp, and the
+  // frame loop takes it as the moment the frame came in (motion-to-photon counts from there).
   EXPECT_EQ(f.stamp_ns, cam.now / 1000 * 1000);
+  EXPECT_TRUE((*source)->stamps_are_exposures());
   EXPECT_EQ(cam.Queued(), 4u);
   ASSERT_TRUE(cam.Produce(40));
   ASSERT_EQ(*(*source)->Next(f), SourceStatus::kFrame);

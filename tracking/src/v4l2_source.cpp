@@ -80,6 +80,7 @@ class V4l2Source final : public FrameSource {
         dev_(std::move(device)),
         backoff_s_(settings.reopen_min_s) {}
   ~V4l2Source() override { Shut(); }
+  bool stamps_are_exposures() const override { return true; }
 
   // Opens and starts streaming; on failure everything opened is closed again.
   Result<void> Start() {

@@ -48,16 +48,13 @@ class DetectionSource {
 
 class CameraDetections final : public DetectionSource {
  public:
-  // `stamps_are_exposures`: the source's stamps are steady_clock exposure times (a camera).
-  // `before_frame` is
-  // called before each attempt to take frame 0, 1, ...: the demo moves the world its synthetic
-  // camera films there.
+  // `before_frame` is called before each attempt to take frame 0, 1, ...: the demo moves the
+  // world its synthetic camera films there.
   CameraDetections(std::string name, tracking::FrameSource& source, tracking::TagDetector& detector,
-                   bool stamps_are_exposures,
                    std::function<void(std::int64_t frame)> before_frame = {});
   Result<tracking::SourceStatus> Next(FrameInput& input) override;
   void Detect(const tracking::Tracker& tracker, FrameInput& input) override;
-  bool stamps_are_exposures() const override { return stamps_are_exposures_; }
+  bool stamps_are_exposures() const override { return source_->stamps_are_exposures(); }
   const std::string& name() const override { return name_; }
   const tracking::Frame& last_frame() const { return frame_; }  // the last frame taken
 
@@ -65,7 +62,6 @@ class CameraDetections final : public DetectionSource {
   std::string name_;
   tracking::FrameSource* source_;
   tracking::TagDetector* detector_;
-  bool stamps_are_exposures_;
   std::function<void(std::int64_t)> before_frame_;
   std::int64_t taken_ = 0;
   tracking::Frame frame_;

@@ -179,6 +179,7 @@ class FaultyFrameSource final : public tracking::FrameSource {
   FaultyFrameSource(tracking::FrameSource& inner, FaultInjector& faults, bool real_time);
   Result<tracking::SourceStatus> Next(tracking::Frame& out) override;
   std::optional<tracking::SceneTruth> truth() const override { return inner_->truth(); }
+  bool stamps_are_exposures() const override { return inner_->stamps_are_exposures(); }
 
  private:
   tracking::FrameSource* inner_;

@@ -29,6 +29,9 @@ class FrameSource {
   virtual Result<SourceStatus> Next(Frame& out) = 0;
   // Ground truth of the last frame, for the synthetic source only.
   virtual std::optional<SceneTruth> truth() const { return std::nullopt; }
+  // The frames' stamps are steady_clock exposure times (a camera): the moment a frame came in is
+  // its stamp. Else (a file, the synthetic scene) it is the moment the frame is taken.
+  virtual bool stamps_are_exposures() const { return false; }
 };
 
 // The synthetic scene: frame i shows ScriptedTruth(scene.motion, i), or the can where
