@@ -65,7 +65,7 @@ Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& f
     if (t.ok() && i < 0) t.Error(key, fmt::format("no set is named '{}'", name));
     return i;
   };
-  for (size_t a = 0; a < kActionNames.size(); ++a) {
+  for (size_t a = 0; a < kActionCount; ++a) {
     if (!actions.Has(kActionNames[a])) {
       actions.Error({}, fmt::format("action '{}' is not mapped to a set", kActionNames[a]));
       break;
@@ -79,7 +79,7 @@ Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& f
     }
   }
   for (const std::string& key : actions.Keys())
-    if (std::ranges::find(kActionNames, key) == kActionNames.end() && actions.ok())
+    if (!ParseAction(key) && actions.ok())
       actions.Error(key, "unknown action (the actions are those of the state log)");
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return anim;
@@ -94,11 +94,8 @@ Animator::Animator(const CharacterAnimation& animation)
       current_(from_) {}
 
 bool Animator::Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_m_s,
-                      const glm::dvec3& w_table_rad_s, double dt_s, std::string_view action,
-                      Pose& out) {
-  const auto found = std::ranges::find(kActionNames, action);
-  if (found == kActionNames.end() ||
-      out.local_rotations.size() != current_.local_rotations.size() || !(dt_s > 0.0) ||
+                      const glm::dvec3& w_table_rad_s, double dt_s, Action action, Pose& out) {
+  if (out.local_rotations.size() != current_.local_rotations.size() || !(dt_s > 0.0) ||
       !std::isfinite(dt_s) || !Finite(v_table_m_s) || !Finite(w_table_rad_s) ||
       !std::isfinite(glm::dot(q_table_body, q_table_body)) ||
       glm::dot(q_table_body, q_table_body) == 0.0)
@@ -112,13 +109,12 @@ bool Animator::Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_
 
   // A new action picks its set now; a continuing one keeps its set (stand-ups do not switch
   // sides when the pitch crosses zero on the way up).
-  const int action_index = static_cast<int>(found - kActionNames.begin());
   int wanted = set_;
-  if (action_index != action_) {
-    const ActionSets& rule = a.actions[action_index];
+  if (action != action_) {
+    const ActionSets& rule = a.actions[static_cast<size_t>(action)];
     wanted = tilt[kThetaX] < 0.0 ? rule.face_up : rule.face_down;
   }
-  if (action_ < 0) {
+  if (!action_) {
     set_ = wanted;
   } else if (wanted != set_) {
     if (fading_) {
@@ -131,7 +127,7 @@ bool Animator::Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_
     fading_ = a.crossfade_s > 0.0;
     fade_elapsed_s_ = 0.0;
   }
-  action_ = action_index;
+  action_ = action;
 
   k_ = tilt;
   k_[kX] = phases_[set_].x;

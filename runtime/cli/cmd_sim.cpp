@@ -117,7 +117,7 @@ int RunSim(const SimArgs& args) {
         "  kobito {}: walked {:.3f} m, falls {}, stand-ups {}, pushes {}, max pitch {:.0f} deg, "
         "max roll {:.0f} deg, now {} / {}\n",
         i, s.distance_m, s.falls, s.standups, s.pushes, s.max_abs_pitch_deg, s.max_abs_roll_deg,
-        sim::Name(k.ai.posture), sim::Name(k.ai.action));
+        sim::Name(k.ai.posture), ActionName(k.ai.action));
   }
   if (w.kobito_count() > shown) fmt::print("  ... and {} more\n", w.kobito_count() - shown);
   if (w.can_count() > 0) fmt::print("  can 0 travelled {:.3f} m\n", stats.can_travel_m());

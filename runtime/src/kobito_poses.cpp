@@ -16,7 +16,7 @@ void KobitoPoses::Update(const sim::World& world) {
     const sim::KobitoView& k = world.kobito(i);
     // The world resets a body that blew up, so its state is finite; every action has a set.
     const bool updated = animators_[size_t(i)].Update(k.T_table_body.q, k.v_m_s, k.w_rad_s, dt_s,
-                                                      sim::Name(k.ai.action), poses_[size_t(i)]);
+                                                      k.ai.action, poses_[size_t(i)]);
     assert(updated);
     (void)updated;
   }

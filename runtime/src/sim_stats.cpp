@@ -27,7 +27,7 @@ void SimStats::Observe(const sim::World& world) {
       const sim::Posture from = before.ai.posture, to = k.ai.posture;
       if (from != to && to == sim::Posture::kSettle) ++s.falls;
       if (from == sim::Posture::kStandup && to == sim::Posture::kNormal) ++s.standups;
-      if (before.ai.action != sim::Action::kPush && k.ai.action == sim::Action::kPush) ++s.pushes;
+      if (before.ai.action != Action::kPush && k.ai.action == Action::kPush) ++s.pushes;
     }
   }
   last_.clear();

@@ -58,7 +58,7 @@ Result<std::string> StateLogLine(const sim::World& world, const KobitoPoses& pos
                        {"v", Vec(k.v_m_s)},
                        {"w", Vec(k.w_rad_s)},
                        {"posture", sim::Name(k.ai.posture)},
-                       {"action", sim::Name(k.ai.action)},
+                       {"action", ActionName(k.ai.action)},
                        {"set", a.set_name()},
                        {"k", {a.k()[0], a.k()[1], a.k()[2], a.k()[3]}}});
   }

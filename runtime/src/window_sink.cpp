@@ -21,7 +21,7 @@ DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr
     const sim::KobitoView& kobito = world.kobito(k);
     const animation::Animator& animator = pipeline.poses().animator(k);
     scratch.draws[size_t(k)] = {kobito.T_table_body, &pipeline.poses().pose(k), k};
-    scratch.labels[size_t(k)] = {sim::Name(kobito.ai.posture), sim::Name(kobito.ai.action),
+    scratch.labels[size_t(k)] = {sim::Name(kobito.ai.posture), ActionName(kobito.ai.action),
                                  animator.set_name(), animator.k()};
   }
   scratch.tags.clear();

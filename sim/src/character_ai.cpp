@@ -127,26 +127,6 @@ std::string_view Name(Posture p) {
   return "?";
 }
 
-std::string_view Name(Action a) {
-  switch (a) {
-    case Action::kIdle:
-      return "idle";
-    case Action::kTurnLeft:
-      return "turn_left";
-    case Action::kTurnRight:
-      return "turn_right";
-    case Action::kWalk:
-      return "walk";
-    case Action::kRun:
-      return "run";
-    case Action::kPush:
-      return "push";
-    case Action::kStandup:
-      return "standup";
-  }
-  return "?";
-}
-
 void Decide(const CharacterDef& def, Behaviour behaviour, const BodyState& body,
             const Perception& seen, double dt_s, AiState& ai) {
   UpdatePosture(def.transitions, body, dt_s, ai);

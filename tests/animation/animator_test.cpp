@@ -3,11 +3,15 @@
 #include "kobito/animation/animator.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <new>
 #include <numbers>
+#include <string>
 
 #include "kobito/config/data_dir.hpp"
 
@@ -46,7 +50,7 @@ double MaxAngle(const Pose& a, const Pose& b) {
 
 // Runs `ticks` ticks of `action` at forward speed v (m/s), returning the largest per-tick joint
 // change; `pose` carries the previous output in and the last one out.
-double Step(Animator& an, Pose& pose, const char* action, double v, int ticks,
+double Step(Animator& an, Pose& pose, Action action, double v, int ticks,
             const glm::dquat& q = kUpright) {
   double worst = 0.0;
   Pose next = pose;
@@ -62,18 +66,18 @@ TEST(CharacterAnimation, MapsEveryActionToASet) {
   const CharacterAnimation& a = Kobito();
   ASSERT_EQ(a.sets.size(), 5u);
   EXPECT_DOUBLE_EQ(a.crossfade_s, 0.4);
-  for (const char* walking : {"idle", "turn_left", "turn_right", "walk"}) {
+  for (Action walking : {Action::kIdle, Action::kTurnLeft, Action::kTurnRight, Action::kWalk}) {
     Animator an(a);
     Pose p = RestPose(a.model.skeleton);
     ASSERT_TRUE(an.Update(kUpright, {}, {}, kDt, walking, p));
-    EXPECT_EQ(an.set_name(), "walk") << walking;
+    EXPECT_EQ(an.set_name(), "walk") << ActionName(walking);
   }
 }
 
 TEST(Animator, WalkPhaseFollowsDistanceAndKIsReported) {
   Animator an(Kobito());
   Pose p = RestPose(Kobito().model.skeleton);
-  Step(an, p, "walk", 0.15, 30);  // 0.075 m at stride 0.036 m: 2.083 cycles
+  Step(an, p, Action::kWalk, 0.15, 30);  // 0.075 m at stride 0.036 m: 2.083 cycles
   EXPECT_EQ(an.set_name(), "walk");
   EXPECT_NEAR(an.k()[kZ], 0.075 / 0.036 - 2.0, 1e-9);
   EXPECT_NEAR(an.k()[kThetaX], 0.0, 1e-12);
@@ -84,7 +88,7 @@ TEST(Animator, WalkPhaseFollowsDistanceAndKIsReported) {
 constexpr double kFadeAllowance = 1.1;
 
 // One frame's normal motion: the largest per-tick joint change of steady `action` at speed v.
-double NormalMotion(const char* action, double v) {
+double NormalMotion(Action action, double v) {
   Animator an(Kobito());
   Pose p = RestPose(Kobito().model.skeleton);
   Step(an, p, action, v, 60);
@@ -92,16 +96,17 @@ double NormalMotion(const char* action, double v) {
 }
 
 TEST(Animator, CrossFadeMidStrideHasNoJumpBeyondOneFramesNormalMotion) {
-  const double normal = std::max(NormalMotion("walk", 0.06), NormalMotion("run", 0.06));
+  const double normal =
+      std::max(NormalMotion(Action::kWalk, 0.06), NormalMotion(Action::kRun, 0.06));
   Animator an(Kobito());
   Pose pose = RestPose(Kobito().model.skeleton);
-  Step(an, pose, "walk", 0.06, 50);  // 0.05 m: 1.39 cycles, mid-stride
+  Step(an, pose, Action::kWalk, 0.06, 50);  // 0.05 m: 1.39 cycles, mid-stride
   ASSERT_NEAR(an.k()[kZ], 0.389, 0.001);
-  const double change = Step(an, pose, "run", 0.06, 1);  // the tick the set changes
+  const double change = Step(an, pose, Action::kRun, 0.06, 1);  // the tick the set changes
   EXPECT_TRUE(an.fading());
   EXPECT_EQ(an.set_name(), "run");
   const int fade_ticks = int(std::lround(Kobito().crossfade_s * 60));  // 0.4 s: 24 ticks
-  const double fade = Step(an, pose, "run", 0.06, fade_ticks - 1);
+  const double fade = Step(an, pose, Action::kRun, 0.06, fade_ticks - 1);
   EXPECT_FALSE(an.fading());
   std::printf("  per-tick joint change: normal %.2f deg, at the change %.2f deg, fading %.2f deg\n",
               normal / kDeg, change / kDeg, fade / kDeg);
@@ -111,17 +116,18 @@ TEST(Animator, CrossFadeMidStrideHasNoJumpBeyondOneFramesNormalMotion) {
 
 TEST(Animator, ChangeDuringAFadeStartsFromTheBlendedPose) {
   const double normal =
-      std::max({NormalMotion("walk", 0.06), NormalMotion("run", 0.06), NormalMotion("push", 0.06)});
+      std::max({NormalMotion(Action::kWalk, 0.06), NormalMotion(Action::kRun, 0.06),
+                NormalMotion(Action::kPush, 0.06)});
   Animator an(Kobito());
   Pose pose = RestPose(Kobito().model.skeleton);
-  Step(an, pose, "walk", 0.06, 40);
+  Step(an, pose, Action::kWalk, 0.06, 40);
   const int fade_ticks = int(std::lround(Kobito().crossfade_s * 60));
-  Step(an, pose, "run", 0.06, fade_ticks / 3);  // a third of the way to run...
+  Step(an, pose, Action::kRun, 0.06, fade_ticks / 3);  // a third of the way to run...
   ASSERT_TRUE(an.fading());
-  const double change = Step(an, pose, "push", 0.06, 1);  // ...then push
+  const double change = Step(an, pose, Action::kPush, 0.06, 1);  // ...then push
   EXPECT_EQ(an.set_name(), "push");
   EXPECT_LE(change, normal);
-  EXPECT_LE(Step(an, pose, "push", 0.06, fade_ticks), kFadeAllowance * normal);
+  EXPECT_LE(Step(an, pose, Action::kPush, 0.06, fade_ticks), kFadeAllowance * normal);
   EXPECT_FALSE(an.fading());
 }
 
@@ -130,30 +136,66 @@ TEST(Animator, StandUpSideIsChosenFromHowTheBodyLiesAndHeld) {
   const glm::dvec3 x(1, 0, 0);
   Pose pose = RestPose(a.model.skeleton);
   Animator face_down(a);
-  Step(face_down, pose, "standup", 0.0, 1, glm::angleAxis(80 * kDeg, x));
+  Step(face_down, pose, Action::kStandup, 0.0, 1, glm::angleAxis(80 * kDeg, x));
   EXPECT_EQ(face_down.set_name(), "stand_up_1");
   // Overshooting upright to a slight backward pitch does not switch sides mid stand-up.
-  Step(face_down, pose, "standup", 0.0, 1, glm::angleAxis(-3 * kDeg, x));
+  Step(face_down, pose, Action::kStandup, 0.0, 1, glm::angleAxis(-3 * kDeg, x));
   EXPECT_EQ(face_down.set_name(), "stand_up_1");
   Animator face_up(a);
-  Step(face_up, pose, "standup", 0.0, 1, glm::angleAxis(-80 * kDeg, x));
+  Step(face_up, pose, Action::kStandup, 0.0, 1, glm::angleAxis(-80 * kDeg, x));
   EXPECT_EQ(face_up.set_name(), "stand_up_2");
 }
 
-TEST(Animator, RefusesUnknownActionsAndBadInput) {
+// A keyframes file whose [actions] table is `actions`, the defaults' space and sets otherwise.
+Result<CharacterAnimation> LoadWithActions(const std::string& actions) {
+  const std::filesystem::path keyframes = DefaultDataDir() / "keyframes";
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("animator_test_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(file) << "space = \"" << (keyframes / "kobito_space.toml").string()
+                      << "\"\ncrossfade_s = 0.4\nsets = [\"" << (keyframes / "walk.toml").string()
+                      << "\", \"" << (keyframes / "stand_up_1.toml").string() << "\"]\n[actions]\n"
+                      << actions;
+  auto anim = LoadCharacterAnimation(file);
+  std::filesystem::remove(file);
+  return anim;
+}
+
+TEST(CharacterAnimation, EveryActionMustBeMappedByItsStateLogName) {
+  const std::string walking =
+      "idle = { set = \"walk\" }\nturn_left = { set = \"walk\" }\nturn_right = { set = \"walk\" }\n"
+      "walk = { set = \"walk\" }\nrun = { set = \"walk\" }\npush = { set = \"walk\" }\n";
+  const auto missing = LoadWithActions(walking);
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message().find("animator_test_"), std::string::npos);
+  EXPECT_NE(missing.error().message().find("action 'standup' is not mapped to a set"),
+            std::string::npos)
+      << missing.error().message();
+  const auto unknown =
+      LoadWithActions(walking + "standup = { set = \"stand_up_1\" }\ndance = { set = \"walk\" }\n");
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.error().message().find(
+                "dance: unknown action (the actions are those of the state log)"),
+            std::string::npos)
+      << unknown.error().message();
+  const auto all = LoadWithActions(walking + "standup = { set = \"stand_up_1\" }\n");
+  ASSERT_TRUE(all) << all.error().message();
+  EXPECT_EQ(all->sets[size_t(all->actions[size_t(Action::kStandup)].face_up)].name(), "stand_up_1");
+}
+
+TEST(Animator, RefusesBadInput) {
   Animator an(Kobito());
   Pose p = RestPose(Kobito().model.skeleton);
-  EXPECT_FALSE(an.Update(kUpright, {}, {}, kDt, "dance", p));
-  EXPECT_FALSE(an.Update(kUpright, {}, {}, 0.0, "walk", p));
-  EXPECT_FALSE(an.Update(kUpright, {std::nan(""), 0, 0}, {}, kDt, "walk", p));
+  EXPECT_FALSE(an.Update(kUpright, {}, {}, 0.0, Action::kWalk, p));
+  EXPECT_FALSE(an.Update(kUpright, {std::nan(""), 0, 0}, {}, kDt, Action::kWalk, p));
   Pose wrong;
-  EXPECT_FALSE(an.Update(kUpright, {}, {}, kDt, "walk", wrong));
+  EXPECT_FALSE(an.Update(kUpright, {}, {}, kDt, Action::kWalk, wrong));
 }
 
 TEST(Animator, UpdateDoesNotAllocate) {
   Animator an(Kobito());
   Pose p = RestPose(Kobito().model.skeleton);
-  const char* actions[] = {"walk", "run", "push", "standup", "idle"};
+  const Action actions[] = {Action::kWalk, Action::kRun, Action::kPush, Action::kStandup,
+                            Action::kIdle};
   const std::size_t counting = g_allocations;
   int* volatile probe = new int(1);  // volatile: the pair may not be optimised away
   delete probe;
@@ -170,7 +212,8 @@ TEST(Animator, SameInputsGiveBitIdenticalPoses) {
   const CharacterAnimation& a = Kobito();
   Animator one(a), two(a);
   Pose p1 = RestPose(a.model.skeleton), p2 = p1;
-  const char* actions[] = {"walk", "run", "push", "turn_left", "standup", "walk"};
+  const Action actions[] = {Action::kWalk,     Action::kRun,     Action::kPush,
+                            Action::kTurnLeft, Action::kStandup, Action::kWalk};
   for (int i = 0; i < 300; ++i) {
     const glm::dquat q = glm::angleAxis(0.01 * i, glm::normalize(glm::dvec3(1, 2, 3)));
     const glm::dvec3 v(0.1 * std::sin(0.1 * i), 0, 0.2);

@@ -145,7 +145,8 @@ BENCHMARK(BM_Nested)->Unit(benchmark::kMillisecond);
 void BM_AnimatorWithCrossFade(benchmark::State& state) {
   Crowd crowd;
   std::vector<Animator> animators(kCharacters, Animator(Kobito()));
-  const char* actions[] = {"walk", "run", "push", "walk", "turn_left"};
+  const Action actions[] = {Action::kWalk, Action::kRun, Action::kPush, Action::kWalk,
+                            Action::kTurnLeft};
   long tick = 0;
   for (auto _ : state) {
     for (int c = 0; c < kCharacters; ++c) {

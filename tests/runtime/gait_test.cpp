@@ -34,7 +34,7 @@ std::map<std::string, ActionGait> GaitOf(const std::string& scenario, double sec
   for (int i = 0; i < int(seconds * d.world.tick_hz); ++i) {
     run->Tick();
     poses.Update(run->world());
-    const std::string action(sim::Name(run->world().kobito(0).ai.action));
+    const std::string action(ActionName(run->world().kobito(0).ai.action));
     const animation::Animator& a = poses.animator(0);
     const double z = a.k()[animation::kZ];
     const glm::dvec3 p = run->world().kobito(0).T_table_body.p;

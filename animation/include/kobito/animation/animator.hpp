@@ -5,7 +5,7 @@
 //   auto anim = LoadCharacterAnimation(kobito::DefaultDataDir(), "kobito");  // Result<...>
 //   Animator animator(*anim);
 //   Pose pose = RestPose(anim->model.skeleton);             // caller-owned, reused
-//   animator.Update(q_table_body, v_table_m_s, w_table_rad_s, dt_s, "walk", pose);
+//   animator.Update(q_table_body, v_table_m_s, w_table_rad_s, dt_s, Action::kWalk, pose);
 //   log: animator.set_name(), animator.k()  (k = [x, z, theta_x, theta_z], radians)
 #pragma once
 
@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,13 +21,10 @@
 #include "kobito/animation/keyframe_set.hpp"
 #include "kobito/animation/model.hpp"
 #include "kobito/animation/state_map.hpp"
+#include "kobito/config/action.hpp"
 #include "kobito/config/error.hpp"
 
 namespace kobito::animation {
-
-// The character AI's action kinds (shared/DESIGN.md, state log "action").
-inline constexpr std::array<const char*, 7> kActionNames = {
-    "idle", "turn_left", "turn_right", "walk", "run", "push", "standup"};
 
 // Which set an action shows. Most actions name one set; one that depends on how the body lies
 // (standup) names a set for face down (theta_x >= 0) and one for face up (theta_x < 0). The
@@ -40,7 +38,7 @@ struct CharacterAnimation {
   KeyframeSpace space;
   Model model;
   std::vector<KeyframeSet> sets;
-  std::array<ActionSets, kActionNames.size()> actions;  // by kActionNames index
+  std::array<ActionSets, kActionCount> actions;  // by Action
   double crossfade_s = 0.0;  // time to fade from the old set's pose to the new one's
 
   // Index into sets, or -1.
@@ -48,7 +46,7 @@ struct CharacterAnimation {
 };
 
 // Loads a character's animation file (keyframes/<character>.toml of a data folder): its space,
-// model and keyframe sets. Every action of kActionNames must be mapped. Errors name the file,
+// model and keyframe sets. Every action (kActionNames) must be mapped. Errors name the file,
 // line and field.
 Result<CharacterAnimation> LoadCharacterAnimation(const std::filesystem::path& file);
 // The same for <data_dir>/keyframes/<character>.toml.
@@ -66,12 +64,13 @@ class Animator {
   // One tick: advances every set's gait phase by the body's motion (q_table_body, the body's
   // orientation; v_table_m_s and w_table_rad_s, its velocity and angular velocity in the table
   // frame; dt_s > 0 seconds), picks the set
-  // for `action` (one of kActionNames), cross-fades on a change of set (smoothstep weight over
+  // for `action`, cross-fades on a change of set (smoothstep weight over
   // crossfade_s; a change during a fade starts from the current blended pose) and writes the
   // pose, in the body frame, into `out` (made with RestPose of the model's skeleton).
-  // Returns false and changes nothing for an unknown action, a non-finite input or dt_s <= 0.
+  // Returns false and changes nothing for a non-finite input, dt_s <= 0 or a pose of another
+  // skeleton.
   bool Update(const glm::dquat& q_table_body, const glm::dvec3& v_table_m_s,
-              const glm::dvec3& w_table_rad_s, double dt_s, std::string_view action, Pose& out);
+              const glm::dvec3& w_table_rad_s, double dt_s, Action action, Pose& out);
 
   // The current set's name and the point of K it was evaluated at (its own gait phase).
   const std::string& set_name() const { return animation_->sets[set_].name(); }
@@ -81,7 +80,7 @@ class Animator {
  private:
   const CharacterAnimation* animation_;
   std::vector<GaitPhase> phases_;  // per set
-  int action_ = -1;                // index into kActionNames; -1 before the first Update
+  std::optional<Action> action_;   // unset before the first Update
   int set_ = 0;
   int from_set_ = -1;  // while fading: the old set, still playing; -1: from_ is frozen
   bool fading_ = false;

@@ -10,17 +10,17 @@
 #include <glm/vec3.hpp>
 #include <string_view>
 
+#include "kobito/config/action.hpp"
 #include "kobito/config/character_def.hpp"
 #include "kobito/config/scenario_def.hpp"
 
 namespace kobito::sim {
 
 enum class Posture { kNormal, kBalance, kSettle, kStandup };
-enum class Action { kIdle, kTurnLeft, kTurnRight, kWalk, kRun, kPush, kStandup };
 
-// Names as the state log writes them: "normal", "turn_left", ...
+// Names as the state log writes them: "normal", "balance", ... (the actions' names:
+// ActionName, kobito/config/action.hpp).
 std::string_view Name(Posture p);
-std::string_view Name(Action a);
 
 // A character's rigid-body state in the table frame.
 struct BodyState {

@@ -43,7 +43,7 @@ struct TagOutline {
 // What a Kobito is doing, written next to it. Views into the caller's data, valid during Draw.
 struct KobitoLabel {
   std::string_view posture;   // e.g. sim::Name(Posture)
-  std::string_view action;    // e.g. sim::Name(Action)
+  std::string_view action;    // e.g. ActionName(Action), kobito/config/action.hpp
   std::string_view set;       // keyframe set, animation::Animator::set_name()
   std::span<const double> k;  // the keyframe-space point, animation::Animator::k()
 };
