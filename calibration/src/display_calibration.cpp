@@ -74,7 +74,8 @@ Result<ScreenHomography> FitScreenHomography(std::span<const PointPair> pairs,
     return Fail(std::string(where), "no homography fits these point pairs");
   ScreenHomography out;
   const cv::Mat Hn = H / H.at<double>(2, 2);
-  for (int i = 0; i < 9; ++i) out.H_screen_image[size_t(i)] = Hn.at<double>(i / 3, i % 3);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.screen_from_image[c][r] = Hn.at<double>(r, c);
   std::vector<cv::Point2d> mapped;
   cv::perspectiveTransform(camera, mapped, Hn);
   double sum = 0;
@@ -89,19 +90,18 @@ Result<ScreenHomography> FitScreenHomography(std::span<const PointPair> pairs,
 
 Result<void> SaveDisplaySection(const std::filesystem::path& file, const DisplayCalibration& d,
                                 std::string_view comment) {
-  static constexpr std::array kMirror = {"none", "horizontal", "vertical"};
-  static constexpr std::array kMapping = {"fit", "crop", "homography"};
+  const DisplayMapping& m = d.mapping;
   std::string s = fmt::format(
       "[display]\n# {}\nmonitor = {}\nfullscreen = {}\nrotation_deg = {}\nmirror = \"{}\"\n"
       "mapping = \"{}\"\n",
-      comment, d.monitor, d.fullscreen, d.rotation_deg, kMirror[size_t(d.mirror)],
-      kMapping[size_t(d.mapping)]);
-  if (d.mapping == ScreenMapping::kHomography) {
-    const auto& h = d.H_screen_image;
+      comment, d.monitor, d.fullscreen, m.rotation_deg,
+      DisplayMapping::kMirrorNames[size_t(m.mirror)], DisplayMapping::kFillNames[size_t(m.fill)]);
+  if (m.fill == DisplayMapping::Fill::kHomography) {
+    const glm::dmat3& h = m.screen_from_image;  // written row-major
     s += fmt::format(
         "homography = [{:.9g}, {:.9g}, {:.9g}, {:.9g}, {:.9g}, {:.9g}, {:.9g}, "
         "{:.9g}, {:.9g}]\n",
-        h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8]);
+        h[0][0], h[1][0], h[2][0], h[0][1], h[1][1], h[2][1], h[0][2], h[1][2], h[2][2]);
   }
   if (d.latency_ms) s += fmt::format("latency_ms = {:.1f}\n", *d.latency_ms);
   return SaveSiteSection(file, "display", s);

@@ -17,6 +17,16 @@ namespace {
 
 using namespace std::chrono;
 
+// The value of `Enum` whose name (`names`, in enum order) `key` holds; the first if it holds none
+// (the reader has reported that).
+template <class Enum, size_t N>
+Enum NamedChoice(TableReader& t, std::string_view key,
+                 const std::array<std::string_view, N>& names) {
+  const std::string chosen = t.Choice(key, std::vector<std::string>(names.begin(), names.end()));
+  const auto at = std::ranges::find(names, chosen);
+  return static_cast<Enum>(at == names.end() ? 0 : at - names.begin());
+}
+
 // "YYYY-MM-DD", a real calendar date.
 std::optional<sys_days> ParseDate(const std::string& text) {
   int y = 0;
@@ -102,23 +112,21 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
   DisplayCalibration& d = s.display;
   d.monitor = display.Integer("monitor", Between(0, 63));
   d.fullscreen = display.Bool("fullscreen");
-  d.rotation_deg = display.Integer("rotation_deg", Between(0, 270));
-  if (display.ok() && d.rotation_deg % 90 != 0)
+  DisplayMapping& m = d.mapping;
+  m.rotation_deg = display.Integer("rotation_deg", Between(0, 270));
+  if (display.ok() && m.rotation_deg % 90 != 0)
     display.Error("rotation_deg", "expected 0, 90, 180 or 270");
-  const std::string mirror = display.Choice("mirror", {"none", "horizontal", "vertical"});
-  d.mirror = mirror == "horizontal" ? Mirror::kHorizontal
-             : mirror == "vertical" ? Mirror::kVertical
-                                    : Mirror::kNone;
-  const std::string mapping = display.Choice("mapping", {"fit", "crop", "homography"});
-  d.mapping = mapping == "crop"         ? ScreenMapping::kCrop
-              : mapping == "homography" ? ScreenMapping::kHomography
-                                        : ScreenMapping::kFit;
-  if (d.mapping == ScreenMapping::kHomography) {
+  m.mirror = NamedChoice<DisplayMapping::Mirror>(display, "mirror", DisplayMapping::kMirrorNames);
+  m.fill = NamedChoice<DisplayMapping::Fill>(display, "mapping", DisplayMapping::kFillNames);
+  if (m.fill == DisplayMapping::Fill::kHomography) {
     const std::vector<double> h = display.NumberList("homography", Between(-1e6, 1e6));
     if (display.ok() && h.size() != 9)
       display.Error("homography",
                     fmt::format("expected 9 numbers (3x3, row-major), found {}", h.size()));
-    if (display.ok()) std::ranges::copy(h, d.H_screen_image.begin());
+    if (display.ok()) {
+      for (int r = 0; r < 3; ++r)  // row-major into glm's columns
+        for (int c = 0; c < 3; ++c) m.screen_from_image[c][r] = h[size_t(3 * r + c)];
+    }
   } else if (display.Has("homography") && display.ok()) {
     display.Error("homography", "only used with mapping = \"homography\"");
   }

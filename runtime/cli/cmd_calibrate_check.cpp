@@ -38,8 +38,6 @@ void Print(const cal::SiteCalibration& s) {
   const auto age = (floor<days>(system_clock::now()) - s.date).count();
   const tr::CameraModel& c = s.camera;
   const cal::DisplayCalibration& d = s.display;
-  static constexpr const char* kMirror[] = {"none", "horizontal", "vertical"};
-  static constexpr const char* kMapping[] = {"fit", "crop", "homography"};
   fmt::print("site calibration {}\n", s.file.string());
   fmt::print("  site: {}\n", s.site);
   fmt::print("  date: {:04}-{:02}-{:02} ({} days ago; {})\n", int(date.year()),
@@ -56,8 +54,9 @@ void Print(const cal::SiteCalibration& s) {
   fmt::print("  can layout: {}\n", LayoutLine(s.can_layout_file, s.can));
   fmt::print("  table layout: {}\n", LayoutLine(s.table_layout_file, s.table));
   fmt::print("  display: monitor {}, {}, rotation {} deg, mirror {}, mapping {}, latency {}\n",
-             d.monitor, d.fullscreen ? "fullscreen" : "windowed", d.rotation_deg,
-             kMirror[int(d.mirror)], kMapping[int(d.mapping)],
+             d.monitor, d.fullscreen ? "fullscreen" : "windowed", d.mapping.rotation_deg,
+             DisplayMapping::kMirrorNames[size_t(d.mapping.mirror)],
+             DisplayMapping::kFillNames[size_t(d.mapping.fill)],
              d.latency_ms ? fmt::format("{:.1f} ms", *d.latency_ms) : std::string("not measured"));
   if (s.actuator) {
     const Pose& T = s.actuator->T_table_stage;

@@ -34,8 +34,8 @@ struct DisplayArgs {
   int blinks = 20;
 };
 
-constexpr std::array<std::string_view, 3> kMirrors = {"none", "horizontal", "vertical"};
-constexpr std::array<std::string_view, 3> kMappings = {"fit", "crop", "homography"};
+constexpr auto& kMirrors = DisplayMapping::kMirrorNames;
+constexpr auto& kMappings = DisplayMapping::kFillNames;
 
 template <class Enum>
 std::optional<Enum> Parse(std::span<const std::string_view> names, const std::string& s) {
@@ -67,6 +67,7 @@ int RunDisplay(const DisplayArgs& args) {
   auto site = cal::LoadSiteCalibration(args.site, {});
   if (!site) return fail(kExitBadInput, site.error().message());
   cal::DisplayCalibration d = site->display;
+  DisplayMapping& mapping = d.mapping;
 
   // What is not given stays as the site file has it.
   if (args.monitor) d.monitor = *args.monitor;
@@ -75,30 +76,30 @@ int RunDisplay(const DisplayArgs& args) {
     if (*args.rotation_deg % 90 != 0 || *args.rotation_deg < 0 || *args.rotation_deg > 270)
       return fail(kExitBadInput,
                   fmt::format("--rotation {}: expected 0, 90, 180 or 270", *args.rotation_deg));
-    d.rotation_deg = *args.rotation_deg;
+    mapping.rotation_deg = *args.rotation_deg;
   }
   if (args.mirror) {
-    auto m = Parse<cal::Mirror>(kMirrors, *args.mirror);
+    auto m = Parse<DisplayMapping::Mirror>(kMirrors, *args.mirror);
     if (!m)
       return fail(kExitBadInput,
                   fmt::format("--mirror {}: expected none, horizontal or vertical", *args.mirror));
-    d.mirror = *m;
+    mapping.mirror = *m;
   }
   if (args.mapping) {
-    auto m = Parse<cal::ScreenMapping>(kMappings, *args.mapping);
+    auto m = Parse<DisplayMapping::Fill>(kMappings, *args.mapping);
     if (!m)
       return fail(kExitBadInput,
                   fmt::format("--mapping {}: expected fit, crop or homography", *args.mapping));
-    d.mapping = *m;
+    mapping.fill = *m;
   } else if (!args.points.empty()) {
-    d.mapping = cal::ScreenMapping::kHomography;
+    mapping.fill = DisplayMapping::Fill::kHomography;
   }
-  if (d.mapping == cal::ScreenMapping::kHomography) {
+  if (mapping.fill == DisplayMapping::Fill::kHomography) {
     if (args.rotation_deg.value_or(0) != 0 || args.mirror.value_or("none") != "none")
       return fail(kExitBadInput,
                   "--rotation and --mirror do not apply to a homography: it holds the screen's "
                   "turn and flip itself (give the points as the screen shows them)");
-    d.rotation_deg = 0, d.mirror = cal::Mirror::kNone;
+    mapping.rotation_deg = 0, mapping.mirror = DisplayMapping::Mirror::kNone;
     if (!args.points.empty()) {
       auto pairs = cal::LoadPointPairs(args.points);
       if (!pairs) return fail(kExitBadInput, pairs.error().message());
@@ -112,8 +113,8 @@ int RunDisplay(const DisplayArgs& args) {
             "{:.2f} px\n",
             (*pairs)[i].line, (*pairs)[i].camera_px.x, (*pairs)[i].camera_px.y,
             (*pairs)[i].screen_px.x, (*pairs)[i].screen_px.y, fit->residual_px[i]);
-      d.H_screen_image = fit->H_screen_image;
-    } else if (site->display.mapping != cal::ScreenMapping::kHomography) {
+      mapping.screen_from_image = fit->screen_from_image;
+    } else if (site->display.mapping.fill != DisplayMapping::Fill::kHomography) {
       return fail(kExitBadInput,
                   "--mapping homography needs --points FILE (docs/calibration.md, "
                   "\"Display\")");
@@ -179,8 +180,8 @@ int RunDisplay(const DisplayArgs& args) {
     return fail(kExitFailure, saved.error().message());
   fmt::print(
       "saved [display] to {}: monitor {}, {}, rotation {} deg, mirror {}, mapping {}, latency {}\n",
-      args.site, d.monitor, d.fullscreen ? "fullscreen" : "windowed", d.rotation_deg,
-      kMirrors[size_t(d.mirror)], kMappings[size_t(d.mapping)],
+      args.site, d.monitor, d.fullscreen ? "fullscreen" : "windowed", mapping.rotation_deg,
+      kMirrors[size_t(mapping.mirror)], kMappings[size_t(mapping.fill)],
       d.latency_ms ? fmt::format("{:.1f} ms", *d.latency_ms) : std::string("not measured"));
   return kExitOk;
 }

@@ -83,26 +83,7 @@ Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Ident
 void ApplyDisplay(const calibration::DisplayCalibration& d, WindowSettings& settings) {
   settings.monitor = d.monitor;
   settings.fullscreen = d.fullscreen;
-  DisplayMapping& m = settings.display;
-  m = {};
-  switch (d.mapping) {
-    case calibration::ScreenMapping::kFit:
-      m.fill = DisplayMapping::Fill::kFit;
-      break;
-    case calibration::ScreenMapping::kCrop:
-      m.fill = DisplayMapping::Fill::kCrop;
-      break;
-    case calibration::ScreenMapping::kHomography:
-      m.fill = DisplayMapping::Fill::kHomography;
-      break;
-  }
-  m.rotation_deg = d.rotation_deg;
-  m.mirror_x = d.mirror == calibration::Mirror::kHorizontal;
-  m.mirror_y = d.mirror == calibration::Mirror::kVertical;
-  // Row-major into glm's columns.
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m.screen_from_image[c][r] = d.H_screen_image[size_t(3 * r + c)];
-  }
+  settings.display = d.mapping;
 }
 
 }  // namespace kobito::runtime

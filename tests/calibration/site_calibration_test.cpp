@@ -66,7 +66,7 @@ TEST(SiteCalibration, DefaultFileLoadsAndGivesTheTrackerItsCameraAndLayouts) {
   EXPECT_EQ(site->camera.fx_px, d.tracking.camera.fx_px);
   EXPECT_EQ(site->camera_identity.card, "synthetic");
   EXPECT_EQ(site->can.tags.size(), d.tracking.can.tags.size());
-  EXPECT_EQ(site->display.mapping, ScreenMapping::kFit);
+  EXPECT_EQ(site->display.mapping.fill, DisplayMapping::Fill::kFit);
   EXPECT_FALSE(site->display.latency_ms);
   EXPECT_FALSE(site->actuator);
   tracking::TrackingDef def = d.tracking;
@@ -249,11 +249,11 @@ TEST(SiteCalibration, DisplayAndActuatorFields) {
               {"# [actuator]", "[actuator]\np = [0.1, -0.02, 0.0]\nq = [1.0, 0.0, 0.0, 0.0]\n#"}});
   auto site = LoadSiteCalibration(f.path(), {});
   ASSERT_TRUE(site) << site.error().message();
-  EXPECT_EQ(site->display.mapping, ScreenMapping::kHomography);
-  EXPECT_EQ(site->display.H_screen_image[2], 5.0);
+  EXPECT_EQ(site->display.mapping.fill, DisplayMapping::Fill::kHomography);
+  EXPECT_EQ(site->display.mapping.screen_from_image[2][0], 5.0);  // row 0, column 2 in the file
   EXPECT_EQ(site->display.latency_ms, 83.5);
-  EXPECT_EQ(site->display.mirror, Mirror::kHorizontal);
-  EXPECT_EQ(site->display.rotation_deg, 180);
+  EXPECT_EQ(site->display.mapping.mirror, DisplayMapping::Mirror::kHorizontal);
+  EXPECT_EQ(site->display.mapping.rotation_deg, 180);
   ASSERT_TRUE(site->actuator);
   EXPECT_EQ(site->actuator->T_table_stage.p, glm::dvec3(0.1, -0.02, 0.0));
 }

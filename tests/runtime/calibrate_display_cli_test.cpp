@@ -59,9 +59,9 @@ TEST_F(CalibrateDisplayCli, SavesRotationMirrorAndMappingKeepingTheRest) {
   EXPECT_NE(out.find("saved [display]"), std::string::npos) << out;
   auto site = calibration::LoadSiteCalibration(site_, {});
   ASSERT_TRUE(site) << site.error().message();
-  EXPECT_EQ(site->display.rotation_deg, 90);
-  EXPECT_EQ(site->display.mirror, calibration::Mirror::kHorizontal);
-  EXPECT_EQ(site->display.mapping, calibration::ScreenMapping::kCrop);
+  EXPECT_EQ(site->display.mapping.rotation_deg, 90);
+  EXPECT_EQ(site->display.mapping.mirror, DisplayMapping::Mirror::kHorizontal);
+  EXPECT_EQ(site->display.mapping.fill, DisplayMapping::Fill::kCrop);
   EXPECT_EQ(site->site, "default (synthetic scene)");
   // Everything before [display] is as it was.
   const std::string after = ReadText(site_);
@@ -87,7 +87,7 @@ TEST_F(CalibrateDisplayCli, AMultiLineStringThatLooksLikeATableIsKept) {
   auto site = calibration::LoadSiteCalibration(site_, {});
   ASSERT_TRUE(site) << site.error().message();
   EXPECT_EQ(site->site, name);
-  EXPECT_EQ(site->display.rotation_deg, 180);
+  EXPECT_EQ(site->display.mapping.rotation_deg, 180);
   const std::string after = ReadText(site_);
   const size_t display = text.find("\r\n[display]\r\n", text.find("\"\"\"  # Größe"));
   ASSERT_NE(display, std::string::npos);
@@ -112,10 +112,12 @@ TEST_F(CalibrateDisplayCli, FitsAHomographyToPointPairs) {
   EXPECT_NE(out.find("homography through 5 point pairs"), std::string::npos) << out;
   auto site = calibration::LoadSiteCalibration(site_, {});
   ASSERT_TRUE(site) << site.error().message();
-  EXPECT_EQ(site->display.mapping, calibration::ScreenMapping::kHomography);
+  EXPECT_EQ(site->display.mapping.fill, DisplayMapping::Fill::kHomography);
   const std::array<double, 9> want = {0.5, 0.02, 100, -0.01, 0.6, 50, 1e-5, 2e-5, 1};
   for (size_t i = 0; i < 9; ++i)
-    EXPECT_NEAR(site->display.H_screen_image[i], want[i], 1e-6 * std::max(1.0, want[i])) << i;
+    EXPECT_NEAR(site->display.mapping.screen_from_image[int(i % 3)][int(i / 3)], want[i],
+                1e-6 * std::max(1.0, want[i]))
+        << i;  // the file's row-major order
 }
 
 TEST_F(CalibrateDisplayCli, ABadPointsFileIsNamedByLineAndNothingIsWritten) {

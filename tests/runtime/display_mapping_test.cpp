@@ -32,8 +32,8 @@ glm::dvec2 Expected(const DisplayMapping& m, glm::dvec2 px, glm::ivec2 image) {
   if (m.rotation_deg == 90) q = {h - e.y, e.x}, size = {h, w};
   if (m.rotation_deg == 180) q = {w - e.x, h - e.y};
   if (m.rotation_deg == 270) q = {e.y, w - e.x}, size = {h, w};
-  if (m.mirror_x) q.x = size.x - q.x;
-  if (m.mirror_y) q.y = size.y - q.y;
+  if (m.mirror == DisplayMapping::Mirror::kHorizontal) q.x = size.x - q.x;
+  if (m.mirror == DisplayMapping::Mirror::kVertical) q.y = size.y - q.y;
   const glm::dvec2 fb(kScreen);
   if (m.fill == Fill::kFit) {
     const double s = std::min(fb.x / size.x, fb.y / size.y);
@@ -78,7 +78,8 @@ std::vector<Case> Cases() {
   for (bool x : {true, false}) {
     for (int deg : {0, 90}) {
       DisplayMapping m;
-      m.rotation_deg = deg, m.mirror_x = x, m.mirror_y = !x;
+      m.rotation_deg = deg;
+      m.mirror = x ? DisplayMapping::Mirror::kHorizontal : DisplayMapping::Mirror::kVertical;
       cases.push_back({fmt::format("fit {} deg mirrored {}", deg, x ? "x" : "y"), m});
     }
   }
@@ -137,19 +138,18 @@ TEST(DisplayMapping, ACameraPixelLandsWhereTheMappingPutsIt) {
 
 TEST(DisplayMapping, ApplyDisplayTakesTheSiteFilesTable) {
   calibration::DisplayCalibration d;
-  d.monitor = 1, d.fullscreen = true, d.rotation_deg = 270;
-  d.mirror = calibration::Mirror::kVertical;
-  d.mapping = calibration::ScreenMapping::kCrop;
+  d.monitor = 1, d.fullscreen = true, d.mapping.rotation_deg = 270;
+  d.mapping.mirror = DisplayMapping::Mirror::kVertical;
+  d.mapping.fill = Fill::kCrop;
   WindowSettings s;
   ApplyDisplay(d, s);
   EXPECT_EQ(s.monitor, 1);
   EXPECT_TRUE(s.fullscreen);
   EXPECT_EQ(s.display.fill, Fill::kCrop);
   EXPECT_EQ(s.display.rotation_deg, 270);
-  EXPECT_FALSE(s.display.mirror_x);
-  EXPECT_TRUE(s.display.mirror_y);
-  d.mapping = calibration::ScreenMapping::kHomography;
-  d.H_screen_image = {2, 0, 10, 0, 3, 20, 0, 0, 1};  // row-major
+  EXPECT_EQ(s.display.mirror, DisplayMapping::Mirror::kVertical);
+  d.mapping.fill = Fill::kHomography;
+  d.mapping.screen_from_image = glm::dmat3(2, 0, 0, 0, 3, 0, 10, 20, 1);  // columns
   ApplyDisplay(d, s);
   const glm::dvec3 p = s.display.screen_from_image * glm::dvec3(5, 7, 1);
   EXPECT_EQ(glm::dvec2(p), glm::dvec2(20, 41));

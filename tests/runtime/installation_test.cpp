@@ -161,7 +161,7 @@ TEST(InstallationSite, TheSiteFileGivesTheTrackingItsCameraModelAndLayouts) {
   EXPECT_EQ(tag->T_object_tag.p, glm::dvec3(-0.4875, 0.0, -0.3185));
   EXPECT_EQ(inst->tracking.can.tags.size(), inst->site->can.tags.size());
   // What the other parts read from it.
-  EXPECT_EQ(inst->site->display.mapping, calibration::ScreenMapping::kFit);
+  EXPECT_EQ(inst->site->display.mapping.fill, DisplayMapping::Fill::kFit);
   EXPECT_FALSE(inst->site->actuator);
 
   // Without a site file, the tracking config's own camera model.
@@ -185,15 +185,14 @@ TEST(InstallationSite, TheSitesDisplayCalibrationSetsTheWindowAndTheDisplayLaten
   EXPECT_EQ(inst->window.monitor, 1);
   EXPECT_TRUE(inst->window.fullscreen);
   EXPECT_EQ(inst->window.display.rotation_deg, 90);
-  EXPECT_TRUE(inst->window.display.mirror_x);
-  EXPECT_FALSE(inst->window.display.mirror_y);
-  EXPECT_EQ(inst->window.display.fill, runtime::DisplayMapping::Fill::kCrop);
+  EXPECT_EQ(inst->window.display.mirror, DisplayMapping::Mirror::kHorizontal);
+  EXPECT_EQ(inst->window.display.fill, DisplayMapping::Fill::kCrop);
   EXPECT_EQ(runtime::DisplayLatencyMs(*inst), 83.5);
 
   auto plain = runtime::LoadInstallation({});
   ASSERT_TRUE(plain) << plain.error().message();
   EXPECT_FALSE(plain->window.fullscreen);
-  EXPECT_EQ(plain->window.display.fill, runtime::DisplayMapping::Fill::kFit);
+  EXPECT_EQ(plain->window.display.fill, DisplayMapping::Fill::kFit);
   EXPECT_FALSE(runtime::DisplayLatencyMs(*plain));
 }
 

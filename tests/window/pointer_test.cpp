@@ -129,9 +129,9 @@ TEST(PointerRay, EveryDisplayMappingRoundTripsToTheTable) {
   std::vector<DisplayMapping> mappings;
   for (int deg : {0, 90, 180, 270}) {
     for (auto fill : {DisplayMapping::Fill::kFit, DisplayMapping::Fill::kCrop}) {
-      for (int mirror = 0; mirror < 3; ++mirror)
-        mappings.push_back(
-            {.fill = fill, .rotation_deg = deg, .mirror_x = mirror == 1, .mirror_y = mirror == 2});
+      for (auto mirror : {DisplayMapping::Mirror::kNone, DisplayMapping::Mirror::kHorizontal,
+                          DisplayMapping::Mirror::kVertical})
+        mappings.push_back({.fill = fill, .rotation_deg = deg, .mirror = mirror});
     }
   }
   mappings.push_back(

@@ -43,8 +43,10 @@ glm::dmat3 ScreenFromImage(const DisplayMapping& d, glm::ivec2 image_px,
     default:
       break;
   }
-  const glm::dmat3 mirror(d.mirror_x ? -1 : 1, 0, 0, 0, d.mirror_y ? -1 : 1, 0,
-                          d.mirror_x ? turned.x : 0, d.mirror_y ? turned.y : 0, 1);
+  const bool mirror_x = d.mirror == DisplayMapping::Mirror::kHorizontal;
+  const bool mirror_y = d.mirror == DisplayMapping::Mirror::kVertical;
+  const glm::dmat3 mirror(mirror_x ? -1 : 1, 0, 0, 0, mirror_y ? -1 : 1, 0, mirror_x ? turned.x : 0,
+                          mirror_y ? turned.y : 0, 1);
   glm::dvec2 origin, size;
   if (d.fill == DisplayMapping::Fill::kFit) {
     // FitImage's whole pixels, as the letterbox has always been drawn.

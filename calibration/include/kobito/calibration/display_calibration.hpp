@@ -6,6 +6,7 @@
 
 #include <array>
 #include <filesystem>
+#include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <span>
 #include <string_view>
@@ -29,8 +30,8 @@ struct PointPair {
 Result<std::vector<PointPair>> LoadPointPairs(const std::filesystem::path& file);
 
 struct ScreenHomography {
-  std::array<double, 9> H_screen_image{};  // row-major, camera px -> screen px, H[8] = 1
-  std::vector<double> residual_px;         // per pair: |H camera - screen| on the screen
+  glm::dmat3 screen_from_image{1.0};  // camera px -> screen px, [2][2] = 1
+  std::vector<double> residual_px;    // per pair: |H camera - screen| on the screen
   double rms_px = 0;
 };
 

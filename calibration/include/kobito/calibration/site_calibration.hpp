@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "kobito/config/display_mapping.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/tracking/tracking_def.hpp"
@@ -25,22 +26,13 @@ struct CameraIdentity {
   std::string serial;  // USB serial number; "" if the camera has none or it is unknown
 };
 
-enum class Mirror { kNone, kHorizontal, kVertical };
-enum class ScreenMapping {
-  kFit,         // the whole camera image, letterboxed
-  kCrop,        // the screen filled, the image's overflow cut off
-  kHomography,  // camera pixels to screen pixels by `H_screen_image`
-};
-
-// How the Kobito Window shows the camera image. Fields only: display calibration fills them.
+// Where and how the Kobito Window shows the camera image. Fields only: display calibration fills
+// them.
 struct DisplayCalibration {
   int monitor = 0;  // index of the connected monitor (0: the primary one), as in window.toml
   bool fullscreen = true;
-  int rotation_deg = 0;  // 0, 90, 180 or 270: the image turned clockwise on the screen
-  Mirror mirror = Mirror::kNone;
-  ScreenMapping mapping = ScreenMapping::kFit;
-  std::array<double, 9> H_screen_image{};  // row-major, camera px -> screen px (kHomography)
-  std::optional<double> latency_ms;        // camera exposure to light on the screen; unmeasured
+  DisplayMapping mapping;            // what the window draws through (WindowSettings::display)
+  std::optional<double> latency_ms;  // camera exposure to light on the screen; unmeasured
 };
 
 // Where the actuator's stage is on the table. Fields only: actuator calibration fills them.
