@@ -607,7 +607,7 @@ std::optional<double> OppositeFaceSpacing(const TagLayout& nominal, const TagLay
 }
 
 Result<void> CheckMeasuredLayout(const LayoutCalibration& result, const TagLayout& nominal,
-                                 std::optional<double> can_edge_m, const LayoutChecks& checks) {
+                                 std::optional<double> can_size_m, const LayoutChecks& checks) {
   const std::string where = fmt::format("{} layout", nominal.name);
   std::vector<std::string> beyond;
   bool turned = false;  // a wrong tag size scales the layout but turns no tag
@@ -618,10 +618,10 @@ Result<void> CheckMeasuredLayout(const LayoutCalibration& result, const TagLayou
           fmt::format("tag {} moved {:.1f} mm, turned {:.1f} deg", t.id, t.moved_mm, t.turned_deg));
     }
   const std::optional<double> spacing =
-      can_edge_m ? OppositeFaceSpacing(nominal, result.layout) : std::nullopt;
-  if (!turned && spacing && std::abs(*spacing / *can_edge_m - 1) > checks.max_edge_error) {
+      can_size_m ? OppositeFaceSpacing(nominal, result.layout) : std::nullopt;
+  if (!turned && spacing && std::abs(*spacing / *can_size_m - 1) > checks.max_edge_error) {
     // A wrong tag size scales the whole measurement: the size that fits scales it back.
-    const double scale = *can_edge_m / *spacing;
+    const double scale = *can_size_m / *spacing;
     std::set<double> sizes;
     for (const TagPlacement& t : nominal.tags) sizes.insert(t.size_m);
     std::vector<std::string> fits;
@@ -639,8 +639,8 @@ Result<void> CheckMeasuredLayout(const LayoutCalibration& result, const TagLayou
                             "{:.2f} mm (world.toml can_size_m, more than {:g} % off): the tag size "
                             "in the layout is wrong; {} (measure a printed tag's black square), or "
                             "the can's edge is not {:.2f} mm",
-                            1000 * *spacing, 1000 * *can_edge_m, 100 * checks.max_edge_error, fit,
-                            1000 * *can_edge_m));
+                            1000 * *spacing, 1000 * *can_size_m, 100 * checks.max_edge_error, fit,
+                            1000 * *can_size_m));
   }
   if (beyond.empty()) return {};
   return Fail(

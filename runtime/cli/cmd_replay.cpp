@@ -145,7 +145,7 @@ int RunReplay(const ReplayArgs& args) {
   std::optional<WindowSink> window_sink;
   if (window)
     window_sink.emplace(*window, WindowSinkOptions{.shown = shown,
-                                                   .can_edge_m = inst->sim.world.can_size_m,
+                                                   .can_size_m = inst->sim.world.can_size_m,
                                                    .background = &*background,
                                                    .png_every = args.frames_every,
                                                    .png_dir = frames_dir});

@@ -26,7 +26,7 @@ Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path
   auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
   if (!workspace) return std::unexpected(workspace.error());
   std::unique_ptr<DemoDrive> d(new DemoDrive());
-  d->can_edge_m_ = world.can_size_m;
+  d->can_size_m_ = world.can_size_m;
   d->T_table_stage_ = config->sim.T_table_stage;
   DemoDrive* self = d.get();
   d->bus_ = std::make_unique<SimPropBus>(config->sim, world.can_mass_kg,
@@ -53,7 +53,7 @@ const Pose& DemoDrive::Film(DemoWorld& world, double t_s, std::span<const Pose> 
     loop_->drive().Step(now_ns_);
   }
   const SimCan real = bus_->can();
-  world.MovedOnTable({{real.p_xz_m.x, can_edge_m_ / 2, real.p_xz_m.y},
+  world.MovedOnTable({{real.p_xz_m.x, can_size_m_ / 2, real.p_xz_m.y},
                       glm::angleAxis(real.yaw_rad, glm::dvec3(0, 1, 0))});
   can_ = world.Update(t_s, T_table_kobitos);
   const bool held = world.holder() != CanHolder::kTable;

@@ -37,7 +37,7 @@ Result<VisitorDef> LoadVisitorDef(const std::filesystem::path& file, const DemoG
   d.area_min_m = can.Vec2("area_min_m", Position());
   d.area_max_m = can.Vec2("area_max_m", Position());
   // The can's centre stays half an edge inside the table top, so the whole can is on it.
-  const glm::dvec2 half = geometry.table_size_m / 2.0 - geometry.can_edge_m / 2;
+  const glm::dvec2 half = geometry.table_size_m / 2.0 - geometry.can_size_m / 2;
   auto on_table = [&](glm::dvec2 p) { return std::abs(p.x) <= half.x && std::abs(p.y) <= half.y; };
   if (can.ok() && !(d.area_min_m.x < d.area_max_m.x && d.area_min_m.y < d.area_max_m.y))
     can.Error("area_max_m", "must be above area_min_m in x and z");
@@ -59,12 +59,12 @@ Result<VisitorDef> LoadVisitorDef(const std::filesystem::path& file, const DemoG
   d.lift_speed_m_s = carry.Number("lift_speed_m_s", Speed());
   const double bottom_margin_m = 0.01;
   if (carry.ok() &&
-      d.carry_height_m - geometry.can_edge_m / 2 < geometry.kobito_height_m + bottom_margin_m)
+      d.carry_height_m - geometry.can_size_m / 2 < geometry.kobito_height_m + bottom_margin_m)
     carry.Error("height_m",
                 fmt::format("a carried can must clear the Kobitos' heads: its bottom at least "
                             "{:.3f} m up (centre {:.3f} m)",
                             geometry.kobito_height_m + bottom_margin_m,
-                            geometry.kobito_height_m + bottom_margin_m + geometry.can_edge_m / 2));
+                            geometry.kobito_height_m + bottom_margin_m + geometry.can_size_m / 2));
 
   TableReader poke = root.Table("poke");
   d.poke_height_m = poke.Number("height_m", Length());
@@ -76,11 +76,11 @@ Result<VisitorDef> LoadVisitorDef(const std::filesystem::path& file, const DemoG
   d.poke_directions = poke.Integer("directions", Between(1, kMaxDirections));
   d.upright_deg = poke.Number("upright_deg", Between(0, 90));
   d.push_room_m = poke.Number("push_room_m", Between(0.0, Length().max));
-  if (poke.ok() && d.poke_height_m - geometry.can_edge_m / 2 >= geometry.kobito_height_m)
+  if (poke.ok() && d.poke_height_m - geometry.can_size_m / 2 >= geometry.kobito_height_m)
     poke.Error("height_m", fmt::format("the swing must hit the head: the can's bottom below "
                                        "{:.3f} m (centre below {:.3f} m)",
                                        geometry.kobito_height_m,
-                                       geometry.kobito_height_m + geometry.can_edge_m / 2));
+                                       geometry.kobito_height_m + geometry.can_size_m / 2));
   if (poke.ok() && d.poke_height_m > d.carry_height_m)
     poke.Error("height_m", "must not be above carry.height_m");
   if (poke.ok() && d.poke_start_m <= d.poke_reach_m)
@@ -101,7 +101,7 @@ DemoWorld::DemoWorld(const VisitorDef& def, const DemoGeometry& geometry)
     : def_(def),
       geometry_(geometry),
       rng_(def.seed),
-      can_{{def.can_start_m.x, geometry.can_edge_m / 2, def.can_start_m.y}, {1, 0, 0, 0}},
+      can_{{def.can_start_m.x, geometry.can_size_m / 2, def.can_start_m.y}, {1, 0, 0, 0}},
       next_visit_s_(def.first_visit_s) {}
 
 void DemoWorld::SetPointer(const std::optional<glm::dvec3>& held_at_table) {
@@ -151,7 +151,7 @@ double DemoWorld::Clearance(glm::dvec2 p, std::span<const Pose> kobitos, int exc
 void DemoWorld::Rest(double next_visit_s) {
   phase_ = VisitorPhase::kAway;
   target_ = -1;
-  can_.p.y = geometry_.can_edge_m / 2;
+  can_.p.y = geometry_.can_size_m / 2;
   next_visit_s_ = next_visit_s;
 }
 
@@ -227,13 +227,13 @@ bool DemoWorld::MoveTo(const glm::dvec3& target, double speed_m_s) {
 const Pose& DemoWorld::Update(double t_s, std::span<const Pose> kobitos) {
   dt_s_ = std::max(0.0, t_s - t_s_);
   t_s_ = t_s;
-  const double rest_y = geometry_.can_edge_m / 2;
+  const double rest_y = geometry_.can_size_m / 2;
 
   if (pointer_) {
     dragged_ = true;
     phase_ = VisitorPhase::kAway;
     target_ = -1;
-    const glm::dvec2 half = geometry_.table_size_m / 2.0 - geometry_.can_edge_m / 2;
+    const glm::dvec2 half = geometry_.table_size_m / 2.0 - geometry_.can_size_m / 2;
     MoveTo({std::clamp(pointer_->x, -half.x, half.x), rest_y + def_.drag_lift_m,
             std::clamp(pointer_->z, -half.y, half.y)},
            def_.drag_speed_m_s);

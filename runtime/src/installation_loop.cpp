@@ -29,7 +29,7 @@ std::expected<std::unique_ptr<InstallationLoop>, SetupFailure> InstallationLoop:
     l->window_ = std::move(*created);
     l->window_sink_.emplace(*l->window_,
                             WindowSinkOptions{.shown = *options.window == Presentation::kVisible,
-                                              .can_edge_m = inst.sim.world.can_size_m});
+                                              .can_size_m = inst.sim.world.can_size_m});
   }
   if (StopRequested()) return bad(SetupFailure::kStopped, {"", "nothing written"});
   // The outputs last, so that nothing is written when the set-up fails.

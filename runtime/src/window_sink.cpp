@@ -10,7 +10,7 @@ namespace kobito::runtime {
 namespace tr = kobito::tracking;
 
 DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr::TrackOutput& out,
-                      const Pipeline& pipeline, double can_edge_m,
+                      const Pipeline& pipeline, double can_size_m,
                       std::span<const tr::TagDetection> detections, const FrameTiming& timing,
                       DrawScratch& scratch) {
   const sim::World& world = pipeline.world();
@@ -37,7 +37,7 @@ DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr
       {.frame = View(image),
        .T_camera_table = known ? tr::Inverse(out.T_table_camera) : Pose{},
        .T_table_can = out.prop.T_table_can,
-       .can_edge_m = can_edge_m,
+       .can_size_m = can_size_m,
        .can_present = known && out.prop.tracked,
        .kobitos = kobitos,
        .overlay = {.tags = scratch.tags, .labels = scratch.labels, .timing = scratch.timing}});
@@ -58,7 +58,7 @@ Result<void> WindowSink::Take(const FrameResult& result, std::int64_t n, FrameTi
     image = &background_;
   }
   const StampNs from_ns = SteadyNowNs();
-  DrawTracked(*window_, *image, out, *result.pipeline, options_.can_edge_m,
+  DrawTracked(*window_, *image, out, *result.pipeline, options_.can_size_m,
               result.input.detections->detections, timing, scratch_);
   timing[Stage::kDraw] = SteadyNowNs() - from_ns;
   timing[Stage::kFrameOut] = timing[Stage::kPosesReady] + timing[Stage::kDraw];

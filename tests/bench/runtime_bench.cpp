@@ -76,7 +76,7 @@ TimingStats LiveRun(const Installation& inst, const std::vector<tr::Frame>& fram
   auto pipeline = Must(Pipeline::Create(inst.sim));
   Logger quiet(LogLevel::kError);
   std::optional<WindowSink> sink;
-  if (window) sink.emplace(*window, WindowSinkOptions{.can_edge_m = inst.sim.world.can_size_m});
+  if (window) sink.emplace(*window, WindowSinkOptions{.can_size_m = inst.sim.world.can_size_m});
   CameraDetections camera("synthetic camera", source, detector, false);
   FrameLoop loop({.timing_every_s = 0}, camera, tracker, &pipeline, quiet,
                  {.window = sink ? &*sink : nullptr, .recorder = recorder});

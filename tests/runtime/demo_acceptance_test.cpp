@@ -36,7 +36,7 @@ struct Scene {
   tr::CameraModel camera;
   Pose T_camera_table;  // the synthetic camera's (static in the demo)
   Pose T_table_can;
-  double can_edge_m;
+  double can_size_m;
   std::vector<Pose> kobitos;
 };
 
@@ -87,7 +87,7 @@ bool RayHitsCan(const Scene& s, const glm::dvec3& origin, const glm::dvec3& dir,
                 double grow_m) {
   const Pose T_can_table = tr::Inverse(s.T_table_can);
   const glm::dvec3 o = T_can_table * origin, d = T_can_table.q * dir;
-  const double h = s.can_edge_m / 2 + grow_m;
+  const double h = s.can_size_m / 2 + grow_m;
   double t0 = 0, t1 = t_max;
   for (int a = 0; a < 3; ++a) {
     if (std::abs(d[a]) < 1e-12) {

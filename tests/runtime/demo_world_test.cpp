@@ -56,7 +56,7 @@ const Data& D() {
   return data;
 }
 
-double RestHeight() { return D().geometry.can_edge_m / 2; }
+double RestHeight() { return D().geometry.can_size_m / 2; }
 
 glm::dvec2 Xz(const glm::dvec3& p) { return {p.x, p.z}; }
 
@@ -165,9 +165,9 @@ Outcome OutcomeOf(const std::vector<Sample>& run, size_t poke, int k) {
 
 // Every corner of the can inside the synthetic camera's image.
 bool CanInView(const Pose& T_table_can) {
-  const tr::SceneTruth truth = tr::ScriptedTruth(D().scene.motion, D().geometry.can_edge_m, 0);
+  const tr::SceneTruth truth = tr::ScriptedTruth(D().scene.motion, D().geometry.can_size_m, 0);
   const Pose T_camera_table = tr::Inverse(truth.T_table_camera);
-  const double h = D().geometry.can_edge_m / 2;
+  const double h = D().geometry.can_size_m / 2;
   const auto& c = D().tracking.camera;
   for (int corner = 0; corner < 8; ++corner) {
     const glm::dvec3 p_can{corner & 1 ? h : -h, corner & 2 ? h : -h, corner & 4 ? h : -h};
@@ -315,7 +315,7 @@ TEST(DemoWorld, PointerDragOverridesTheVisitorAndTheCanRestsWhereLeft) {
   // Beyond the table's edge the can stops at it.
   demo.SetPointer(glm::dvec3{2.0, 0.0, 0.25});
   for (int n = 0; n < 30; ++n) demo.Update(t(), kobitos), ++i;
-  const double edge_x = D().geometry.table_size_m.x / 2 - D().geometry.can_edge_m / 2;
+  const double edge_x = D().geometry.table_size_m.x / 2 - D().geometry.can_size_m / 2;
   EXPECT_NEAR(demo.T_table_can().p.x, edge_x, 1e-9);
   demo.SetPointer(std::nullopt);
   demo.Update(t(), kobitos), ++i;

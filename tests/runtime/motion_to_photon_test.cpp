@@ -40,7 +40,7 @@ Ran RunThreeFrames(std::optional<double> display_latency_ms) {
   const auto log_file = test_support::FreshDir("m2p") / "kobito.log";
   auto log = Logger::Open({.file = log_file, .max_file_bytes = 1'000'000}, false);
   EXPECT_TRUE(log);
-  WindowSink sink(*window, {.can_edge_m = inst->sim.world.can_size_m});
+  WindowSink sink(*window, {.can_size_m = inst->sim.world.can_size_m});
   CameraDetections detections("synthetic camera", **camera, *detector, false);
   FrameLoop loop({.max_frames = 3, .timing_every_s = 0, .display_latency_ms = display_latency_ms},
                  detections, tracker, &*pipeline, *log, {.window = &sink});

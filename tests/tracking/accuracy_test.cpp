@@ -70,7 +70,7 @@ std::vector<TrackedFrame> TrackRendered(const DefaultData& d,
 TEST(Accuracy, TheCanTheSimulationGetsIsWithinTheIssueBoundsOnEveryFrameOfTheScriptedPath) {
   DefaultData d = LoadDefaultData();
   const auto run = TrackRendered(
-      d, [&](int i) { return ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, i); }, 360);
+      d, [&](int i) { return ScriptedTruth(d.scene.motion, d.tracking.can_size_m, i); }, 360);
   Errors state, raw;
   for (const TrackedFrame& f : run) {
     ASSERT_TRUE(f.out.prop.tracked) << "frame " << f.out.frame;
@@ -90,7 +90,7 @@ TEST(Accuracy, TheCanTheSimulationGetsIsWithinTheIssueBoundsOnEveryFrameOfTheScr
 // tilting it (the scripted path keeps the can 0.45-0.93 m away).
 TEST(Accuracy, CanHeldThirtyCentimetresFromTheCamera) {
   DefaultData d = LoadDefaultData();
-  SceneTruth start = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  SceneTruth start = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   const glm::dvec3 forward = start.T_table_camera.q * glm::dvec3(0, 0, 1);
   const auto run = TrackRendered(
       d,
@@ -123,9 +123,9 @@ TEST(Accuracy, CanHeldThirtyCentimetresFromTheCamera) {
 // does not run past the stop and does not jitter at rest.
 TEST(Accuracy, APushedCanStopsWithoutOvershootAndRestsWithoutJitter) {
   DefaultData d = LoadDefaultData();
-  const SceneTruth start = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  const SceneTruth start = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   const glm::dvec3 dir(1, 0, 0);
-  const glm::dvec3 from(-0.1, d.tracking.can_edge_m / 2, 0.05);
+  const glm::dvec3 from(-0.1, d.tracking.can_size_m / 2, 0.05);
   const int kMove = 30, kFrames = 100;  // 1 s at 0.2 m/s, then rest
   const glm::dvec3 stop = from + 0.2 * (kMove / 30.0) * dir;
   const glm::dquat q = glm::angleAxis(glm::radians(20.0), glm::dvec3(0, 1, 0));
@@ -167,8 +167,8 @@ TEST(Accuracy, APushedCanStopsWithoutOvershootAndRestsWithoutJitter) {
 // full_frame_interval frames included), measured on all but a rare rejected pose.
 TEST(Accuracy, AFastCanStaysInRegionTrackingAndIsTrackedOnEveryFrame) {
   DefaultData d = LoadDefaultData();
-  const SceneTruth start = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
-  const glm::dvec3 centre(0, d.tracking.can_edge_m / 2, 0.21);  // 0.5 m from the camera
+  const SceneTruth start = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
+  const glm::dvec3 centre(0, d.tracking.can_size_m / 2, 0.21);  // 0.5 m from the camera
   const double amplitude_m = 0.2, period_s = 2 * std::numbers::pi * amplitude_m / 0.5;
   const int kFrames = 150;
   const auto run = TrackRendered(

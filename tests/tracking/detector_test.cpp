@@ -19,7 +19,7 @@ TEST(Detector, FindsTagCornersWithoutBiasAndMedianErrorUnderAThirdOfAPixel) {
   ASSERT_TRUE(renderer) << renderer.error().message();
   auto detector = TagDetector::Create(d.tracking.detector);
   ASSERT_TRUE(detector);
-  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   GrayImage image = renderer->Render(truth, 1);
   const Pose T_camera_table = Inverse(truth.T_table_camera);
   std::vector<TagDetection> found = detector->Detect(image);
@@ -64,7 +64,7 @@ TEST(Detector, RejectsByDecisionMarginAndFindsTheSameInRegions) {
   DefaultData d = LoadDefaultData();
   auto renderer = SceneRenderer::Create(d.tracking, d.scene.look, TableTop(d.world));
   ASSERT_TRUE(renderer);
-  GrayImage image = renderer->Render(ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0), 1);
+  GrayImage image = renderer->Render(ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0), 1);
   DetectorSettings strict = d.tracking.detector;
   strict.min_decision_margin = 1000;  // above any real margin
   EXPECT_TRUE(TagDetector::Create(strict)->Detect(image).empty());

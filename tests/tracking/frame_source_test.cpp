@@ -37,7 +37,7 @@ TEST(FrameSource, SyntheticFramesCarryStampsAndTruth) {
   EXPECT_EQ(f.image.width, 1280);
   ASSERT_TRUE((*source)->truth());
   EXPECT_EQ((*source)->truth()->T_table_can.p,
-            ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 1).T_table_can.p);
+            ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 1).T_table_can.p);
 }
 
 // `kobito demo` places the can itself; the frame is then what the renderer draws for the
@@ -53,7 +53,7 @@ TEST(FrameSource, SyntheticCanPoseSetFromOutsideIsRendered) {
   ASSERT_TRUE((*source)->Next(f));
   ASSERT_TRUE((*source)->truth());
   EXPECT_EQ((*source)->truth()->T_table_can.p, lifted.p);
-  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 1);
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 1);
   EXPECT_EQ((*source)->truth()->T_table_camera.p, truth.T_table_camera.p);
   truth.T_table_can = lifted;
   auto renderer = SceneRenderer::Create(d.tracking, d.scene.look, TableTop(d.world));

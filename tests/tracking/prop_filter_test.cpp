@@ -17,7 +17,7 @@ constexpr StampNs kFrameNs = 33'333'333;
 // the state is where the can is at each frame's exposure (no lag), with its velocities.
 TEST(PropFilter, AMovingTurningCanIsWhereItIsNowWithItsVelocities) {
   DefaultData d = LoadDefaultData();
-  PropFilter filter(d.tracking.prop, d.tracking.can_edge_m / 2);
+  PropFilter filter(d.tracking.prop, d.tracking.can_size_m / 2);
   std::mt19937 rng(2);
   std::normal_distribution<double> noise_m(0.0, d.tracking.prop.position_noise_m);
   const glm::dvec3 v(0.2, 0.0, -0.1);  // m/s
@@ -43,10 +43,10 @@ TEST(PropFilter, AMovingTurningCanIsWhereItIsNowWithItsVelocities) {
 // figures are in accuracy_test).
 TEST(PropFilter, AtRestTheStateIsSteadierThanTheMeasurements) {
   DefaultData d = LoadDefaultData();
-  PropFilter filter(d.tracking.prop, d.tracking.can_edge_m / 2);
+  PropFilter filter(d.tracking.prop, d.tracking.can_size_m / 2);
   std::mt19937 rng(3);
   std::normal_distribution<double> noise_m(0.0, d.tracking.prop.position_noise_m);
-  const Pose truth{glm::dvec3(0.1, d.tracking.can_edge_m / 2, -0.05), {}};
+  const Pose truth{glm::dvec3(0.1, d.tracking.can_size_m / 2, -0.05), {}};
   double raw_m2 = 0, state_m2 = 0;
   for (int i = 0; i < 150; ++i) {
     Pose measured = truth;
@@ -63,8 +63,8 @@ TEST(PropFilter, AtRestTheStateIsSteadierThanTheMeasurements) {
 
 TEST(PropFilter, LiftedAboveTheThresholdIsHeld) {
   DefaultData d = LoadDefaultData();
-  PropFilter filter(d.tracking.prop, d.tracking.can_edge_m / 2);
-  const double rest = d.tracking.can_edge_m / 2;
+  PropFilter filter(d.tracking.prop, d.tracking.can_size_m / 2);
+  const double rest = d.tracking.can_size_m / 2;
   for (int i = 0; i < 30; ++i) filter.Update(StampNs(i) * kFrameNs, Pose{{0, rest + 0.005, 0}, {}});
   EXPECT_FALSE(filter.state().held);
   for (int i = 30; i < 60; ++i) filter.Update(StampNs(i) * kFrameNs, Pose{{0, rest + 0.05, 0}, {}});
@@ -74,7 +74,7 @@ TEST(PropFilter, LiftedAboveTheThresholdIsHeld) {
 
 TEST(PropFilter, NeverSeenIsNotTracked) {
   DefaultData d = LoadDefaultData();
-  PropFilter filter(d.tracking.prop, d.tracking.can_edge_m / 2);
+  PropFilter filter(d.tracking.prop, d.tracking.can_size_m / 2);
   EXPECT_FALSE(filter.Update(0, std::nullopt).tracked);
   EXPECT_FALSE(filter.Update(kFrameNs, std::nullopt).ever_seen);
 }

@@ -40,7 +40,7 @@ std::string LiveRun(const DefaultData& d, const std::filesystem::path& track, in
   std::string log;
   std::vector<TagDetection> found;
   for (int i = 0; i < frames; ++i) {
-    Frame frame{renderer->Render(ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, i), i),
+    Frame frame{renderer->Render(ScriptedTruth(d.scene.motion, d.tracking.can_size_m, i), i),
                 StampNs(1'000'000'000) + StampNs(i) * 33'333'333, i};
     const TrackOutput& out = TrackFrame(*detector, tracker, frame, found);
     EXPECT_TRUE(writer->Append(
@@ -85,7 +85,7 @@ std::vector<std::uint8_t> SmallTrack(const DefaultData& d, int frames) {
   auto writer = TagTrackWriter::Create(path, HeaderFor(d.tracking));
   EXPECT_TRUE(writer);
   std::mt19937 rng(1);
-  const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   for (int i = 0; i < frames; ++i) {
     TagTrackFrame f{i, StampNs(i) * 33'333'333, 1280, 720, true, {}};
     AppendSyntheticDetections(d.tracking.camera, d.tracking.can,

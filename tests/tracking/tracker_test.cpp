@@ -42,7 +42,7 @@ TEST(Tracker, NoFlipsInTenThousandFramesOfNearlyFrontoParallelFaces) {
     const double lift = std::max(0.0, std::sin(t / 9.0)) * 0.1;  // lifted half of the time
     const double tilt = glm::radians(8.0) * std::sin(t / 4.0) * (lift > 0 ? 1.0 : 0.0);
     truth.T_table_can = {
-        {0.05 * std::sin(t / 5.0), d.tracking.can_edge_m / 2 + lift,
+        {0.05 * std::sin(t / 5.0), d.tracking.can_size_m / 2 + lift,
          0.1 - 0.15 * std::sin(t / 7.0)},
         glm::angleAxis(tilt, glm::dvec3(1, 0, 0)) * glm::angleAxis(yaw, glm::dvec3(0, 1, 0))};
     const auto found = Detections(d, truth, rng, 0.15);
@@ -62,7 +62,7 @@ TEST(Tracker, OneFaceOrPartOfItKeepsTheCanTracked) {
   DefaultData d = LoadDefaultData();
   Tracker tracker(d.tracking);
   std::mt19937 rng(3);
-  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   for (int i = 0; i < 10; ++i)
     tracker.Update(StampNs(i) * kFrameNs, i, Detections(d, truth, rng, 0.2), true);
   // Only the front tag (id 1) visible, then only three of its corners' worth: one tag is all
@@ -81,7 +81,7 @@ TEST(Tracker, ThousandsOfDuplicateDetectionsCountAsTheTagOnce) {
   DefaultData d = LoadDefaultData();
   Tracker once(d.tracking), duplicated(d.tracking);
   std::mt19937 rng(5);
-  const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   for (int i = 0; i < 3; ++i) {
     const auto found = Detections(d, truth, rng, 0.2);
     auto copies = found;
@@ -103,7 +103,7 @@ TEST(Tracker, AllTagsHiddenLosesTheCanAfterTheTimeoutAndReacquires) {
   DefaultData d = LoadDefaultData();
   Tracker tracker(d.tracking);
   std::mt19937 rng(5);
-  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   int i = 0;
   for (; i < 10; ++i)
     tracker.Update(StampNs(i) * kFrameNs, i, Detections(d, truth, rng, 0.2), true);
@@ -136,7 +136,7 @@ TEST(Tracker, MovingWindowFollowsTheCameraEveryFrame) {
   std::mt19937 rng(9);
   double worst_mm = 0, worst_can_mm = 0;
   for (int i = 0; i < 150; ++i) {
-    const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, i);
+    const SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, i);
     const TrackOutput& out =
         tracker.Update(StampNs(i) * kFrameNs, i, Detections(d, truth, rng, 0.15), true);
     ASSERT_TRUE(out.camera_known && out.T_table_can_measured) << "frame " << i;
@@ -159,7 +159,7 @@ TEST(Tracker, StaticWindowHoldsItsPoseAndNoticesWhenMoved) {
   DefaultData d = LoadDefaultData();
   Tracker tracker(d.tracking);
   std::mt19937 rng(4);
-  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_edge_m, 0);
+  SceneTruth truth = ScriptedTruth(d.scene.motion, d.tracking.can_size_m, 0);
   int i = 0;
   auto step = [&] {
     const DetectionPlan plan = tracker.Plan();

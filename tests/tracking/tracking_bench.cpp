@@ -37,7 +37,7 @@ const Scene& Frames() {
     auto renderer = *kt::SceneRenderer::Create(scene_frames.def, scene.look,
                                                {world.table_size_m.x, world.table_size_m.z});
     for (int i = 0; i < kFrames; ++i) {
-      scene_frames.truth.push_back(kt::ScriptedTruth(scene.motion, scene_frames.def.can_edge_m, i));
+      scene_frames.truth.push_back(kt::ScriptedTruth(scene.motion, scene_frames.def.can_size_m, i));
       scene_frames.frames.push_back({renderer.Render(scene_frames.truth.back(), std::uint64_t(i)),
                                      kobito::StampNs(i) * 33'333'333, i});
     }

@@ -66,7 +66,7 @@ Shot Render(const kt::SceneTruth& truth) {
   return {truth, renderer.Render(truth, 7)};
 }
 
-Shot FirstShot() { return Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_edge_m, 0)); }
+Shot FirstShot() { return Render(kt::ScriptedTruth(D().scene.motion, D().tracking.can_size_m, 0)); }
 
 glm::dvec3 TableUnderPixel(const kt::SceneTruth& truth, glm::dvec2 px) {
   const auto& c = D().tracking.camera;
@@ -126,7 +126,7 @@ SceneView SceneOf(const Shot& shot, std::span<const KobitoDraw> kobitos, bool ca
   return {View(shot.image),
           kt::Inverse(shot.truth.T_table_camera),
           shot.truth.T_table_can,
-          D().tracking.can_edge_m,
+          D().tracking.can_size_m,
           can_present,
           kobitos};
 }

@@ -153,7 +153,7 @@ TEST_F(RenderTest, ScreenshotIsTheDrawnImage) {
 TEST_F(RenderTest, CanHidesKobitoBehindIt) {
   kt::SceneTruth truth;
   truth.T_table_camera = kt::LookAt({0.0, 0.04, 0.55}, {0.0, 0.04, 0.0});
-  truth.T_table_can = {{0.0, D().tracking.can_edge_m / 2, 0.0}, {1, 0, 0, 0}};
+  truth.T_table_can = {{0.0, D().tracking.can_size_m / 2, 0.0}, {1, 0, 0, 0}};
   const Shot shot = Render(truth);
   Kobitos behind;
   behind.Add({0.0, 0.0, -0.1}, 0.0, 0);  // 6 cm behind the can's back face, facing the camera

@@ -109,8 +109,8 @@ Result<std::vector<std::filesystem::path>> ListImageFiles(const std::filesystem:
 }
 
 SyntheticSource::SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene,
-                                 double can_edge_m, StampNs start_ns)
-    : renderer_(std::move(renderer)), scene_(scene), can_edge_m_(can_edge_m), start_ns_(start_ns) {}
+                                 double can_size_m, StampNs start_ns)
+    : renderer_(std::move(renderer)), scene_(scene), can_size_m_(can_size_m), start_ns_(start_ns) {}
 
 StampNs SyntheticSource::next_stamp_ns() const {
   return start_ns_ + StampNs(std::llround(double(index_) * 1e9 / scene_.motion.fps));
@@ -118,7 +118,7 @@ StampNs SyntheticSource::next_stamp_ns() const {
 
 Result<SourceStatus> SyntheticSource::Next(Frame& out) {
   if (end_ && index_ >= *end_) return SourceStatus::kEnd;
-  truth_ = ScriptedTruth(scene_.motion, can_edge_m_, index_);
+  truth_ = ScriptedTruth(scene_.motion, can_size_m_, index_);
   if (can_override_) truth_->T_table_can = *can_override_;
   out.image = renderer_.Render(*truth_, std::uint64_t(index_) * 7919u + scene_.seed);
   out.index = index_;
@@ -133,7 +133,7 @@ Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingDef& 
                                                              StampNs start_ns) {
   auto renderer = SceneRenderer::Create(def, scene.look, table_size_m);
   if (!renderer) return std::unexpected(renderer.error());
-  return std::make_unique<SyntheticSource>(std::move(*renderer), scene, def.can_edge_m, start_ns);
+  return std::make_unique<SyntheticSource>(std::move(*renderer), scene, def.can_size_m, start_ns);
 }
 
 Result<std::unique_ptr<FrameSource>> OpenFileSource(const std::filesystem::path& path,

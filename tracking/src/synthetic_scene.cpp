@@ -73,7 +73,7 @@ Pose LookAt(const glm::dvec3& eye, const glm::dvec3& target) {
   return {eye, glm::normalize(glm::quat_cast(glm::dmat3(x, y, z)))};
 }
 
-SceneTruth ScriptedTruth(const SceneMotion& m, double can_edge_m, std::int64_t index) {
+SceneTruth ScriptedTruth(const SceneMotion& m, double can_size_m, std::int64_t index) {
   constexpr double kTau = 2 * std::numbers::pi;
   const double t = static_cast<double>(index) / m.fps;
   SceneTruth truth;
@@ -86,7 +86,7 @@ SceneTruth ScriptedTruth(const SceneMotion& m, double can_edge_m, std::int64_t i
   glm::dvec3 p = m.can_centre_m;
   p.x += m.can_amplitude_m.x * std::sin(kTau * t / m.can_period_s.x);
   p.z += m.can_amplitude_m.y * std::sin(kTau * t / m.can_period_s.y);
-  p.y = can_edge_m / 2;
+  p.y = can_size_m / 2;
   glm::dquat q = glm::angleAxis(kTau * t / m.yaw_period_s, glm::dvec3(0, 1, 0));
   // A lift: up, tilted about a horizontal axis that turns from lift to lift, and back down.
   const double phase = std::fmod(t, m.lift_every_s);
@@ -111,7 +111,7 @@ struct SceneRenderer::Impl {
   CameraModel camera;
   SceneLook look;
   glm::dvec2 table_size_m;
-  double can_edge_m = 0;
+  double can_size_m = 0;
   TagLayout table, can;
   int total_bits = 0, border_bits = 0;  // tag width with its white border, and of the black square
   std::map<int, cv::Mat> tag_bits;      // id -> total_bits^2 CV_32F, 0 black, 1 white
@@ -199,7 +199,7 @@ Result<SceneRenderer> SceneRenderer::Create(const TrackingDef& tracking, const S
   impl->camera = tracking.camera;
   impl->look = look;
   impl->table_size_m = table_size_m;
-  impl->can_edge_m = tracking.can_edge_m;
+  impl->can_size_m = tracking.can_size_m;
   impl->table = tracking.table;
   impl->can = tracking.can;
   for (const TagLayout* layout : {&tracking.table, &tracking.can}) {
@@ -266,7 +266,7 @@ GrayImage SceneRenderer::Render(const SceneTruth& truth, std::uint64_t noise_see
 
   // The can's faces that face the camera, each with the tags whose normal is the face's.
   const Pose T_camera_can = T_camera_table * truth.T_table_can;
-  const double h = s.can_edge_m / 2;
+  const double h = s.can_size_m / 2;
   for (int axis = 0; axis < 3; ++axis) {
     for (double sign : {-1.0, 1.0}) {
       glm::dvec3 n(0);

@@ -8,8 +8,8 @@
 
 namespace kobito::tracking {
 
-Tracker::Tracker(const TrackingDef& def) : def_(def), filter_(def.prop, def.can_edge_m / 2) {
-  const double h = def.can_edge_m / 2;
+Tracker::Tracker(const TrackingDef& def) : def_(def), filter_(def.prop, def.can_size_m / 2) {
+  const double h = def.can_size_m / 2;
   for (int i = 0; i < 8; ++i)
     can_corners_.emplace_back(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);
 }
@@ -70,7 +70,7 @@ const TrackOutput& Tracker::Update(StampNs stamp_ns, std::int64_t frame,
     previous = *T_camera_table_ * filter_.Predict(stamp_ns).T_table_can;
   PosePriors priors{.previous = previous,
                     .T_camera_table = T_camera_table_,
-                    .resting_height_m = def_.can_edge_m / 2};
+                    .resting_height_m = def_.can_size_m / 2};
   out_.can = SolveObjectPose(def_.camera, def_.can, detections, def_.pose, priors);
   can_seen_last_frame_ = out_.can.has_value();
   if (out_.can) last_T_camera_can_ = out_.can->T_camera_object;

@@ -108,14 +108,14 @@ std::filesystem::path DefaultTrackingFile() {
 }
 
 // The tracking config `doc` (a user's file over the defaults) and the files it names.
-static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
+static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_size_m) {
   TableReader root = doc.root();
   const std::filesystem::path camera_file = root.Path("camera");
   const std::filesystem::path table_file = root.Path("table_layout");
   const std::filesystem::path can_file = root.Path("can_layout");
 
   TrackingDef def;
-  def.can_edge_m = can_edge_m;
+  def.can_size_m = can_size_m;
   TableReader det = root.Table("detector");
   def.detector.family = det.String("family");
   if (det.ok() && !CreateFamily(def.detector.family))
@@ -177,17 +177,17 @@ static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
   return def;
 }
 
-Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m) {
+Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_size_m) {
   auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
   if (!doc) return std::unexpected(doc.error());
-  return ReadTrackingDef(*doc, can_edge_m);
+  return ReadTrackingDef(*doc, can_size_m);
 }
 
 Result<std::string> EffectiveTrackingConfig(const std::filesystem::path& tracking_toml,
-                                            double can_edge_m) {
+                                            double can_size_m) {
   auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
   if (!doc) return std::unexpected(doc.error());
-  if (auto def = ReadTrackingDef(*doc, can_edge_m); !def) return std::unexpected(def.error());
+  if (auto def = ReadTrackingDef(*doc, can_size_m); !def) return std::unexpected(def.error());
   return doc->Text();
 }
 

@@ -670,7 +670,7 @@ DrawStats KobitoWindow::Draw(const SceneView& scene) {
 
   const glm::dmat4 T_camera_table = Matrix(scene.T_camera_table);
   const glm::dmat4 T_table_can =
-      Matrix(scene.T_table_can) * glm::scale(glm::dmat4(1.0), glm::dvec3(scene.can_edge_m));
+      Matrix(scene.T_table_can) * glm::scale(glm::dmat4(1.0), glm::dvec3(scene.can_size_m));
   const bool can = scene.can_present && Finite(scene.T_table_can);
   auto set_matrix = [](GLint location, const glm::dmat4& mat) {
     glUniformMatrix4fv(location, 1, GL_FALSE, glm::value_ptr(glm::mat4(mat)));

@@ -64,7 +64,7 @@ class SimRig final : public Rig {
     if (!renderer) return std::unexpected(renderer.error());
     rig->renderer_ = std::make_unique<tr::SceneRenderer>(std::move(*renderer));
     rig->T_table_camera_ = tr::LookAt(scene->motion.eye_m, scene->motion.target_m);
-    rig->can_edge_m_ = world.can_size_m;
+    rig->can_size_m_ = world.can_size_m;
     SimDeviceDef device = config.sim;
     device.T_table_stage = mount;
     SimBusOptions options;
@@ -89,7 +89,7 @@ class SimRig final : public Rig {
   Result<const tr::Frame*> NextFrame() override {
     const SimCan can = bus_->can();
     const tr::SceneTruth truth{.T_table_camera = T_table_camera_,
-                               .T_table_can = {{can.p_xz_m.x, can_edge_m_ / 2, can.p_xz_m.y},
+                               .T_table_can = {{can.p_xz_m.x, can_size_m_ / 2, can.p_xz_m.y},
                                                glm::angleAxis(can.yaw_rad, glm::dvec3(0, 1, 0))}};
     frame_.image = renderer_->Render(truth, std::uint64_t(frame_.index) + 1);
     frame_.stamp_ns = now_;
@@ -102,7 +102,7 @@ class SimRig final : public Rig {
   StampNs now_ = 1'000 * kMs;
   std::unique_ptr<tr::SceneRenderer> renderer_;
   Pose T_table_camera_;
-  double can_edge_m_ = 0;
+  double can_size_m_ = 0;
   std::unique_ptr<SimPropBus> bus_;
   tr::Frame frame_;
 };

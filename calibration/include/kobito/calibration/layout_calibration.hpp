@@ -125,13 +125,13 @@ std::optional<double> OppositeFaceSpacing(const tracking::TagLayout& nominal,
                                           const tracking::TagLayout& measured);
 
 // Refuses a measured layout that is not plausible for `nominal` (problem.nominal), saying what it
-// probably means: for the can (`can_edge_m` set) opposite faces measured apart by other than the
+// probably means: for the can (`can_size_m` set) opposite faces measured apart by other than the
 // cube's edge while no tag turned beyond the limit (a wrong tag size, which scales the layout: the
 // message gives the size that fits); a tag moved or turned beyond the checks' limits (tags on
 // other faces than the layout says, another object's layout).
 Result<void> CheckMeasuredLayout(const LayoutCalibration& result,
                                  const tracking::TagLayout& nominal,
-                                 std::optional<double> can_edge_m, const LayoutChecks& checks);
+                                 std::optional<double> can_size_m, const LayoutChecks& checks);
 
 // The layout as a TOML file that tracking::LoadTagLayout reads, each tag annotated with its report;
 // `header` (one or more lines, without '#') opens the file as a comment.

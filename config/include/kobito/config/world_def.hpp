@@ -40,7 +40,7 @@ struct WorldDef {
   double split_impulse_threshold_m = 0.0001;  // deeper penetrations: split impulse
   glm::dvec3 table_size_m{1.2, 0.03, 0.8};    // top surface at y = 0 of the table frame
   SurfaceDef table;
-  double can_size_m = 0.08;  // cube edge
+  double can_size_m = 0.0;  // the cube's edge ([can] size_m)
   double can_mass_kg = 0.05;
   SurfaceDef can;
   double max_speed_m_s = 5.0;

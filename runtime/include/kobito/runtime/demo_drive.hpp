@@ -44,7 +44,7 @@ class DemoDrive {
 
  private:
   DemoDrive() = default;
-  double can_edge_m_ = 0.0;
+  double can_size_m_ = 0.0;
   StageTransform T_table_stage_;  // the device's mount
   StampNs now_ns_ = 0;            // the device's and the driver's clock: the demo's frame time
   std::unique_ptr<SimPropBus> bus_;

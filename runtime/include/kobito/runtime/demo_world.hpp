@@ -24,7 +24,7 @@ namespace kobito::runtime {
 // What the demo world knows of the table, the can and the Kobitos (world.toml, kobito.toml).
 struct DemoGeometry {
   glm::dvec2 table_size_m{0.0};  // the table top's width (x) and depth (z)
-  double can_edge_m = 0.0;       // the cube's edge; resting, its centre is half of it up
+  double can_size_m = 0.0;       // the cube's edge; resting, its centre is half of it up
   double kobito_height_m = 0.0;
 };
 

@@ -23,7 +23,7 @@ struct FrameResult;
 
 struct WindowSinkOptions {
   bool shown = false;  // its events are polled; closing it ends the loop
-  double can_edge_m = 0.0;
+  double can_size_m = 0.0;
   // The background of frames without an image (a recorded track); needed for those. Frames
   // before the camera's pose is known are then not drawn.
   const tracking::SceneRenderer* background = nullptr;
@@ -66,7 +66,7 @@ class WindowSink {
 // pose is known, the image alone. The overlay gets this frame's `detections`, each Kobito's
 // posture, action and keyframe-space point, and `timing` (the stages measured so far).
 DrawStats DrawTracked(KobitoWindow& window, const tracking::GrayImage& image,
-                      const tracking::TrackOutput& out, const Pipeline& pipeline, double can_edge_m,
+                      const tracking::TrackOutput& out, const Pipeline& pipeline, double can_size_m,
                       std::span<const tracking::TagDetection> detections, const FrameTiming& timing,
                       DrawScratch& scratch);
 

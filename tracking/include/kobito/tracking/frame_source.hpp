@@ -36,7 +36,7 @@ class FrameSource {
 // seconds after `start_ns`.
 class SyntheticSource final : public FrameSource {
  public:
-  SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene, double can_edge_m,
+  SyntheticSource(SceneRenderer renderer, const SyntheticSceneDef& scene, double can_size_m,
                   StampNs start_ns);
   Result<SourceStatus> Next(Frame& out) override;
   std::optional<SceneTruth> truth() const override { return truth_; }
@@ -51,7 +51,7 @@ class SyntheticSource final : public FrameSource {
  private:
   SceneRenderer renderer_;
   SyntheticSceneDef scene_;
-  double can_edge_m_;
+  double can_size_m_;
   StampNs start_ns_;
   std::int64_t index_ = 0;
   std::optional<Pose> can_override_;

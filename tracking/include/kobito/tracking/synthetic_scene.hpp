@@ -50,7 +50,7 @@ struct SceneTruth {
 };
 
 // Ground truth at frame `index` of the scripted motion (time index / fps).
-SceneTruth ScriptedTruth(const SceneMotion& motion, double can_edge_m, std::int64_t index);
+SceneTruth ScriptedTruth(const SceneMotion& motion, double can_size_m, std::int64_t index);
 
 // The camera's pose looking from `eye` at `target` (table frame), image x level with the table.
 Pose LookAt(const glm::dvec3& eye, const glm::dvec3& target);

@@ -100,7 +100,8 @@ struct TrackingDef {
   CameraModel camera;
   TagLayout table;
   TagLayout can;
-  double can_edge_m = 0.08;  // from world.toml; the can rests with its centre at half this
+  // WorldDef::can_size_m (world.toml); the can rests with its centre at half this.
+  double can_size_m = 0.0;
   DetectorSettings detector;
   RoiSettings roi;
   PoseSettings pose;
@@ -111,15 +112,15 @@ struct TrackingDef {
 std::filesystem::path DefaultTrackingFile();
 // Reads a tracking.toml over DefaultTrackingFile() (a user's file names only what differs: the
 // rest is inherited key by key, LoadTomlOver) and the camera (TOML or YAML) and layout files it
-// names, each relative to the file that names it. `can_edge_m` comes from the world
+// names, each relative to the file that names it. `can_size_m` comes from the world
 // (config/default/world.toml). Layout tags must be unique, of the detector's family, and the
 // camera's size positive.
-Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m);
+Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_size_m);
 // The effective config LoadTrackingDef reads from `tracking_toml`, as TOML with the files it names
 // as absolute paths (`kobito track --print-config`); loading that text gives the same TrackingDef.
 // Fails as LoadTrackingDef does.
 Result<std::string> EffectiveTrackingConfig(const std::filesystem::path& tracking_toml,
-                                            double can_edge_m);
+                                            double can_size_m);
 // A camera file: TOML (camera.toml) or, for .yaml/.yml, OpenCV FileStorage YAML with
 // image_width, image_height, camera_matrix (3x3, no skew) and distortion_coefficients (k1, k2,
 // p1, p2[, k3], further terms zero) as `kobito calibrate camera` and OpenCV's tools write it.

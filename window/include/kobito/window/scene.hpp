@@ -83,7 +83,7 @@ struct SceneView {
   FrameView frame;  // the camera model's size
   Pose T_camera_table;
   Pose T_table_can;
-  double can_edge_m = 0.08;
+  double can_size_m = 0.0;  // the cube's edge, WorldDef::can_size_m
   bool can_present = true;  // false: no can proxy (can not tracked)
   std::span<const KobitoDraw> kobitos;
   OverlayView overlay{};
