@@ -12,6 +12,7 @@
 #include <glm/gtx/quaternion.hpp>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <optional>
 #include <set>
@@ -28,8 +29,6 @@ using tracking::TagDetection;
 using tracking::TagLayout;
 using tracking::TagPlacement;
 
-// Per-frame relative poses of two tags agreeing within this are one consensus.
-constexpr double kConsensusRad = 0.087;  // 5 deg
 // The table's tags must span a plane: the second principal spread of their centres at least this.
 constexpr double kMinPlaneSpreadM = 0.01;
 
@@ -158,8 +157,9 @@ Pose MeanPose(const std::vector<Pose>& poses) {
 }
 
 // T_a_b of two tags from the frames that show both: the largest group of per-frame estimates
-// that agree in rotation (a planar tag's pose may flip), averaged.
-Pose RelativePose(const std::vector<std::pair<const Observation*, const Observation*>>& seen) {
+// that agree in rotation within consensus_rad (a planar tag's pose may flip), averaged.
+Pose RelativePose(const std::vector<std::pair<const Observation*, const Observation*>>& seen,
+                  double consensus_rad) {
   std::vector<Pose> each;
   for (const auto& [a, b] : seen)
     each.push_back(tracking::Inverse(a->T_camera_tag) * b->T_camera_tag);
@@ -167,19 +167,19 @@ Pose RelativePose(const std::vector<std::pair<const Observation*, const Observat
   for (size_t i = 0; i < each.size(); ++i) {
     size_t count = 0;
     for (const Pose& other : each)
-      count += tracking::AngleBetween(each[i].q, other.q) < kConsensusRad;
+      count += tracking::AngleBetween(each[i].q, other.q) < consensus_rad;
     if (count > best_count) best = i, best_count = count;
   }
   std::vector<Pose> agreeing;
   for (const Pose& other : each)
-    if (tracking::AngleBetween(each[best].q, other.q) < kConsensusRad) agreeing.push_back(other);
+    if (tracking::AngleBetween(each[best].q, other.q) < consensus_rad) agreeing.push_back(other);
   return MeanPose(agreeing);
 }
 
 // The starting layout: tag poses chained from the reference through a maximum spanning tree of
 // the co-visibility graph (edges weighted by the frames showing both tags).
 std::vector<Pose> StartLayout(const LayoutProblem& problem, const std::vector<Observation>& obs,
-                              int reference) {
+                              int reference, const LayoutSolverSettings& settings) {
   const size_t n = problem.nominal.tags.size();
   std::map<std::pair<int, int>, std::vector<std::pair<const Observation*, const Observation*>>>
       edges;
@@ -195,7 +195,7 @@ std::vector<Pose> StartLayout(const LayoutProblem& problem, const std::vector<Ob
   std::vector<std::vector<std::pair<int, Pose>>> next(n);  // tag -> (neighbour, T_tag_neighbour)
   for (const auto& [a, b] : order) {
     if (!tree.Join(a, b)) continue;
-    const Pose T_a_b = RelativePose(edges[{a, b}]);
+    const Pose T_a_b = RelativePose(edges[{a, b}], settings.consensus_rad);
     next[a].push_back({b, T_a_b});
     next[b].push_back({a, tracking::Inverse(T_a_b)});
   }
@@ -418,6 +418,8 @@ Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::pat
       solver.Number("max_view_err_px", {.min = 0.0, .max = 1000.0, .min_open = true});
   d.solver.warn_tag_rms_px =
       solver.Number("warn_tag_rms_px", {.min = 0.0, .max = 1000.0, .min_open = true});
+  d.solver.consensus_rad =
+      solver.Number("consensus_rad", {.min = 0.0, .max = std::numbers::pi / 2, .min_open = true});
   TableReader synthetic = root.Table("synthetic");
   d.synthetic.frames = synthetic.Integer("frames", Between(1, 10000));
   d.synthetic.can_distance_m = synthetic.Number("can_distance_m", Between(0.1, 3.0));
@@ -461,7 +463,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
     return std::unexpected(ok.error());
 
   // Start: the chained layout, and each frame's object pose from it.
-  const std::vector<Pose> start = StartLayout(problem, obs, reference);
+  const std::vector<Pose> start = StartLayout(problem, obs, reference, settings);
   TagLayout start_layout = nominal;
   for (size_t i = 0; i < start.size(); ++i) start_layout.tags[i].T_object_tag = start[i];
   Solved x;

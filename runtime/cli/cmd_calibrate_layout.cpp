@@ -22,8 +22,6 @@ namespace {
 namespace cal = kobito::calibration;
 namespace tr = kobito::tracking;
 
-constexpr double kFileFps = 30.0;  // image folders carry no timestamps; unused by the solve
-
 struct LayoutArgs {
   std::string object;
   std::string source;
@@ -110,7 +108,8 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
     if (!frames) return std::unexpected(frames.error());
     capture.frames = std::move(*frames);
   } else {
-    auto opened = tr::OpenFileSource(source, def.camera, kFileFps);
+    auto opened =
+        tr::OpenFileSource(source, def.camera, def.image_folder_fps);  // stamps unused by the solve
     if (!opened) return std::unexpected(opened.error());
     auto detector = tr::TagDetector::Create(def.detector);
     if (!detector) return std::unexpected(detector.error());

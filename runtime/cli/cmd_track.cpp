@@ -31,9 +31,6 @@ namespace {
 
 namespace tr = kobito::tracking;
 
-constexpr int kSyntheticDefaultFrames = 300;  // the synthetic scene never ends by itself
-constexpr double kFileFps = 30.0;             // image folders carry no timestamps
-
 struct TrackArgs {
   std::string source;
   std::string config;
@@ -114,13 +111,13 @@ int RunTrack(const TrackArgs& args) {
     auto opened = tr::OpenSyntheticSource(def, *scene, table_top, SteadyNowNs());
     if (!opened) return fail(kExitBadInput, opened.error().message());
     source = std::move(*opened);
-    if (frames == 0) frames = kSyntheticDefaultFrames;
+    if (frames == 0) frames = scene->track_frames;  // the scene never ends by itself
   } else if (s.starts_with("v4l2:")) {
     auto opened = tr::OpenV4l2Source(s.substr(5), def.camera, {}, tr::SystemV4l2Device());
     if (!opened) return fail(kExitFailure, opened.error().message());
     source = std::move(*opened);
   } else if (s.starts_with("file:")) {
-    auto opened = tr::OpenFileSource(s.substr(5), def.camera, kFileFps);
+    auto opened = tr::OpenFileSource(s.substr(5), def.camera, def.image_folder_fps);
     if (!opened) return fail(kExitBadInput, opened.error().message());
     source = std::move(*opened);
   } else if (s.starts_with("track:")) {
@@ -266,8 +263,8 @@ void AddTrackCommand(CLI::App& app, int& exit_code) {
                   "write every frame's tag detections (JSON Lines) here; - for stdout (the "
                   "console's lines then go to stderr)");
   cmd->add_option("--frames", args->frames,
-                  fmt::format("stop after N frames (default: the source's end; synthetic: {})",
-                              kSyntheticDefaultFrames))
+                  "stop after N frames (default: the source's end; synthetic: "
+                  "tracking/synthetic.toml track_frames)")
       ->check(CLI::NonNegativeNumber);
   AddForceOption(*cmd, args->force);
   cmd->callback([args, &exit_code] { exit_code = RunTrack(*args); });

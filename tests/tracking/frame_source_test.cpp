@@ -72,7 +72,8 @@ TEST(FrameSource, ImageFolderInNameOrderThenEnd) {
     written.push_back(f.image);
     cv::imwrite((dir / fmt::format("frame_{:03}.png", i)).string(), AsMat(f.image));
   }
-  auto source = OpenFileSource(dir, d.tracking.camera, 30.0);
+  // Stamped at tracking.toml's [image_folder] fps, 30: a folder carries no time.
+  auto source = OpenFileSource(dir, d.tracking.camera, d.tracking.image_folder_fps);
   ASSERT_TRUE(source) << source.error().message();
   for (int i = 0; i < 3; ++i) {
     ASSERT_EQ(*(*source)->Next(f), SourceStatus::kFrame);

@@ -12,13 +12,6 @@
 namespace kobito::tracking {
 namespace {
 
-// Two candidate rotations closer than this are the same solution.
-constexpr double kSameRotationRad = 0.09;  // ~5 deg
-// Resting on a face: an object axis within this of the table's up axis.
-constexpr double kRestingTiltRad = 0.17;  // ~10 deg
-// Tried as resting (the reprojection error then decides): a single face's free tilt is noisy.
-constexpr double kTryRestingTiltRad = 0.35;  // ~20 deg
-
 struct Correspondences {
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
@@ -175,7 +168,8 @@ std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLa
     if (!std::isfinite(c.err_px) || c.T_camera_object.p.z <= 0) continue;
     bool duplicate = false;
     for (const Candidate& r : refined)
-      duplicate |= AngleBetween(r.T_camera_object.q, c.T_camera_object.q) < kSameRotationRad;
+      duplicate |=
+          AngleBetween(r.T_camera_object.q, c.T_camera_object.q) < settings.same_rotation_rad;
     if (duplicate) continue;
     cv::Vec3d rvec, tvec;
     ToRvecTvec(c.T_camera_object, rvec, tvec);
@@ -201,7 +195,8 @@ std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLa
     const Candidate& second = refined[1];
     const bool close =
         second.err_px <= settings.ambiguity_ratio * std::max(refined[0].err_px, 0.05) &&
-        AngleBetween(second.T_camera_object.q, refined[0].T_camera_object.q) > kSameRotationRad;
+        AngleBetween(second.T_camera_object.q, refined[0].T_camera_object.q) >
+            settings.same_rotation_rad;
     if (close) {
       ambiguous = true;
       const Candidate* pair[2] = {&refined[0], &second};
@@ -217,7 +212,8 @@ std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLa
           low[i] = T_table_object.p.y < priors.resting_height_m + settings.resting_slack_m;
         }
         for (int i = 0; i < 2 && !decided; ++i) {
-          if (low[i] && tilt[i] < kRestingTiltRad && tilt[1 - i] >= kRestingTiltRad) {
+          if (low[i] && tilt[i] < settings.resting_tilt_rad &&
+              tilt[1 - i] >= settings.resting_tilt_rad) {
             chosen = pair[i];
             decided = true;
           }
@@ -247,7 +243,7 @@ std::optional<ObjectPose> SolveObjectPose(const CameraModel& camera, const TagLa
   if (priors.T_camera_table) {
     const Pose T_table_object = Inverse(*priors.T_camera_table) * chosen->T_camera_object;
     if (T_table_object.p.y < priors.resting_height_m + settings.resting_slack_m &&
-        TiltFromResting(T_table_object) < kTryRestingTiltRad) {
+        TiltFromResting(T_table_object) < settings.try_resting_tilt_rad) {
       const Candidate resting = RefineResting(all, camera, *priors.T_camera_table,
                                               priors.resting_height_m, chosen->T_camera_object);
       if (std::isfinite(resting.err_px) &&

@@ -31,6 +31,7 @@ Result<SyntheticSceneDef> LoadSyntheticSceneDef(const std::filesystem::path& fil
   SyntheticSceneDef d;
   d.seed = static_cast<std::uint32_t>(root.Integer("seed", Between(0, 2147483647)));
   d.motion.fps = root.Number("fps", Between(1, 1000));
+  d.track_frames = root.Integer("track_frames", Between(1, 100000000));
   TableReader look = root.Table("look");
   const Range grey = Between(0, 255);
   d.look.table_grey = look.Number("table_grey", grey);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <glm/trigonometric.hpp>
+#include <numbers>
 #include <set>
 
 #include "camera_yaml.hpp"
@@ -116,6 +117,8 @@ static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_size_m) {
 
   TrackingDef def;
   def.can_size_m = can_size_m;
+  def.image_folder_fps =
+      root.Table("image_folder").Number("fps", {.min = 0.0, .max = 1000.0, .min_open = true});
   TableReader det = root.Table("detector");
   def.detector.family = det.String("family");
   if (det.ok() && !CreateFamily(def.detector.family))
@@ -142,6 +145,10 @@ static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_size_m) {
   def.pose.resting_slack_m = pose.Number("resting_slack_m", Between(0.0, 1.0));
   def.pose.resting_err_ratio = pose.Number("resting_err_ratio", Ratio());
   def.pose.resting_err_slack_px = pose.Number("resting_err_slack_px", Pixels());
+  const Range angle_rad{.min = 0.0, .max = std::numbers::pi / 2, .min_open = true};
+  def.pose.same_rotation_rad = pose.Number("same_rotation_rad", angle_rad);
+  def.pose.resting_tilt_rad = pose.Number("resting_tilt_rad", angle_rad);
+  def.pose.try_resting_tilt_rad = pose.Number("try_resting_tilt_rad", angle_rad);
   def.pose.camera_mode = pose.Choice("camera_mode", {"static", "moving"}) == "moving"
                              ? CameraMode::kMoving
                              : CameraMode::kStatic;

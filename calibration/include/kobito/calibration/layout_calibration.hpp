@@ -30,6 +30,7 @@ struct LayoutSolverSettings {
   // the layout after a first solve, is left out (a misdetection, a tag peeling off).
   double max_view_err_px = 3;
   double warn_tag_rms_px = 1.0;  // a tag whose RMS residual exceeds this is flagged as suspect
+  double consensus_rad = 0;      // two tags' per-frame relative rotations within this agree
 };
 
 // The scripted capture of `--source synthetic` (synthetic_capture.hpp).

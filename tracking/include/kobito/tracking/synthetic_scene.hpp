@@ -38,6 +38,7 @@ struct SceneMotion {
 
 struct SyntheticSceneDef {
   std::uint32_t seed = 1;
+  int track_frames = 0;  // frames `kobito track` takes of the scene without --frames
   SceneLook look;
   SceneMotion motion;
 };

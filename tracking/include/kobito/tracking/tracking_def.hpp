@@ -78,6 +78,9 @@ struct PoseSettings {
   double resting_slack_m = 0.01;
   double resting_err_ratio = 1.5;
   double resting_err_slack_px = 0.15;
+  double same_rotation_rad = 0;     // two candidate rotations closer than this are one solution
+  double resting_tilt_rad = 0;      // an ambiguous low pose this near level rests on a face
+  double try_resting_tilt_rad = 0;  // a low pose tilted less is tried as resting
   CameraMode camera_mode = CameraMode::kStatic;
   int static_refine_frames = 60;
   double static_moved_m = 0.005;  // a held camera pose this far off is re-measured
@@ -102,6 +105,7 @@ struct TrackingDef {
   TagLayout can;
   // WorldDef::can_size_m (world.toml); the can rests with its centre at half this.
   double can_size_m = 0.0;
+  double image_folder_fps = 0;  // the stamps of an image folder's frames (OpenFileSource)
   DetectorSettings detector;
   RoiSettings roi;
   PoseSettings pose;
