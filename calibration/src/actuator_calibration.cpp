@@ -133,6 +133,12 @@ Result<ActuatorCalibrationDef> LoadActuatorCalibrationDef(const std::filesystem:
   TableReader motion = doc->root().Table("motion");
   d.settle_s = motion.Number("settle_s", Between(0.0, 60.0));
   d.move_timeout_s = motion.Number("move_timeout_s", {.min = 0.0, .max = 600.0, .min_open = true});
+  d.approach_m = motion.Number("approach_m", {.min = 0.0, .max = 0.1, .min_open = true});
+  d.rest_m = motion.Number("rest_m", {.min = 0.0, .max = 0.01, .min_open = true});
+  d.rest_m_s = motion.Number("rest_m_s", {.min = 0.0, .max = 0.1, .min_open = true});
+  d.step_s = motion.Number("step_s", Between(0.0005, 0.1));
+  d.connect_timeout_s = doc->root().Table("device").Number(
+      "connect_timeout_s", {.min = 0.0, .max = 60.0, .min_open = true});
   TableReader observe = doc->root().Table("observe");
   d.frames = observe.Integer("frames", Between(1, 1000));
   d.max_missed_frames = observe.Integer("max_missed_frames", Between(0, 100000));

@@ -35,6 +35,7 @@ Result<CameraCalibrationDef> LoadCameraCalibrationDef(const std::filesystem::pat
   c.still_px = cap.Number("still_px", {.min = 0.0, .max = 1000.0, .min_open = true});
   c.new_px = cap.Number("new_px", Between(0.0, 1000.0));
   c.enough_views = cap.Integer("enough_views", Between(1, 10000));
+  c.flash_frames = cap.Integer("flash_frames", Between(1, 1000));
   c.min_points = d.solve.min_points;
 
   TableReader syn = doc->root().Table("synthetic");

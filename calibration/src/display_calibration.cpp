@@ -9,6 +9,8 @@
 #include <opencv2/calib3d.hpp>
 #include <sstream>
 
+#include "kobito/config/reader.hpp"
+
 namespace kobito::calibration {
 
 Result<std::vector<PointPair>> LoadPointPairs(const std::filesystem::path& file) {
@@ -86,6 +88,22 @@ Result<ScreenHomography> FitScreenHomography(std::span<const PointPair> pairs,
   }
   out.rms_px = std::sqrt(sum / double(mapped.size()));
   return out;
+}
+
+Result<BlinkTestDef> LoadBlinkTestDef(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader blink = doc->root().Table("blink");
+  BlinkTestDef d;
+  d.blinks = blink.Integer("blinks", Between(3, 1000));
+  d.settle_frames = blink.Integer("settle_frames", Between(3, 10000));
+  d.max_wait_frames = blink.Integer("max_wait_frames", Between(1, 10000));
+  d.hold_frames = blink.Integer("hold_frames", Between(0, 10000));
+  d.cell_px = blink.Integer("cell_px", Between(1, 1024));
+  d.min_contrast = blink.Number("min_contrast", {.min = 0.0, .max = 255.0, .min_open = true});
+  d.min_cells = blink.Integer("min_cells", Between(1, 1000000));
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return d;
 }
 
 Result<void> SaveDisplaySection(const std::filesystem::path& file, const DisplayCalibration& d,

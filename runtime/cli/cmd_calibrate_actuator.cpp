@@ -31,8 +31,6 @@ namespace {
 namespace cal = kobito::calibration;
 namespace tr = kobito::tracking;
 
-constexpr double kApproachM = 0.015;  // each point is approached from this far off, both sides
-
 struct ActuatorArgs {
   std::string device = "sim";
   std::string grid;  // NxM; empty: actuator_calibration.toml's
@@ -102,11 +100,11 @@ int RunActuator(const ActuatorArgs& args) {
       return fail(kExitBadInput, fmt::format("--sim-mount {}: expected DEG,X,Z (degrees within "
                                              "180, metres within 0.2)",
                                              args.sim_mount));
-    auto created = OpenSimActuatorRig(*config, *workspace, *world, *mount, data);
+    auto created = OpenSimActuatorRig(*config, *workspace, *world, *mount, data, *def);
     if (!created) return fail(kExitBadInput, created.error().message());
     rig = std::move(*created);
   } else if (args.device == "usb") {
-    auto created = OpenUsbActuatorRig(*config, *workspace, *tracking, args.camera);
+    auto created = OpenUsbActuatorRig(*config, *workspace, *tracking, args.camera, *def);
     if (!created) return fail(kExitFailure, created.error().message());
     rig = std::move(*created);
   } else {
@@ -131,7 +129,7 @@ int RunActuator(const ActuatorArgs& args) {
       // the direction it came from: each point is reached from two opposite sides and averaged.
       cal::StagePoint point{.stage_m = glm::dvec2(0.0), .table_xz_m = glm::dvec2(0.0)};
       for (double side : {-1.0, 1.0}) {
-        auto before = MoveTo(*rig, target + side * glm::dvec2(kApproachM), *def);
+        auto before = MoveTo(*rig, target + side * glm::dvec2(def->approach_m), *def);
         auto stage = before ? MoveTo(*rig, target, *def) : before;
         if (!stage) return fail(kExitFailure, stage.error().message());
         auto seen = Observe(*rig, target, *detector, tracker, rig->Now(), *def);

@@ -31,7 +31,7 @@ struct DisplayArgs {
   std::string points;
   bool latency = false;
   std::string camera = "/dev/video0";
-  int blinks = 20;
+  std::optional<int> blinks;  // unset: display_calibration.toml's
 };
 
 constexpr auto& kMirrors = DisplayMapping::kMirrorNames;
@@ -132,11 +132,15 @@ int RunDisplay(const DisplayArgs& args) {
   }
   const MonitorInfo& monitor = (*monitors)[size_t(d.monitor)];
 
+  int blinks = 0;  // flips the blink test measured
   if (args.latency) {
-    if (args.blinks < 3 || args.blinks > 1000)
-      return fail(kExitBadInput, fmt::format("--blinks {}: expected 3..1000", args.blinks));
+    if (args.blinks && (*args.blinks < 3 || *args.blinks > 1000))
+      return fail(kExitBadInput, fmt::format("--blinks {}: expected 3..1000", *args.blinks));
     auto inst = LoadInstallation(args.config);
     if (!inst) return fail(kExitBadInput, inst.error().message());
+    auto blink_def =
+        cal::LoadBlinkTestDef(DefaultDataDir() / "calibration" / "display_calibration.toml");
+    if (!blink_def) return fail(kExitBadInput, blink_def.error().message());
     auto settings = LoadWindowSettings(inst->def.data.window);
     if (!settings) return fail(kExitBadInput, settings.error().message());
     ApplyDisplay(d, *settings);
@@ -145,22 +149,22 @@ int RunDisplay(const DisplayArgs& args) {
                                        inst->table_top_m(), Presentation::kVisible);
     if (!window) return fail(kExitFailure, window.error().message());
     const bool device = args.camera.starts_with("/dev/");
-    auto source = device ? tr::OpenV4l2Source(args.camera, site->camera, {}, tr::SystemV4l2Device())
-                         : tr::OpenFileSource(args.camera, site->camera, 30.0);
+    auto source =
+        device ? tr::OpenV4l2Source(args.camera, site->camera, {}, tr::SystemV4l2Device())
+               : tr::OpenFileSource(args.camera, site->camera, inst->tracking.image_folder_fps);
     if (!source) return fail(kExitFailure, source.error().message());
-    BlinkOptions options;
-    options.blinks = args.blinks;
-    options.patch = fmt::format("monitor {} ({}, the whole picture flashing black and white)",
-                                d.monitor, monitor.name);
+    blinks = blink_def->blinks = args.blinks.value_or(blink_def->blinks);
+    const std::string patch = fmt::format(
+        "monitor {} ({}, the whole picture flashing black and white)", d.monitor, monitor.name);
     auto steady = [] {
       return StampNs(std::chrono::duration_cast<std::chrono::nanoseconds>(
                          std::chrono::steady_clock::now().time_since_epoch())
                          .count());
     };
-    fmt::print("blink test: {} flips on monitor {}, camera {}\n", args.blinks, d.monitor,
+    fmt::print("blink test: {} flips on monitor {}, camera {}\n", blink_def->blinks, d.monitor,
                args.camera);
     auto blink = MeasureBlinkLatency(*window, {site->camera.width_px, site->camera.height_px},
-                                     **source, steady, options);
+                                     **source, steady, *blink_def, patch);
     if (!blink)
       return fail(kExitFailure,
                   fmt::format("{}: {}: nothing saved", args.camera, blink.error().message()));
@@ -175,7 +179,7 @@ int RunDisplay(const DisplayArgs& args) {
   const std::string how = fmt::format(
       "kobito calibrate display: monitor {} ({} {}x{}){}", d.monitor, monitor.name,
       monitor.mode_px.x, monitor.mode_px.y,
-      args.latency ? fmt::format(", blink test {} flips on {}", args.blinks, args.camera) : "");
+      args.latency ? fmt::format(", blink test {} flips on {}", blinks, args.camera) : "");
   if (auto saved = cal::SaveDisplaySection(args.site, d, how); !saved)
     return fail(kExitFailure, saved.error().message());
   fmt::print(
@@ -207,7 +211,8 @@ void AddCalibrateDisplayCommand(CLI::App& calibrate, int& exit_code) {
   cmd->add_option("--camera", args->camera,
                   "blink test: the V4L2 camera filming the screen (or a video or image folder)")
       ->capture_default_str();
-  cmd->add_option("--blinks", args->blinks, "blink test: flips measured")->capture_default_str();
+  cmd->add_option("--blinks", args->blinks,
+                  "blink test: flips measured (default: calibration/display_calibration.toml)");
   AddConfigOption(*cmd, args->config);
   cmd->callback([args, &exit_code] { exit_code = RunDisplay(*args); });
 }

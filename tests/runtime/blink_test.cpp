@@ -7,6 +7,7 @@
 
 #include <deque>
 
+#include "kobito/config/data_dir.hpp"
 #include "render_scene.hpp"
 
 namespace kobito::runtime {
@@ -69,6 +70,14 @@ tracking::CameraModel SmallCamera() {
   return c;
 }
 
+// The blink test as config/default/calibration/display_calibration.toml sets it.
+calibration::BlinkTestDef DefaultBlinkTest() {
+  auto def =
+      calibration::LoadBlinkTestDef(DefaultDataDir() / "calibration" / "display_calibration.toml");
+  EXPECT_TRUE(def) << def.error().message();
+  return def.value_or(calibration::BlinkTestDef{});
+}
+
 KobitoWindow SmallWindow() {
   WindowSettings settings = D().settings;
   settings.size_px = {320, 180};
@@ -85,10 +94,10 @@ TEST(BlinkTest, ADelayedLoopMeasuresItsDelayInFrames) {
     SCOPED_TRACE(delay);
     StampNs clock = 1'000'000'000;
     DelayedLoop camera(window, delay, clock);
-    BlinkOptions options;
-    options.blinks = 8;
+    calibration::BlinkTestDef def = DefaultBlinkTest();
+    def.blinks = 8;
     auto r = MeasureBlinkLatency(
-        window, {320, 180}, camera, [&] { return clock; }, options);
+        window, {320, 180}, camera, [&] { return clock; }, def, "the whole screen");
     ASSERT_TRUE(r) << r.error().message();
     ASSERT_EQ(r->latency_ms.size(), 8u);
     for (double ms : r->latency_ms) EXPECT_DOUBLE_EQ(ms, delay * 40.0);
@@ -105,16 +114,22 @@ TEST(BlinkTest, ACameraThatNeverSeesTheScreenIsToldWhereToLook) {
   KobitoWindow window = SmallWindow();
   StampNs clock = 0;
   LooksAway camera({320, 180}, clock);
-  BlinkOptions options;
-  options.patch = "monitor 0";
   auto r = MeasureBlinkLatency(
-      window, {320, 180}, camera, [&] { return clock; }, options);
+      window, {320, 180}, camera, [&] { return clock; }, DefaultBlinkTest(), "monitor 0");
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("the camera never saw the blink patch at monitor 0: point "
                                      "the camera at the screen"),
             std::string::npos)
       << r.error().message();
   EXPECT_NE(r.error().message().find("0 of 240 camera image cells"), std::string::npos)
+      << r.error().message();
+  // display_calibration.toml's cell_px sets the cells the image is judged in: 32 px, a quarter.
+  calibration::BlinkTestDef coarse = DefaultBlinkTest();
+  coarse.cell_px = 32;
+  r = MeasureBlinkLatency(
+      window, {320, 180}, camera, [&] { return clock; }, coarse, "monitor 0");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message().find("0 of 60 camera image cells"), std::string::npos)
       << r.error().message();
 }
 

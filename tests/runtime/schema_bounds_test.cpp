@@ -21,6 +21,7 @@
 #include "kobito/calibration/actuator_calibration.hpp"
 #include "kobito/calibration/board.hpp"
 #include "kobito/calibration/camera_calibration_def.hpp"
+#include "kobito/calibration/display_calibration.hpp"
 #include "kobito/calibration/layout_calibration.hpp"
 #include "kobito/calibration/site_calibration.hpp"
 #include "kobito/config/character_def.hpp"
@@ -105,6 +106,9 @@ const std::map<std::string, Loader>& Loaders() {
     m["calibration/actuator_calibration.toml"] = [](const fs::path& d) {
       return ErrorOf(
           calibration::LoadActuatorCalibrationDef(d / "calibration" / "actuator_calibration.toml"));
+    };
+    m["calibration/display_calibration.toml"] = [](const fs::path& d) {
+      return ErrorOf(calibration::LoadBlinkTestDef(d / "calibration" / "display_calibration.toml"));
     };
     m["calibration/board.toml"] = [](const fs::path& d) {
       return ErrorOf(calibration::LoadBoardDef(d / "calibration" / "board.toml"));

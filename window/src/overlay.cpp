@@ -291,10 +291,9 @@ void DebugOverlay::DrawGuide(ImDrawList& list, const GuideView& guide) const {
   for (const glm::dvec2& p : guide.points_px)
     if (Drawable(p)) list.AddCircleFilled(ToImGui(p), 2.5f, point);
   if (guide.flash) {
-    constexpr float kBorder = 8;
-    list.AddRect(ImVec2(kBorder / 2, kBorder / 2),
-                 ImVec2(size.x - kBorder / 2, size.y - kBorder / 2),
-                 Colour(settings_.guide_covered_colour), 0, ImDrawFlags_None, kBorder);
+    const auto border = static_cast<float>(settings_.guide_flash_px);
+    list.AddRect(ImVec2(border / 2, border / 2), ImVec2(size.x - border / 2, size.y - border / 2),
+                 Colour(settings_.guide_covered_colour), 0, ImDrawFlags_None, border);
   }
   if (guide.lines.empty()) return;
   ImGui::SetNextWindowPos(ImVec2(12, size.y - 12), ImGuiCond_Always, ImVec2(0, 1));

@@ -60,6 +60,7 @@ Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   s.guide_missing_colour = overlay.Vec3("guide_missing_colour", Channel());
   s.guide_covered_colour = overlay.Vec3("guide_covered_colour", Channel());
   s.guide_shade = overlay.Number("guide_shade", Between(0.0, 1.0));
+  s.guide_flash_px = overlay.Number("guide_flash_px", {.min = 0.0, .max = 256.0, .min_open = true});
 
   if (auto err = doc->Finish()) return std::unexpected(*err);
   return s;

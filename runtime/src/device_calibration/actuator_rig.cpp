@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <thread>
@@ -19,32 +20,34 @@ namespace cal = kobito::calibration;
 namespace tr = kobito::tracking;
 
 constexpr StampNs kMs = 1'000'000;
-constexpr StampNs kStepNs = 2 * kMs;             // the calibration's loop: targets, drive, stage
-constexpr double kConnectS = 3.0;                // the device must answer within this
-constexpr double kRestM = 2e-4, kRestMS = 2e-3;  // the stage is at rest at its point
 
-// What both rigs share: the drive, and the wait for it to connect.
+// What both rigs share: the drive, the loop's step and the wait for the drive to connect.
 class Rig : public ActuatorRig {
  public:
   PropDrive& drive() override { return *drive_; }
 
  protected:
-  // The device must answer within kConnectS.
+  explicit Rig(const cal::ActuatorCalibrationDef& def)
+      : step_ns_(std::llround(def.step_s * 1e9)), connect_timeout_s_(def.connect_timeout_s) {}
+
+  // The device must answer within connect_timeout_s_.
   Result<void> WaitConnected(const PropDriveSettings& s) {
-    const StampNs until = Now() + StampNs(kConnectS * 1e9);
+    const StampNs until = Now() + StampNs(connect_timeout_s_ * 1e9);
     while (drive_->Status().state != PropDriveState::kConnected) {
       if (Now() > until)
         return Fail(fmt::format("prop drive {:04x}:{:04x}{}", s.vid, s.pid,
                                 s.serial.empty() ? "" : " serial " + s.serial),
                     fmt::format("no device answered within {:.0f} s ({}): is the stage plugged "
                                 "in and powered?",
-                                kConnectS, StateName(drive_->Status().state)));
+                                connect_timeout_s_, StateName(drive_->Status().state)));
       Advance();
     }
     return {};
   }
 
   std::unique_ptr<PropDrive> drive_;
+  StampNs step_ns_;
+  double connect_timeout_s_;
 };
 
 class SimRig final : public Rig {
@@ -52,8 +55,9 @@ class SimRig final : public Rig {
   static Result<std::unique_ptr<SimRig>> Create(const PropDriveConfig& config,
                                                 const Workspace& workspace, const WorldDef& world,
                                                 const StageTransform& mount,
-                                                const std::filesystem::path& data) {
-    auto rig = std::unique_ptr<SimRig>(new SimRig);
+                                                const std::filesystem::path& data,
+                                                const cal::ActuatorCalibrationDef& calibration) {
+    auto rig = std::unique_ptr<SimRig>(new SimRig(calibration));
     const std::filesystem::path tracking_toml = data / "tracking" / "tracking.toml";
     auto def = tr::LoadTrackingDef(tracking_toml, world.can_size_m);
     if (!def) return std::unexpected(def.error());
@@ -83,7 +87,7 @@ class SimRig final : public Rig {
   ~SimRig() override { drive_.reset(); }
   StampNs Now() const override { return now_; }
   void Advance() override {
-    now_ += kStepNs;
+    now_ += step_ns_;
     drive_->Step(now_);
   }
   Result<const tr::Frame*> NextFrame() override {
@@ -98,7 +102,7 @@ class SimRig final : public Rig {
   }
 
  private:
-  SimRig() = default;
+  explicit SimRig(const cal::ActuatorCalibrationDef& def) : Rig(def) {}
   StampNs now_ = 1'000 * kMs;
   std::unique_ptr<tr::SceneRenderer> renderer_;
   Pose T_table_camera_;
@@ -119,8 +123,9 @@ class UsbRig final : public Rig {
   static Result<std::unique_ptr<UsbRig>> Create(const PropDriveConfig& config,
                                                 const Workspace& workspace,
                                                 const tr::TrackingDef& tracking,
-                                                const std::string& camera) {
-    auto rig = std::unique_ptr<UsbRig>(new UsbRig);
+                                                const std::string& camera,
+                                                const cal::ActuatorCalibrationDef& calibration) {
+    auto rig = std::unique_ptr<UsbRig>(new UsbRig(calibration));
     auto transport = OpenLibusbTransport();
     if (!transport) return std::unexpected(transport.error());
     PropDriveSettings settings = config.drive;
@@ -138,7 +143,7 @@ class UsbRig final : public Rig {
   }
 
   StampNs Now() const override { return SteadyNs(); }
-  void Advance() override { std::this_thread::sleep_for(std::chrono::nanoseconds(kStepNs)); }
+  void Advance() override { std::this_thread::sleep_for(std::chrono::nanoseconds(step_ns_)); }
   Result<const tr::Frame*> NextFrame() override {
     for (;;) {
       auto status = source_->Next(frame_);
@@ -149,7 +154,7 @@ class UsbRig final : public Rig {
   }
 
  private:
-  UsbRig() = default;
+  explicit UsbRig(const cal::ActuatorCalibrationDef& def) : Rig(def) {}
   std::unique_ptr<tr::FrameSource> source_;
   tr::Frame frame_;
 };
@@ -160,8 +165,9 @@ Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveConfig& c
                                                         const Workspace& workspace,
                                                         const WorldDef& world,
                                                         const StageTransform& mount,
-                                                        const std::filesystem::path& data) {
-  auto rig = SimRig::Create(config, workspace, world, mount, data);
+                                                        const std::filesystem::path& data,
+                                                        const cal::ActuatorCalibrationDef& def) {
+  auto rig = SimRig::Create(config, workspace, world, mount, data, def);
   if (!rig) return std::unexpected(rig.error());
   return std::unique_ptr<ActuatorRig>(std::move(*rig));
 }
@@ -169,8 +175,9 @@ Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveConfig& c
 Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveConfig& config,
                                                         const Workspace& workspace,
                                                         const tracking::TrackingDef& tracking,
-                                                        const std::string& camera) {
-  auto rig = UsbRig::Create(config, workspace, tracking, camera);
+                                                        const std::string& camera,
+                                                        const cal::ActuatorCalibrationDef& def) {
+  auto rig = UsbRig::Create(config, workspace, tracking, camera, def);
   if (!rig) return std::unexpected(rig.error());
   return std::unique_ptr<ActuatorRig>(std::move(*rig));
 }
@@ -187,8 +194,9 @@ Result<glm::dvec2> MoveTo(ActuatorRig& rig, glm::dvec2 p_stage_m,
       return Fail("prop drive", "the device was lost during the calibration");
     if (t.faults != 0)
       return Fail("prop drive", fmt::format("the device reports faults 0x{:04x}", t.faults));
-    const bool rest = t.valid && t.magnet_on && glm::length(t.stage_p_xz_m - p_stage_m) < kRestM &&
-                      glm::length(t.stage_v_xz_m_s) < kRestMS;
+    const bool rest = t.valid && t.magnet_on &&
+                      glm::length(t.stage_p_xz_m - p_stage_m) < def.rest_m &&
+                      glm::length(t.stage_v_xz_m_s) < def.rest_m_s;
     if (!rest)
       rest_since.reset();
     else if (!rest_since)

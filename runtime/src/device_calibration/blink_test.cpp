@@ -9,16 +9,14 @@ namespace kobito::runtime {
 
 namespace {
 
-constexpr int kCell = 16;  // camera pixels per cell edge
-
-// Mean grey of each kCell x kCell cell (the last row and column of cells may be partial).
-void CellMeans(const tracking::GrayImage& image, std::vector<double>& out) {
-  const int cw = (image.width + kCell - 1) / kCell, ch = (image.height + kCell - 1) / kCell;
+// Mean grey of each cell x cell square (the last row and column of cells may be partial).
+void CellMeans(const tracking::GrayImage& image, int cell, std::vector<double>& out) {
+  const int cw = (image.width + cell - 1) / cell, ch = (image.height + cell - 1) / cell;
   out.assign(size_t(cw) * ch, 0.0);
   std::vector<int> count(out.size(), 0);
   for (int y = 0; y < image.height; ++y) {
     for (int x = 0; x < image.width; ++x) {
-      const size_t c = size_t(y / kCell) * cw + size_t(x / kCell);
+      const size_t c = size_t(y / cell) * cw + size_t(x / cell);
       out[c] += image.at(x, y);
       ++count[c];
     }
@@ -37,7 +35,8 @@ double NearestRank(std::vector<double> v, double q) {
 Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_px,
                                         tracking::FrameSource& camera,
                                         const std::function<StampNs()>& now,
-                                        const BlinkOptions& o) {
+                                        const calibration::BlinkTestDef& o,
+                                        std::string_view patch_where) {
   tracking::GrayImage patch{image_px.x, image_px.y,
                             std::vector<std::uint8_t>(size_t(image_px.x) * image_px.y, 0)};
   SceneView scene;
@@ -68,7 +67,7 @@ Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_p
       "the camera never saw the blink patch at {}: point the camera at the screen so that it sees "
       "a good part of it, keep the room's light off the screen, and check that the camera is the "
       "one filming the screen",
-      o.patch);
+      patch_where);
 
   // The camera image's cells that see the screen, from the last third of each settled phase.
   std::vector<double> cells, level[2];
@@ -79,7 +78,7 @@ Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_p
     for (int i = 0; i < o.settle_frames; ++i) {
       if (auto ok = next(); !ok) return std::unexpected(ok.error());
       if (i < from) continue;
-      CellMeans(frame.image, cells);
+      CellMeans(frame.image, o.cell_px, cells);
       if (level[white].empty()) level[white].assign(cells.size(), 0.0);
       if (cells.size() != level[white].size())
         return Fail("camera", "the camera's frame size changed during the blink test");
@@ -104,7 +103,7 @@ Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_p
 
   // A frame sees white when most screen cells are nearer their white level than their black.
   auto sees_white = [&] {
-    CellMeans(frame.image, cells);
+    CellMeans(frame.image, o.cell_px, cells);
     size_t bright = 0;
     for (size_t c : screen) bright += cells[c] > (level[0][c] + level[1][c]) / 2 ? 1 : 0;
     return 2 * bright > screen.size();

@@ -26,10 +26,9 @@ class GuideDisplay {
   // Draws `frame` with the guide's state after `check`; false once the user closed the window.
   bool Show(const tr::Frame& frame, const cal::BoardView& view, const cal::FrameCheck& check,
             const cal::CaptureGuide& guide) {
-    // A capture flashes a border for a few frames, long enough to be seen at 30 Hz.
-    constexpr int kFlashFrames = 6;
-    flash_left_ =
-        check.verdict == cal::Verdict::kCaptured ? kFlashFrames : std::max(0, flash_left_ - 1);
+    // A capture flashes a border for a few frames, long enough to be seen.
+    flash_left_ = check.verdict == cal::Verdict::kCaptured ? guide.settings().flash_frames
+                                                           : std::max(0, flash_left_ - 1);
     const cal::Coverage c = guide.GetCoverage();
     regions_.clear();
     for (int row = 0; row < c.rows; ++row)

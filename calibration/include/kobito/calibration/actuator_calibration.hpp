@@ -49,12 +49,16 @@ Result<StageFit> FitStageTransform(std::span<const StagePoint> points,
 struct ActuatorCalibrationDef {
   int grid_x = 3, grid_y = 3;              // grid points along stage x and y
   glm::dvec2 grid_half_size_m{0.2, 0.25};  // about the workspace centre (clipped to it)
-  double settle_s = 0.3;          // wait after the stage came to rest, for the can to settle
-  double move_timeout_s = 10;     // the stage must reach a point within this
-  int frames = 3;                 // camera frames averaged per point
-  int max_missed_frames = 30;     // frames without the can before the point is given up
-  double max_rms_m = 0.002;       // a worse fit is refused
-  double stage_height_m = -0.02;  // the stage's plane on table y (not measured: the installer's)
+  double settle_s = 0.3;            // wait after the stage came to rest, for the can to settle
+  double move_timeout_s = 10;       // the stage must reach a point within this
+  double approach_m = 0;            // each point is reached from this far off, from both sides
+  double rest_m = 0, rest_m_s = 0;  // at rest: this near the point and slower than this
+  double step_s = 0;                // the calibration's loop period (targets, telemetry)
+  double connect_timeout_s = 0;     // the prop drive must answer within this
+  int frames = 3;                   // camera frames averaged per point
+  int max_missed_frames = 30;       // frames without the can before the point is given up
+  double max_rms_m = 0.002;         // a worse fit is refused
+  double stage_height_m = -0.02;    // the stage's plane on table y (not measured: the installer's)
   StageFitOptions fit;
 };
 

@@ -27,6 +27,7 @@ struct CaptureSettings {
   double new_px = 25;          // smallest mean distance to every captured view's points
   int min_points = 16;         // a frame with fewer board points is not a view
   int enough_views = 20;       // with everything covered, capture ends at this many views
+  int flash_frames = 0;        // the guide window flashes a border this many frames on a capture
 };
 
 // The variance of the Laplacian over the bounding box of the view's points: higher is sharper.

@@ -40,6 +40,21 @@ struct ScreenHomography {
 Result<ScreenHomography> FitScreenHomography(std::span<const PointPair> pairs,
                                              std::string_view where);
 
+// config/default/calibration/display_calibration.toml: the blink test's settings
+// (runtime::MeasureBlinkLatency).
+struct BlinkTestDef {
+  int blinks = 0;           // flips measured
+  int settle_frames = 0;    // camera frames each of black and white is held at the start
+  int max_wait_frames = 0;  // a flip not seen within this many frames: the screen is not seen
+  int hold_frames = 0;      // frames a flip stays on after it was seen
+  int cell_px = 0;          // edge of the camera image's cells, camera pixels
+  double min_contrast = 0;  // grey levels between black and white for a cell to see the screen
+  int min_cells = 0;        // cells that must see the screen
+};
+
+// Reads the file's [blink] table; errors name file:line: field.
+Result<BlinkTestDef> LoadBlinkTestDef(const std::filesystem::path& file);
+
 // Writes `display` as the site file's [display] table (SaveSiteSection), `comment` on top.
 Result<void> SaveDisplaySection(const std::filesystem::path& file,
                                 const DisplayCalibration& display, std::string_view comment);

@@ -43,7 +43,9 @@ struct WindowSettings {
   glm::dvec3 guide_missing_colour{0.9, 0.1, 0.1};
   glm::dvec3 guide_covered_colour{0.1, 0.85, 0.2};
   double guide_shade = 0.35;  // the shading's opacity over the camera image
-  // Not in window.toml: the site calibration's [display] (ApplyDisplay).
+  double guide_flash_px = 0;  // the border flashed on a capture: its width
+  // Not in window.toml: the site calibration's [display] mapping (ApplyDisplay in
+  // kobito/runtime/installation.hpp); the letterbox without a site file.
   DisplayMapping display;
 };
 

@@ -25,7 +25,7 @@ class ActuatorRig {
  public:
   virtual ~ActuatorRig() = default;
   virtual StampNs Now() const = 0;
-  // One turn of the loop: a step of the calibration's loop passes (2 ms).
+  // One turn of the loop: a step of the calibration's loop passes (ActuatorCalibrationDef::step_s).
   virtual void Advance() = 0;
   // The next camera frame (the simulated one shows where the simulated can is now).
   virtual Result<const tracking::Frame*> NextFrame() = 0;
@@ -33,21 +33,21 @@ class ActuatorRig {
 };
 
 // The simulated device mounted at `mount` (the truth the calibration must find) on its bus, driven
-// in simulated time and filmed by the synthetic camera of `data`'s tracking folder. Fails when the
-// device does not answer within 3 s.
-Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveConfig& config,
-                                                        const Workspace& workspace,
-                                                        const WorldDef& world,
-                                                        const StageTransform& mount,
-                                                        const std::filesystem::path& data);
+// in simulated time and filmed by the synthetic camera of `data`'s tracking folder, stepped every
+// def.step_s. Fails when the device does not answer within def.connect_timeout_s.
+Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(
+    const PropDriveConfig& config, const Workspace& workspace, const WorldDef& world,
+    const StageTransform& mount, const std::filesystem::path& data,
+    const calibration::ActuatorCalibrationDef& def);
 // The real stage over libusb (first: without a device there is nothing to calibrate) and the V4L2
-// `camera`.
-Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveConfig& config,
-                                                        const Workspace& workspace,
-                                                        const tracking::TrackingDef& tracking,
-                                                        const std::string& camera);
+// `camera`; the same steps and connection timeout.
+Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(
+    const PropDriveConfig& config, const Workspace& workspace,
+    const tracking::TrackingDef& tracking, const std::string& camera,
+    const calibration::ActuatorCalibrationDef& def);
 
-// Carries the can to `p_stage_m` and waits until the stage has been at rest there for `settle_s`.
+// Carries the can to `p_stage_m` and waits until the stage has been at rest there (def.rest_m,
+// def.rest_m_s) for def.settle_s.
 // Returns where the stage says it is.
 Result<glm::dvec2> MoveTo(ActuatorRig& rig, glm::dvec2 p_stage_m,
                           const calibration::ActuatorCalibrationDef& def);
