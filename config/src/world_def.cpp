@@ -54,6 +54,7 @@ Result<WorldDef> LoadWorldDef(const std::filesystem::path& file) {
   w.substeps = step.Integer("substeps", Between(1, 64));
   w.solver_iterations = step.Integer("solver_iterations", Between(1, 1000));
   w.split_impulse_threshold_m = step.Number("split_impulse_threshold_m", Between(0.0, 1.0));
+  w.max_catch_up_s = step.Number("max_catch_up_s", {.min = 0.0, .max = 3600.0, .min_open = true});
   TableReader table = root.Table("table");
   w.table_size_m = table.Vec3("size_m", Size());
   w.table = ReadSurface(table);

@@ -24,7 +24,6 @@ using detail::SteadyNs;
 
 namespace {
 
-constexpr int kHelloTries = 3;
 constexpr int kMaxEventWaitMs = 50;  // the thread checks for a stop request at least this often
 
 // A limit in the stage's units that cannot exceed `table_limit` on the table (rounded down).
@@ -172,7 +171,7 @@ class Link {
 
     if (status_.state == PropDriveState::kConnecting) {
       if (now - hello_ns_ <= settings_.hello_timeout_ms * kMs) return;
-      if (hellos_ < kHelloTries) return SendHello(now);
+      if (hellos_ < settings_.hello_tries) return SendHello(now);
       Note(
           fmt::format("{} does not answer HELLO (is it a prop drive speaking protocol {}?); "
                       "trying again in {} ms",

@@ -24,6 +24,7 @@ Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
   d.telemetry_timeout_ms = link.Integer("telemetry_timeout_ms", Between(10, 10000));
   d.transfer_timeout_ms = link.Integer("transfer_timeout_ms", Between(1, 1000));
   d.hello_timeout_ms = link.Integer("hello_timeout_ms", Between(10, 10000));
+  d.hello_tries = link.Integer("hello_tries", Between(1, 100));
   d.reconnect_ms = link.Integer("reconnect_ms", Between(10, 60000));
   if (link.ok() && d.heartbeat_ms < d.command_period_ms)
     link.Error("heartbeat_ms", "must be at least command_period_ms");
@@ -48,6 +49,7 @@ Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
   s.speed_m_s = sim.Number("speed_m_s", Between(1e-3, 5.0));
   s.accel_m_s2 = sim.Number("accel_m_s2", Between(1e-3, 100.0));
   s.lag_s = sim.Number("lag_s", Between(1e-3, 1.0));
+  s.rest_m_s = sim.Number("rest_m_s", {.min = 0.0, .max = 0.1, .min_open = true});
   s.watchdog_ms = sim.Integer("watchdog_ms", Between(100, 1000));
   const std::vector<double> fw = sim.NumberList("firmware", Between(0, 65535));
   if (sim.ok() && (fw.size() != 3 || fw[0] > 255 || fw[1] > 255))

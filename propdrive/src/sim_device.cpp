@@ -20,7 +20,6 @@ constexpr StampNs kTickNs = detail::kMs;
 
 constexpr double kTickS = 0.001;
 constexpr double kGravity = 9.81;
-constexpr double kRestM_S = 1e-4;  // slower than this the stage counts as at rest
 
 }  // namespace
 
@@ -192,7 +191,7 @@ void SimPropDevice::Step() {
   if (stage_.p_m.x != moved.x) v.x = 0;  // end stop
   if (stage_.p_m.y != moved.y) v.y = 0;
 
-  const bool moving = glm::length(v) > kRestM_S;
+  const bool moving = glm::length(v) > def_.rest_m_s;
   stage_.state = braking_    ? p::DeviceState::kStopping
                  : !session_ ? p::DeviceState::kIdle
                  : moving    ? p::DeviceState::kMoving

@@ -37,7 +37,8 @@ void Pipeline::Step(const tracking::TrackOutput& out, std::string* state_log_lin
   const double t_s = double(out.stamp_ns - *first_stamp_ns_) * 1e-9;
   const std::int64_t until = std::llround(t_s * data_->world.tick_hz) + 1 - skipped_ticks_;
   auto ticks = std::max<std::int64_t>(0, until - world.tick());
-  if (const auto most = std::llround(kMaxCatchUpS * data_->world.tick_hz); ticks > most) {
+  if (const auto most = std::llround(data_->world.max_catch_up_s * data_->world.tick_hz);
+      ticks > most) {
     skipped_ticks_ += ticks - most;
     jumps_ = {jumps_.count + 1, double(skipped_ticks_) / data_->world.tick_hz};
     ticks = most;
@@ -84,7 +85,8 @@ void ResetReporter::Observe(const Pipeline& pipeline, Logger& log, StampNs now_n
         "a gap of more than {:.0f} s between frames (a camera outage, a gap in the track): the "
         "world jumped {:.3f} s ahead at {:.2f} s instead of catching up tick by tick; later "
         "jumps are counted at the end",
-        Pipeline::kMaxCatchUpS, pipeline.jumps().skipped_s, pipeline.world().time_s());
+        pipeline.world().def().max_catch_up_s, pipeline.jumps().skipped_s,
+        pipeline.world().time_s());
   }
   if (pipeline.refused().count > 0 && !refused_reported_) {
     refused_reported_ = true;

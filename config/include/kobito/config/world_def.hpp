@@ -38,7 +38,8 @@ struct WorldDef {
   int substeps = 4;  // Bullet steps per tick
   int solver_iterations = 20;
   double split_impulse_threshold_m = 0.0001;  // deeper penetrations: split impulse
-  glm::dvec3 table_size_m{1.2, 0.03, 0.8};    // top surface at y = 0 of the table frame
+  double max_catch_up_s = 0;  // a longer gap between frames is jumped, not ticked through
+  glm::dvec3 table_size_m{1.2, 0.03, 0.8};  // top surface at y = 0 of the table frame
   SurfaceDef table;
   double can_size_m = 0.0;  // the cube's edge ([can] size_m)
   double can_mass_kg = 0.05;

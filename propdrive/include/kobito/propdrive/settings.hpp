@@ -26,7 +26,8 @@ struct PropDriveSettings {
   int telemetry_period_ms = 10;  // asked of the device in HELLO
   int telemetry_timeout_ms = 300;  // no telemetry for this long: the link is restarted
   int transfer_timeout_ms = 20;    // a bulk transfer waits at most this long
-  int hello_timeout_ms = 250;      // per HELLO; three unanswered ones give the device up
+  int hello_timeout_ms = 250;      // per HELLO
+  int hello_tries = 0;             // unanswered HELLOs that give the device up
   int reconnect_ms = 500;          // look for the device this often while there is none
 
   double margin_m = 0.06;         // workspace: the table top minus this on every side
@@ -44,6 +45,7 @@ struct SimDeviceDef {
   double speed_m_s = 0.5;                                       // the stage's own limits
   double accel_m_s2 = 4.0;
   double lag_s = 0.015;  // first-order lag of the stage behind its reference
+  double rest_m_s = 0;   // slower than this the stage reports itself at rest
   int watchdog_ms = 200;
   prop::FirmwareVersion firmware{0, 1, 0};
   // The can on the table top.

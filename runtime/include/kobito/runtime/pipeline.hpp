@@ -37,9 +37,9 @@ class Pipeline {
   // first frame's stamp), moving the can from its last target to the tracked pose over those
   // ticks (with the drive, the world observes the tracked can first); animates the Kobitos and
   // appends each tick's state-log line to `state_log_lines` if given (a line the state log
-  // refuses, a NaN in it, is left out and counted in refused()). A gap over kMaxCatchUpS since
-  // the last frame (a camera outage, a stamp gap in a track) is not caught up tick by tick: the
-  // world ticks kMaxCatchUpS and jumps the rest, counted in jumps().
+  // refuses, a NaN in it, is left out and counted in refused()). A gap over the world's
+  // max_catch_up_s since the last frame (a camera outage, a stamp gap in a track) is not caught up
+  // tick by tick: the world ticks max_catch_up_s and jumps the rest, counted in jumps().
   // With `timing`, adds the time spent to its kSim, kAnimation and (with lines) kLog.
   void Step(const tracking::TrackOutput& out, std::string* state_log_lines,
             FrameTiming* timing = nullptr);
@@ -52,7 +52,6 @@ class Pipeline {
     std::int64_t count = 0;
     double skipped_s = 0.0;
   };
-  static constexpr double kMaxCatchUpS = 1.0;
 
   // State-log lines left out because they could not be written, and why the first was.
   struct Refused {
