@@ -444,7 +444,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
 
   // Every detection of the layout's tags with the pose of the tag alone; a tag found twice in one
   // frame (a misread id) is left out of that frame.
-  tracking::PoseSettings single;
+  tracking::PoseSettings single = problem.pose;
   single.max_err_px = settings.max_view_err_px;
   std::vector<Observation> obs;
   for (size_t f = 0; f < capture.size(); ++f) {
@@ -469,7 +469,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
   Solved x;
   x.frames.resize(capture.size());
   for (const Pose& T : start) x.tags.push_back(ToParams(T));
-  tracking::PoseSettings joint;
+  tracking::PoseSettings joint = problem.pose;
   joint.max_err_px = std::numeric_limits<double>::infinity();
   std::vector<Observation> used;
   for (const auto& [frame, list] : ByFrame(obs)) {

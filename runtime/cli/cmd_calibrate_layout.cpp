@@ -161,6 +161,7 @@ int RunCalibrateLayout(const LayoutArgs& args) {
 
   cal::LayoutProblem problem;
   problem.camera = def.camera;
+  problem.pose = def.pose;
   problem.nominal = ObjectLayout(def, args.object);
   problem.reference_id = args.reference >= 0 ? args.reference : problem.nominal.tags.front().id;
   problem.frame = args.object == "table" ? cal::ObjectFrame::kTablePlane

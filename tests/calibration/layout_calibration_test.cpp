@@ -52,8 +52,9 @@ TEST(LayoutCalibration, CanRecoversThePerturbedTruthNotTheNominal) {
   ASSERT_GT(off.deg, 1.5);
   const auto capture =
       Project(d.tracking.camera, truth, CameraObjectPoses(CaptureObject::kCan, d, 24), 0.2);
-  auto r = CalibrateLayout({d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag},
-                           capture, Settings());
+  auto r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag, d.tracking.pose}, capture,
+      Settings());
   ASSERT_TRUE(r) << r.error().message();
   const Worst w = Compare(r->layout, truth);
   std::printf(
@@ -80,8 +81,9 @@ TEST(LayoutCalibration, NoiseFreeCaptureIsRecoveredExactly) {
   const TagLayout truth = Perturbed(d.tracking.can, 1);
   const auto capture =
       Project(d.tracking.camera, truth, CameraObjectPoses(CaptureObject::kCan, d, 12), 0.0);
-  auto r = CalibrateLayout({d.tracking.camera, d.tracking.can, 1, ObjectFrame::kReferenceTag},
-                           capture, Settings());
+  auto r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.can, 1, ObjectFrame::kReferenceTag, d.tracking.pose}, capture,
+      Settings());
   ASSERT_TRUE(r) << r.error().message();
   EXPECT_LT(r->rms_px, 1e-6);
   const Worst w = Compare(r->layout, truth);
@@ -120,8 +122,9 @@ TEST(LayoutCalibration, CubeCalibratesThroughTheFacesBetweenOppositeOnes) {
       return det.id != shown[k].first && det.id != shown[k].second;
     });
   for (size_t k = 0; k < capture.size(); ++k) ASSERT_EQ(capture[k].detections.size(), 2u) << k;
-  auto r = CalibrateLayout({d.tracking.camera, nominal, 0, ObjectFrame::kReferenceTag}, capture,
-                           Settings());
+  auto r =
+      CalibrateLayout({d.tracking.camera, nominal, 0, ObjectFrame::kReferenceTag, d.tracking.pose},
+                      capture, Settings());
   ASSERT_TRUE(r) << r.error().message();
   const Worst w = Compare(r->layout, truth);
   std::printf(
@@ -162,8 +165,9 @@ TEST(LayoutCalibration, TableFrameIsTheTagsFittedPlaneAndTheirFitOntoTheNominalL
   ASSERT_GT(off.mm, 3.0);
   const auto capture =
       Project(d.tracking.camera, truth, CameraObjectPoses(CaptureObject::kTable, d, 24), 0.2);
-  auto r = CalibrateLayout({d.tracking.camera, d.tracking.table, 10, ObjectFrame::kTablePlane},
-                           capture, Settings());
+  auto r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.table, 10, ObjectFrame::kTablePlane, d.tracking.pose}, capture,
+      Settings());
   ASSERT_TRUE(r) << r.error().message();
   const Worst w = Compare(r->layout, truth);
   std::printf(
@@ -187,8 +191,9 @@ TEST(LayoutCalibration, MisdetectedCornersAreLeftOut) {
       Project(d.tracking.camera, truth, CameraObjectPoses(CaptureObject::kCan, d, 24), 0.2);
   for (size_t k = 0; k < capture.size(); k += 4)  // every 4th frame: one tag's corner 15 px off
     capture[k].detections.back().corners_px[2] += glm::dvec2(15, -9);
-  auto r = CalibrateLayout({d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag},
-                           capture, Settings());
+  auto r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag, d.tracking.pose}, capture,
+      Settings());
   ASSERT_TRUE(r) << r.error().message();
   const Worst w = Compare(r->layout, truth);
   EXPECT_LT(w.mm, 1.0);
@@ -206,8 +211,9 @@ TEST(LayoutCalibration, TagNeverSeenWithTheOthersIsNamedWithWhatToCapture) {
     std::erase_if(f.detections, [](const tracking::TagDetection& det) { return det.id != 3; });
     ++alone;
   }
-  auto r = CalibrateLayout({d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag},
-                           capture, Settings());
+  auto r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag, d.tracking.pose}, capture,
+      Settings());
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().message(),
             "can layout: tag 3 was seen in " + std::to_string(alone) +
@@ -222,8 +228,9 @@ TEST(LayoutCalibration, TagNeverSeenWithTheOthersIsNamedWithWhatToCapture) {
     if (std::ranges::any_of(f.detections, is_pair))
       std::erase_if(f.detections, [&](const auto& det) { return !is_pair(det); });
   }
-  r = CalibrateLayout({d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag}, pair,
-                      Settings());
+  r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag, d.tracking.pose}, pair,
+      Settings());
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().message(),
             "can layout: tag 1 is never seen together with tags 0, 2, 4 (only with tags 3); tag 3 "
@@ -235,7 +242,8 @@ TEST(LayoutCalibration, TooFewFramesAndNeverSeenTagsAreBadInput) {
   const DefaultData d = tracking::LoadDefaultData();
   const auto all = Project(d.tracking.camera, d.tracking.can,
                            CameraObjectPoses(CaptureObject::kCan, d, 24), 0.2);
-  const LayoutProblem problem{d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag};
+  const LayoutProblem problem{d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag,
+                              d.tracking.pose};
   const auto few = std::span(all).first(4);
   const auto shown =
       std::ranges::count_if(few, [](const CaptureFrame& f) { return f.detections.size() >= 2; });
@@ -251,14 +259,16 @@ TEST(LayoutCalibration, TooFewFramesAndNeverSeenTagsAreBadInput) {
 
   TagLayout more = d.tracking.can;
   more.tags.push_back({9, 0.06, {{0, -0.04, 0}, glm::normalize(glm::dquat(1, -1, 0, 0))}});
-  r = CalibrateLayout({d.tracking.camera, more, 0, ObjectFrame::kReferenceTag}, all, Settings());
+  r = CalibrateLayout({d.tracking.camera, more, 0, ObjectFrame::kReferenceTag, d.tracking.pose},
+                      all, Settings());
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().message(),
             "can layout: tag 9 was never seen: capture frames that show tag 9 together with at "
             "least one of tags 0, 1, 2, 3, 4");
 
-  r = CalibrateLayout({d.tracking.camera, d.tracking.can, 7, ObjectFrame::kReferenceTag}, all,
-                      Settings());
+  r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.can, 7, ObjectFrame::kReferenceTag, d.tracking.pose}, all,
+      Settings());
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().message(), "can layout: the reference tag 7 is not in the layout");
 }
@@ -288,8 +298,9 @@ TEST(LayoutCalibration, WrittenLayoutIsWhatTrackingReads) {
   const TagLayout truth = Perturbed(d.tracking.can, 0);
   const auto capture =
       Project(d.tracking.camera, truth, CameraObjectPoses(CaptureObject::kCan, d, 12), 0.2);
-  auto r = CalibrateLayout({d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag},
-                           capture, Settings());
+  auto r = CalibrateLayout(
+      {d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag, d.tracking.pose}, capture,
+      Settings());
   ASSERT_TRUE(r) << r.error().message();
   const auto path = std::filesystem::temp_directory_path() /
                     ("kobito_layout_written_" + std::to_string(::getpid()) + ".toml");

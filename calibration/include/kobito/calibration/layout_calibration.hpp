@@ -80,6 +80,8 @@ struct LayoutProblem {
   tracking::TagLayout nominal;   // the ids and sizes to calibrate, and the starting guess's frame
   int reference_id = 0;          // held fixed in the solve (kReferenceTag: defines the frame)
   ObjectFrame frame = ObjectFrame::kReferenceTag;
+  // The pose solver's settings (tracking.toml [pose]); the solve sets max_err_px itself.
+  tracking::PoseSettings pose;
 };
 
 struct TagReport {
