@@ -9,6 +9,8 @@
 #include <opencv2/calib3d.hpp>
 #include <sstream>
 
+#include "kobito/config/reader.hpp"
+
 namespace kobito::calibration {
 
 Result<std::vector<PointPair>> LoadPointPairs(const std::filesystem::path& file) {
@@ -74,7 +76,8 @@ Result<ScreenHomography> FitScreenHomography(std::span<const PointPair> pairs,
     return Fail(std::string(where), "no homography fits these point pairs");
   ScreenHomography out;
   const cv::Mat Hn = H / H.at<double>(2, 2);
-  for (int i = 0; i < 9; ++i) out.H_screen_image[size_t(i)] = Hn.at<double>(i / 3, i % 3);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.screen_from_image[c][r] = Hn.at<double>(r, c);
   std::vector<cv::Point2d> mapped;
   cv::perspectiveTransform(camera, mapped, Hn);
   double sum = 0;
@@ -87,21 +90,36 @@ Result<ScreenHomography> FitScreenHomography(std::span<const PointPair> pairs,
   return out;
 }
 
+Result<BlinkTestDef> LoadBlinkTestDef(const std::filesystem::path& file) {
+  auto doc = LoadToml(file);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader blink = doc->root().Table("blink");
+  BlinkTestDef d;
+  d.blinks = blink.Integer("blinks", Between(3, 1000));
+  d.settle_frames = blink.Integer("settle_frames", Between(3, 10000));
+  d.max_wait_frames = blink.Integer("max_wait_frames", Between(1, 10000));
+  d.hold_frames = blink.Integer("hold_frames", Between(0, 10000));
+  d.cell_px = blink.Integer("cell_px", Between(1, 1024));
+  d.min_contrast = blink.Number("min_contrast", {.min = 0.0, .max = 255.0, .min_open = true});
+  d.min_cells = blink.Integer("min_cells", Between(1, 1000000));
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  return d;
+}
+
 Result<void> SaveDisplaySection(const std::filesystem::path& file, const DisplayCalibration& d,
                                 std::string_view comment) {
-  static constexpr std::array kMirror = {"none", "horizontal", "vertical"};
-  static constexpr std::array kMapping = {"fit", "crop", "homography"};
+  const DisplayMapping& m = d.mapping;
   std::string s = fmt::format(
       "[display]\n# {}\nmonitor = {}\nfullscreen = {}\nrotation_deg = {}\nmirror = \"{}\"\n"
       "mapping = \"{}\"\n",
-      comment, d.monitor, d.fullscreen, d.rotation_deg, kMirror[size_t(d.mirror)],
-      kMapping[size_t(d.mapping)]);
-  if (d.mapping == ScreenMapping::kHomography) {
-    const auto& h = d.H_screen_image;
+      comment, d.monitor, d.fullscreen, m.rotation_deg,
+      DisplayMapping::kMirrorNames[size_t(m.mirror)], DisplayMapping::kFillNames[size_t(m.fill)]);
+  if (m.fill == DisplayMapping::Fill::kHomography) {
+    const glm::dmat3& h = m.screen_from_image;  // written row-major
     s += fmt::format(
         "homography = [{:.9g}, {:.9g}, {:.9g}, {:.9g}, {:.9g}, {:.9g}, {:.9g}, "
         "{:.9g}, {:.9g}]\n",
-        h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8]);
+        h[0][0], h[1][0], h[2][0], h[0][1], h[1][1], h[2][1], h[0][2], h[1][2], h[2][2]);
   }
   if (d.latency_ms) s += fmt::format("latency_ms = {:.1f}\n", *d.latency_ms);
   return SaveSiteSection(file, "display", s);

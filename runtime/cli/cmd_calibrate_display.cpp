@@ -31,11 +31,11 @@ struct DisplayArgs {
   std::string points;
   bool latency = false;
   std::string camera = "/dev/video0";
-  int blinks = 20;
+  std::optional<int> blinks;  // unset: display_calibration.toml's
 };
 
-constexpr std::array<std::string_view, 3> kMirrors = {"none", "horizontal", "vertical"};
-constexpr std::array<std::string_view, 3> kMappings = {"fit", "crop", "homography"};
+constexpr auto& kMirrors = DisplayMapping::kMirrorNames;
+constexpr auto& kMappings = DisplayMapping::kFillNames;
 
 template <class Enum>
 std::optional<Enum> Parse(std::span<const std::string_view> names, const std::string& s) {
@@ -67,6 +67,7 @@ int RunDisplay(const DisplayArgs& args) {
   auto site = cal::LoadSiteCalibration(args.site, {});
   if (!site) return fail(kExitBadInput, site.error().message());
   cal::DisplayCalibration d = site->display;
+  DisplayMapping& mapping = d.mapping;
 
   // What is not given stays as the site file has it.
   if (args.monitor) d.monitor = *args.monitor;
@@ -75,30 +76,30 @@ int RunDisplay(const DisplayArgs& args) {
     if (*args.rotation_deg % 90 != 0 || *args.rotation_deg < 0 || *args.rotation_deg > 270)
       return fail(kExitBadInput,
                   fmt::format("--rotation {}: expected 0, 90, 180 or 270", *args.rotation_deg));
-    d.rotation_deg = *args.rotation_deg;
+    mapping.rotation_deg = *args.rotation_deg;
   }
   if (args.mirror) {
-    auto m = Parse<cal::Mirror>(kMirrors, *args.mirror);
+    auto m = Parse<DisplayMapping::Mirror>(kMirrors, *args.mirror);
     if (!m)
       return fail(kExitBadInput,
                   fmt::format("--mirror {}: expected none, horizontal or vertical", *args.mirror));
-    d.mirror = *m;
+    mapping.mirror = *m;
   }
   if (args.mapping) {
-    auto m = Parse<cal::ScreenMapping>(kMappings, *args.mapping);
+    auto m = Parse<DisplayMapping::Fill>(kMappings, *args.mapping);
     if (!m)
       return fail(kExitBadInput,
                   fmt::format("--mapping {}: expected fit, crop or homography", *args.mapping));
-    d.mapping = *m;
+    mapping.fill = *m;
   } else if (!args.points.empty()) {
-    d.mapping = cal::ScreenMapping::kHomography;
+    mapping.fill = DisplayMapping::Fill::kHomography;
   }
-  if (d.mapping == cal::ScreenMapping::kHomography) {
+  if (mapping.fill == DisplayMapping::Fill::kHomography) {
     if (args.rotation_deg.value_or(0) != 0 || args.mirror.value_or("none") != "none")
       return fail(kExitBadInput,
                   "--rotation and --mirror do not apply to a homography: it holds the screen's "
                   "turn and flip itself (give the points as the screen shows them)");
-    d.rotation_deg = 0, d.mirror = cal::Mirror::kNone;
+    mapping.rotation_deg = 0, mapping.mirror = DisplayMapping::Mirror::kNone;
     if (!args.points.empty()) {
       auto pairs = cal::LoadPointPairs(args.points);
       if (!pairs) return fail(kExitBadInput, pairs.error().message());
@@ -112,8 +113,8 @@ int RunDisplay(const DisplayArgs& args) {
             "{:.2f} px\n",
             (*pairs)[i].line, (*pairs)[i].camera_px.x, (*pairs)[i].camera_px.y,
             (*pairs)[i].screen_px.x, (*pairs)[i].screen_px.y, fit->residual_px[i]);
-      d.H_screen_image = fit->H_screen_image;
-    } else if (site->display.mapping != cal::ScreenMapping::kHomography) {
+      mapping.screen_from_image = fit->screen_from_image;
+    } else if (site->display.mapping.fill != DisplayMapping::Fill::kHomography) {
       return fail(kExitBadInput,
                   "--mapping homography needs --points FILE (docs/calibration.md, "
                   "\"Display\")");
@@ -131,11 +132,15 @@ int RunDisplay(const DisplayArgs& args) {
   }
   const MonitorInfo& monitor = (*monitors)[size_t(d.monitor)];
 
+  int blinks = 0;  // flips the blink test measured
   if (args.latency) {
-    if (args.blinks < 3 || args.blinks > 1000)
-      return fail(kExitBadInput, fmt::format("--blinks {}: expected 3..1000", args.blinks));
+    if (args.blinks && (*args.blinks < 3 || *args.blinks > 1000))
+      return fail(kExitBadInput, fmt::format("--blinks {}: expected 3..1000", *args.blinks));
     auto inst = LoadInstallation(args.config);
     if (!inst) return fail(kExitBadInput, inst.error().message());
+    auto blink_def =
+        cal::LoadBlinkTestDef(DefaultDataDir() / "calibration" / "display_calibration.toml");
+    if (!blink_def) return fail(kExitBadInput, blink_def.error().message());
     auto settings = LoadWindowSettings(inst->def.data.window);
     if (!settings) return fail(kExitBadInput, settings.error().message());
     ApplyDisplay(d, *settings);
@@ -144,22 +149,22 @@ int RunDisplay(const DisplayArgs& args) {
                                        inst->table_top_m(), Presentation::kVisible);
     if (!window) return fail(kExitFailure, window.error().message());
     const bool device = args.camera.starts_with("/dev/");
-    auto source = device ? tr::OpenV4l2Source(args.camera, site->camera, {}, tr::SystemV4l2Device())
-                         : tr::OpenFileSource(args.camera, site->camera, 30.0);
+    auto source =
+        device ? tr::OpenV4l2Source(args.camera, site->camera, {}, tr::SystemV4l2Device())
+               : tr::OpenFileSource(args.camera, site->camera, inst->tracking.image_folder_fps);
     if (!source) return fail(kExitFailure, source.error().message());
-    BlinkOptions options;
-    options.blinks = args.blinks;
-    options.patch = fmt::format("monitor {} ({}, the whole picture flashing black and white)",
-                                d.monitor, monitor.name);
+    blinks = blink_def->blinks = args.blinks.value_or(blink_def->blinks);
+    const std::string patch = fmt::format(
+        "monitor {} ({}, the whole picture flashing black and white)", d.monitor, monitor.name);
     auto steady = [] {
       return StampNs(std::chrono::duration_cast<std::chrono::nanoseconds>(
                          std::chrono::steady_clock::now().time_since_epoch())
                          .count());
     };
-    fmt::print("blink test: {} flips on monitor {}, camera {}\n", args.blinks, d.monitor,
+    fmt::print("blink test: {} flips on monitor {}, camera {}\n", blink_def->blinks, d.monitor,
                args.camera);
     auto blink = MeasureBlinkLatency(*window, {site->camera.width_px, site->camera.height_px},
-                                     **source, steady, options);
+                                     **source, steady, *blink_def, patch);
     if (!blink)
       return fail(kExitFailure,
                   fmt::format("{}: {}: nothing saved", args.camera, blink.error().message()));
@@ -174,13 +179,13 @@ int RunDisplay(const DisplayArgs& args) {
   const std::string how = fmt::format(
       "kobito calibrate display: monitor {} ({} {}x{}){}", d.monitor, monitor.name,
       monitor.mode_px.x, monitor.mode_px.y,
-      args.latency ? fmt::format(", blink test {} flips on {}", args.blinks, args.camera) : "");
+      args.latency ? fmt::format(", blink test {} flips on {}", blinks, args.camera) : "");
   if (auto saved = cal::SaveDisplaySection(args.site, d, how); !saved)
     return fail(kExitFailure, saved.error().message());
   fmt::print(
       "saved [display] to {}: monitor {}, {}, rotation {} deg, mirror {}, mapping {}, latency {}\n",
-      args.site, d.monitor, d.fullscreen ? "fullscreen" : "windowed", d.rotation_deg,
-      kMirrors[size_t(d.mirror)], kMappings[size_t(d.mapping)],
+      args.site, d.monitor, d.fullscreen ? "fullscreen" : "windowed", mapping.rotation_deg,
+      kMirrors[size_t(mapping.mirror)], kMappings[size_t(mapping.fill)],
       d.latency_ms ? fmt::format("{:.1f} ms", *d.latency_ms) : std::string("not measured"));
   return kExitOk;
 }
@@ -206,7 +211,8 @@ void AddCalibrateDisplayCommand(CLI::App& calibrate, int& exit_code) {
   cmd->add_option("--camera", args->camera,
                   "blink test: the V4L2 camera filming the screen (or a video or image folder)")
       ->capture_default_str();
-  cmd->add_option("--blinks", args->blinks, "blink test: flips measured")->capture_default_str();
+  cmd->add_option("--blinks", args->blinks,
+                  "blink test: flips measured (default: calibration/display_calibration.toml)");
   AddConfigOption(*cmd, args->config);
   cmd->callback([args, &exit_code] { exit_code = RunDisplay(*args); });
 }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <glm/trigonometric.hpp>
+#include <numbers>
 #include <set>
 
 #include "camera_yaml.hpp"
@@ -108,14 +109,16 @@ std::filesystem::path DefaultTrackingFile() {
 }
 
 // The tracking config `doc` (a user's file over the defaults) and the files it names.
-static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
+static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_size_m) {
   TableReader root = doc.root();
   const std::filesystem::path camera_file = root.Path("camera");
   const std::filesystem::path table_file = root.Path("table_layout");
   const std::filesystem::path can_file = root.Path("can_layout");
 
   TrackingDef def;
-  def.can_edge_m = can_edge_m;
+  def.can_size_m = can_size_m;
+  def.image_folder_fps =
+      root.Table("image_folder").Number("fps", {.min = 0.0, .max = 1000.0, .min_open = true});
   TableReader det = root.Table("detector");
   def.detector.family = det.String("family");
   if (det.ok() && !CreateFamily(def.detector.family))
@@ -142,6 +145,10 @@ static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
   def.pose.resting_slack_m = pose.Number("resting_slack_m", Between(0.0, 1.0));
   def.pose.resting_err_ratio = pose.Number("resting_err_ratio", Ratio());
   def.pose.resting_err_slack_px = pose.Number("resting_err_slack_px", Pixels());
+  const Range angle_rad{.min = 0.0, .max = std::numbers::pi / 2, .min_open = true};
+  def.pose.same_rotation_rad = pose.Number("same_rotation_rad", angle_rad);
+  def.pose.resting_tilt_rad = pose.Number("resting_tilt_rad", angle_rad);
+  def.pose.try_resting_tilt_rad = pose.Number("try_resting_tilt_rad", angle_rad);
   def.pose.camera_mode = pose.Choice("camera_mode", {"static", "moving"}) == "moving"
                              ? CameraMode::kMoving
                              : CameraMode::kStatic;
@@ -177,17 +184,17 @@ static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
   return def;
 }
 
-Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m) {
+Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_size_m) {
   auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
   if (!doc) return std::unexpected(doc.error());
-  return ReadTrackingDef(*doc, can_edge_m);
+  return ReadTrackingDef(*doc, can_size_m);
 }
 
 Result<std::string> EffectiveTrackingConfig(const std::filesystem::path& tracking_toml,
-                                            double can_edge_m) {
+                                            double can_size_m) {
   auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
   if (!doc) return std::unexpected(doc.error());
-  if (auto def = ReadTrackingDef(*doc, can_edge_m); !def) return std::unexpected(def.error());
+  if (auto def = ReadTrackingDef(*doc, can_size_m); !def) return std::unexpected(def.error());
   return doc->Text();
 }
 

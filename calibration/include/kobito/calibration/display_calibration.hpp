@@ -6,6 +6,7 @@
 
 #include <array>
 #include <filesystem>
+#include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <span>
 #include <string_view>
@@ -29,8 +30,8 @@ struct PointPair {
 Result<std::vector<PointPair>> LoadPointPairs(const std::filesystem::path& file);
 
 struct ScreenHomography {
-  std::array<double, 9> H_screen_image{};  // row-major, camera px -> screen px, H[8] = 1
-  std::vector<double> residual_px;         // per pair: |H camera - screen| on the screen
+  glm::dmat3 screen_from_image{1.0};  // camera px -> screen px, [2][2] = 1
+  std::vector<double> residual_px;    // per pair: |H camera - screen| on the screen
   double rms_px = 0;
 };
 
@@ -38,6 +39,21 @@ struct ScreenHomography {
 // first 4 on one line. `where` names the pairs' origin in errors.
 Result<ScreenHomography> FitScreenHomography(std::span<const PointPair> pairs,
                                              std::string_view where);
+
+// config/default/calibration/display_calibration.toml: the blink test's settings
+// (runtime::MeasureBlinkLatency).
+struct BlinkTestDef {
+  int blinks = 0;           // flips measured
+  int settle_frames = 0;    // camera frames each of black and white is held at the start
+  int max_wait_frames = 0;  // a flip not seen within this many frames: the screen is not seen
+  int hold_frames = 0;      // frames a flip stays on after it was seen
+  int cell_px = 0;          // edge of the camera image's cells, camera pixels
+  double min_contrast = 0;  // grey levels between black and white for a cell to see the screen
+  int min_cells = 0;        // cells that must see the screen
+};
+
+// Reads the file's [blink] table; errors name file:line: field.
+Result<BlinkTestDef> LoadBlinkTestDef(const std::filesystem::path& file);
 
 // Writes `display` as the site file's [display] table (SaveSiteSection), `comment` on top.
 Result<void> SaveDisplaySection(const std::filesystem::path& file,

@@ -30,6 +30,7 @@ struct LayoutSolverSettings {
   // the layout after a first solve, is left out (a misdetection, a tag peeling off).
   double max_view_err_px = 3;
   double warn_tag_rms_px = 1.0;  // a tag whose RMS residual exceeds this is flagged as suspect
+  double consensus_rad = 0;      // two tags' per-frame relative rotations within this agree
 };
 
 // The scripted capture of `--source synthetic` (synthetic_capture.hpp).
@@ -79,6 +80,8 @@ struct LayoutProblem {
   tracking::TagLayout nominal;   // the ids and sizes to calibrate, and the starting guess's frame
   int reference_id = 0;          // held fixed in the solve (kReferenceTag: defines the frame)
   ObjectFrame frame = ObjectFrame::kReferenceTag;
+  // The pose solver's settings (tracking.toml [pose]); the solve sets max_err_px itself.
+  tracking::PoseSettings pose;
 };
 
 struct TagReport {
@@ -125,13 +128,13 @@ std::optional<double> OppositeFaceSpacing(const tracking::TagLayout& nominal,
                                           const tracking::TagLayout& measured);
 
 // Refuses a measured layout that is not plausible for `nominal` (problem.nominal), saying what it
-// probably means: for the can (`can_edge_m` set) opposite faces measured apart by other than the
+// probably means: for the can (`can_size_m` set) opposite faces measured apart by other than the
 // cube's edge while no tag turned beyond the limit (a wrong tag size, which scales the layout: the
 // message gives the size that fits); a tag moved or turned beyond the checks' limits (tags on
 // other faces than the layout says, another object's layout).
 Result<void> CheckMeasuredLayout(const LayoutCalibration& result,
                                  const tracking::TagLayout& nominal,
-                                 std::optional<double> can_edge_m, const LayoutChecks& checks);
+                                 std::optional<double> can_size_m, const LayoutChecks& checks);
 
 // The layout as a TOML file that tracking::LoadTagLayout reads, each tag annotated with its report;
 // `header` (one or more lines, without '#') opens the file as a comment.
