@@ -17,7 +17,7 @@ kobito_module(runtime SOURCES
   src/installation.cpp
   src/logger.cpp
   src/frame_timing.cpp
-  src/partial_file.cpp
+  src/output_rule.cpp
   src/faults.cpp
   src/tag_reporter.cpp
   src/stop_signals.cpp

@@ -3,10 +3,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "kobito/config/durable_file.hpp"
 #include "kobito/tracking/cv_util.hpp"
 
 namespace kobito::calibration {
@@ -65,27 +63,6 @@ Result<std::vector<std::uint8_t>> EncodePng(const tracking::GrayImage& image, do
   PutBigEndian(chunk, Crc32(chunk.data() + type_at, chunk.size() - type_at));
   png.insert(png.begin() + kAfterIhdr, chunk.begin(), chunk.end());
   return png;
-}
-
-Result<void> WriteFileAtomically(const std::filesystem::path& file, std::string_view bytes) {
-  std::filesystem::path partial = file;
-  partial += ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(partial, ignored);
-      return Fail(file.string(), "cannot write the file");
-    }
-  }
-  if (auto placed = ReplaceDurably(partial, file); !placed) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
-    return Fail(file.string(), fmt::format("cannot finish the file: {}", placed.error().what));
-  }
-  return {};
 }
 
 }  // namespace kobito::calibration

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "kobito/calibration/image_file.hpp"
+#include "kobito/config/durable_file.hpp"
 #include "kobito/config/reader.hpp"
 #include "kobito/config/regular_file.hpp"
 #include "kobito/config/toml_edit.hpp"
@@ -219,12 +219,13 @@ Result<bool> HasSiteSection(const std::filesystem::path& file, std::string_view 
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section) {
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) return WriteFileAtomically(file, section);
+  if (!std::filesystem::exists(file, ec))
+    return WriteFileAtomically(file, section, "the site file");
   auto text = ReadRegularFile(file, kMaxTomlBytes);
   if (!text) return std::unexpected(text.error());
   auto replaced = ReplaceTomlTable(*text, file, name, section);
   if (!replaced) return std::unexpected(replaced.error());
-  return WriteFileAtomically(file, *replaced);
+  return WriteFileAtomically(file, *replaced, "the site file");
 }
 
 }  // namespace kobito::calibration

@@ -18,7 +18,7 @@
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
 #include "kobito/runtime/device_calibration/actuator_rig.hpp"
-#include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/output_rule.hpp"
 #include "kobito/tracking/detector.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"

@@ -19,8 +19,9 @@
 #include "kobito/calibration/image_file.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/config/durable_file.hpp"
 #include "kobito/runtime/device_calibration/live_capture.hpp"
-#include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/output_rule.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
 #include "kobito/window/window.hpp"
@@ -279,7 +280,8 @@ int RunCalibrateCamera(const CameraArgs& args) {
       sd[7], c.distortion[4], sd[8]);
   if (const std::string missing = guide->Missing(); !missing.empty())
     fmt::print("coverage: still missing {}; the calibration may be poor there\n", missing);
-  auto written = cal::WriteFileAtomically(args.out, cal::CameraYaml(r, board_text, UtcNow()));
+  auto written =
+      WriteFileAtomically(args.out, cal::CameraYaml(r, board_text, UtcNow()), "the camera file");
   if (!written) return fail(kExitFailure, written.error().message());
   fmt::print("wrote {} (tracking.toml: camera = \"{}\")\n", args.out,
              std::filesystem::path(args.out).filename().string());

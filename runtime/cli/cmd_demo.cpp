@@ -15,6 +15,7 @@
 #include "kobito/runtime/detection_source.hpp"
 #include "kobito/runtime/faults.hpp"
 #include "kobito/runtime/installation_loop.hpp"
+#include "kobito/runtime/output_rule.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"

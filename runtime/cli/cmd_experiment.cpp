@@ -10,9 +10,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
+#include "kobito/config/durable_file.hpp"
 #include "kobito/config/json_writer.hpp"
 #include "kobito/runtime/force_experiment.hpp"
-#include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/output_rule.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/window/window.hpp"
@@ -35,20 +36,12 @@ std::filesystem::path DataDir(const std::string& data) {
   return data.empty() ? DefaultDataDir() : std::filesystem::path(data);
 }
 
-Result<void> WriteText(const std::filesystem::path& file, const std::string& what,
-                       const std::string& text) {
-  auto out = PartialFile::Create(file, what);
-  if (!out) return std::unexpected(out.error());
-  out->stream() << text;
-  return out->Commit();
-}
-
 // A report (summary.json, observe.json) through the JSON writer, indented.
 Result<void> WriteJson(const std::filesystem::path& file, const json::Json& doc) {
   const std::string name = file.filename().string();
   auto text = json::Write(doc, {.layout = json::Layout::kPretty});
   if (!text) return Fail(name + ": " + text.error().where, text.error().what);
-  return WriteText(file, name, *text + "\n");
+  return WriteFileAtomically(file, *text + "\n", name);
 }
 
 // The virtual camera of a contact sheet: a pinhole of the thumbnail's size, fixed for the run,
@@ -213,7 +206,7 @@ int RunForces(const ExperimentArgs& args) {
     const std::filesystem::path log_file = logs / (c.id + ".jsonl");
     std::string text;
     for (const std::string& line : run->lines) text += line + '\n';
-    if (auto w = WriteText(log_file, "the run's state log", text); !w)
+    if (auto w = WriteFileAtomically(log_file, text, "the run's state log"); !w)
       return fail(kExitFailure, w.error().message());
     // The pattern is read off the written state log, as the observer reads it.
     auto traj = ReadTrajectory(log_file, run->first_force_s);
@@ -249,7 +242,7 @@ int RunForces(const ExperimentArgs& args) {
         f.max_pitch_deg, f.max_roll_deg, f.postures, f.rest_s, run->rested ? "yes" : "no", pattern,
         changed);
   }
-  if (auto w = WriteText(dir / "runs.csv", "runs.csv", csv); !w)
+  if (auto w = WriteFileAtomically(dir / "runs.csv", csv, "runs.csv"); !w)
     return fail(kExitFailure, w.error().message());
 
   int single_count = 0;
@@ -295,7 +288,7 @@ int RunForces(const ExperimentArgs& args) {
       if (!drawn) return fail(kExitFailure, drawn.error().message());
     }
   }
-  if (auto w = WriteText(dir / "patterns.md", "patterns.md", md); !w)
+  if (auto w = WriteFileAtomically(dir / "patterns.md", md, "patterns.md"); !w)
     return fail(kExitFailure, w.error().message());
   json::Json summary = {{"runs", grid.size()},
                         {"single_patterns", single_count},

@@ -9,11 +9,12 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "kobito/config/durable_file.hpp"
 #include "kobito/config/json_writer.hpp"
 #include "kobito/runtime/detection_source.hpp"
 #include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/output_rule.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/state_log.hpp"
 #include "kobito/runtime/stop_signals.hpp"

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "kobito/runtime/detection_source.hpp"
 #include "kobito/runtime/installation_loop.hpp"
+#include "kobito/runtime/output_rule.hpp"
 #include "kobito/runtime/prop_loop.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 #include "kobito/tracking/v4l2_source.hpp"

@@ -11,8 +11,9 @@
 #include "kobito/calibration/image_file.hpp"
 #include "kobito/calibration/tag_sheet.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/config/durable_file.hpp"
 #include "kobito/config/world_def.hpp"
-#include "kobito/runtime/partial_file.hpp"
+#include "kobito/runtime/output_rule.hpp"
 #include "kobito/tracking/layout_file.hpp"
 
 namespace kobito::runtime {
@@ -85,8 +86,8 @@ int RunTagsPrint(const TagsArgs& args) {
   std::filesystem::create_directories(dir, ec);
   if (ec) return fail(fmt::format("{}: cannot create the folder: {}", args.out, ec.message()));
   std::vector<std::string> written;
-  auto write = [&](const std::filesystem::path& file, std::string_view bytes) {
-    auto done = cal::WriteFileAtomically(file, bytes);
+  auto write = [&](const std::filesystem::path& file, const auto& bytes) {
+    auto done = WriteFileAtomically(file, bytes, file.filename().string());
     if (done) written.push_back(file.filename().string());
     return done;
   };
@@ -95,8 +96,7 @@ int RunTagsPrint(const TagsArgs& args) {
   for (size_t i = 0; i < sheets.size(); ++i) {
     auto png = cal::EncodePng(cal::RenderSheet(sheets[i], args.dpi), args.dpi);
     if (!png) return fail(png.error().message());
-    auto w = write(dir / png_name(i),
-                   std::string_view(reinterpret_cast<const char*>(png->data()), png->size()));
+    auto w = write(dir / png_name(i), std::span<const std::uint8_t>(*png));
     if (!w) return fail(w.error().message());
   }
   // The data file the print was made from, byte for byte.
@@ -137,7 +137,9 @@ int RunTagsImport(const ImportArgs& args) {
       "apriltag_ros's tag frame (x right, y up the printed tag, z out of it) turned by 180 deg\n"
       "about x into this project's: x right, y down the printed tag, z into the surface.",
       layout->name, args.file);
-  if (auto w = cal::WriteFileAtomically(args.out, tracking::TagLayoutToml(*layout, header)); !w)
+  if (auto w = WriteFileAtomically(args.out, tracking::TagLayoutToml(*layout, header),
+                                   "the layout file");
+      !w)
     return fail(w.error().message());
   std::vector<int> ids;
   for (const tracking::TagPlacement& t : layout->tags) ids.push_back(t.id);

@@ -15,9 +15,9 @@
 #include <optional>
 #include <type_traits>
 
+#include "kobito/config/durable_file.hpp"
 #include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/state_log.hpp"
 
 namespace kobito::runtime {

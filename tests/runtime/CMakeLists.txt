@@ -1,7 +1,7 @@
 kobito_test(runtime_tests LABEL integration
   SOURCES state_log_test.cpp cli_test.cpp hostile_input_cli_test.cpp signals_cli_test.cpp
           demo_world_test.cpp installation_test.cpp logger_test.cpp gait_test.cpp
-          force_experiment_test.cpp frame_timing_test.cpp partial_file_test.cpp frame_loop_test.cpp
+          force_experiment_test.cpp frame_timing_test.cpp frame_loop_test.cpp
           output_rule_cli_test.cpp schema_bounds_test.cpp faults_test.cpp disk_full_test.cpp
   LIBS kobito::runtime)
 target_compile_definitions(runtime_tests PRIVATE KOBITO_EXE="$<TARGET_FILE:kobito>")

@@ -140,7 +140,7 @@ TEST_F(RenderTest, ScreenshotIsTheDrawnImage) {
   ASSERT_EQ(read.cols, img.width_px);
   ASSERT_EQ(read.rows, img.height_px);
   EXPECT_TRUE(std::equal(img.bgr.begin(), img.bgr.end(), read.data));
-  EXPECT_FALSE(std::filesystem::exists(png.string() + ".partial.png"));
+  EXPECT_FALSE(std::filesystem::exists(png.string() + ".partial"));
 
   auto bad = window_->SaveScreenshot("/nonexistent/dir/shot.png");
   ASSERT_FALSE(bad);

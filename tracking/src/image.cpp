@@ -2,7 +2,9 @@
 
 #include <cassert>
 #include <opencv2/imgcodecs.hpp>
-#include <system_error>
+#include <vector>
+
+#include "kobito/config/durable_file.hpp"
 
 namespace kobito::tracking {
 
@@ -10,20 +12,13 @@ Result<void> SavePng(const std::filesystem::path& png_file, int width_px, int he
                      int channels, std::span<const std::uint8_t> bytes) {
   assert(bytes.size() == size_t(width_px) * height_px * channels);
   const cv::Mat mat(height_px, width_px, CV_8UC(channels), const_cast<std::uint8_t*>(bytes.data()));
-  std::filesystem::path partial = png_file;
-  partial += ".partial.png";
-  bool written = false;
+  std::vector<std::uint8_t> png;
   try {
-    written = cv::imwrite(partial.string(), mat);
+    if (!cv::imencode(".png", mat, png)) return Fail(png_file.string(), "cannot encode the PNG");
   } catch (const cv::Exception& e) {
-    return Fail(png_file.string(), std::string("cannot write the PNG: ") + e.what());
+    return Fail(png_file.string(), std::string("cannot encode the PNG: ") + e.what());
   }
-  if (!written)
-    return Fail(png_file.string(), "cannot write the PNG (folder missing or not writable?)");
-  std::error_code ec;
-  std::filesystem::rename(partial, png_file, ec);
-  if (ec) return Fail(png_file.string(), "cannot write the PNG: " + ec.message());
-  return {};
+  return WriteFileAtomically(png_file, png, "the PNG");
 }
 
 }  // namespace kobito::tracking

@@ -423,14 +423,11 @@ Result<void> TagTrackWriter::Name() {
     }
     named_ = true;
   }
-  if (!temporary_.empty()) {  // one rename over the old file: it is there whole until then
-    std::error_code ec;
-    fs::rename(temporary_, path_, ec);
-    if (ec)
-      return Fail(path_.string(), fmt::format("cannot put the file in place: {}", ec.message()));
-    temporary_.clear();
-  }
-  return SyncFolderOf(path_);
+  if (temporary_.empty()) return SyncFolderOf(path_);
+  // One rename over the old file: it is there whole until then.
+  if (auto placed = RenameDurably(temporary_, path_); !placed) return placed;
+  temporary_.clear();
+  return {};
 }
 
 Result<void> TagTrackWriter::Append(const TagTrackFrame& frame) {

@@ -9,6 +9,7 @@
 #include <span>
 
 #include "kobito/calibration/image_file.hpp"
+#include "kobito/config/durable_file.hpp"
 #include "kobito/runtime/stop_signals.hpp"
 
 namespace kobito::runtime {
@@ -106,8 +107,7 @@ Result<BoardCapture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& de
         if (!png) return std::unexpected(png.error());
         const auto file =
             std::filesystem::path(save_dir) / fmt::format("view_{:03}.png", guide.views().size());
-        auto w = cal::WriteFileAtomically(
-            file, std::string_view(reinterpret_cast<const char*>(png->data()), png->size()));
+        auto w = WriteFileAtomically(file, *png, "the view");
         if (!w) return std::unexpected(w.error());
       }
       const std::string missing = guide.Missing();

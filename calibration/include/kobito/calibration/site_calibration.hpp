@@ -91,9 +91,9 @@ Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def);
 // Writes `section` (its `[name]` header first) into the TOML file `file`: an existing file is
 // parsed and only its [name] table is replaced (ReplaceTomlTable, kobito/config/toml_edit.hpp:
 // every other key, comment and line end kept, the section where the old table was); a missing
-// one gets just the section. Written beside as .partial, then renamed durably
-// (image_file.hpp). Each calibration command saves its own table through this. A file that is
-// not valid TOML is an error naming its line and column, and is left as it was.
+// one gets just the section. Written through a PartialFile
+// (kobito/config/durable_file.hpp). Each calibration command saves its own table through this. A
+// file that is not valid TOML is an error naming its line and column, and is left as it was.
 Result<void> SaveSiteSection(const std::filesystem::path& file, std::string_view name,
                              std::string_view section);
 // Whether the TOML file `file` defines a [name] table (false when there is no file); a file that

@@ -20,10 +20,10 @@
 #include <optional>
 #include <string>
 
+#include "kobito/config/durable_file.hpp"
 #include "kobito/runtime/detection_source.hpp"
 #include "kobito/runtime/frame_timing.hpp"
 #include "kobito/runtime/logger.hpp"
-#include "kobito/runtime/partial_file.hpp"
 #include "kobito/runtime/pipeline.hpp"
 #include "kobito/runtime/prop_loop.hpp"
 #include "kobito/runtime/tag_reporter.hpp"

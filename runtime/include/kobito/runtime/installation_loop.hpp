@@ -9,9 +9,9 @@
 #include <optional>
 #include <string>
 
+#include "kobito/config/durable_file.hpp"
 #include "kobito/runtime/frame_loop.hpp"
 #include "kobito/runtime/installation.hpp"
-#include "kobito/runtime/partial_file.hpp"
 
 namespace kobito::runtime {
 

@@ -27,8 +27,8 @@ struct Frame {
 };
 
 // Writes 8-bit pixels (`channels` 1: grey, 3: BGR; rows of width_px * channels bytes) as a PNG.
-// The file is written beside as FILE.partial.png, then renamed, so a failed write leaves an
-// existing file alone; the error names the file.
+// Encoded in memory and written through WriteFileAtomically (kobito/config/durable_file.hpp), so a
+// failed write leaves an existing file alone; the error names the file.
 Result<void> SavePng(const std::filesystem::path& png_file, int width_px, int height_px,
                      int channels, std::span<const std::uint8_t> bytes);
 

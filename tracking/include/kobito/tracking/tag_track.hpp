@@ -53,7 +53,8 @@ Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHea
 // frame, and a recording stopped before its first frame leaves nothing. Without `replace` it
 // never overwrites: a path that exists is refused by Create, and again when the file is named.
 // With `replace` (kobito's --force) an existing file stays as it was until the first frame, when
-// the new track takes its place in one rename (linked to a unique name in the same folder first).
+// the new track takes its place in one rename (linked to a unique name in the same folder first;
+// RenameDurably, kobito/config/durable_file.hpp).
 inline constexpr double kTagTrackSyncEveryS = 1.0;
 class TagTrackWriter {
  public:

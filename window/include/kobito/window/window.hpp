@@ -93,7 +93,7 @@ class KobitoWindow {
   // What the window's framebuffer shows of the last drawn image, through settings.display: the
   // framebuffer's size, black outside the image. Also for hidden windows (drawn off screen).
   void ReadBackScreen(ColorImage& out);
-  // Writes the last drawn image as PNG (beside the target, then renamed over it).
+  // Writes the last drawn image as PNG (tracking::SavePng: durably, through a PartialFile).
   Result<void> SaveScreenshot(const std::filesystem::path& png_file) const;
   // Processes window events (the overlay's keys among them) and updates the pointer; true once
   // the user closed the window or pressed Escape.
