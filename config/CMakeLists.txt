@@ -14,8 +14,14 @@ kobito_module(config SOURCES
   src/data_dir.cpp
   src/installation_def.cpp
   src/world_def.cpp
-  src/character_def.cpp
-  src/scenario_def.cpp
+  src/kobito_def.cpp
+  src/scenarios_def.cpp
+  src/tracking_def.cpp
+  src/synthetic_def.cpp
+  src/window_def.cpp
+  src/prop_drive_def.cpp
+  src/visitor_def.cpp
+  src/experiment_def.cpp
   src/tilt.cpp
   src/stage_transform.cpp)
 target_link_libraries(kobito_config PUBLIC PkgConfig::GLM fmt::fmt nlohmann_json::nlohmann_json)

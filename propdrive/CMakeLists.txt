@@ -1,5 +1,5 @@
 # The prop drive (docs/prop-drive.md, docs/prop-drive-protocol.md): protocol, safety limiter,
-# settings, host driver over libusb-1.0, and the simulated device. Public headers in
+# host driver over libusb-1.0, and the simulated device. Public headers in
 # include/kobito/propdrive/; libusb stays inside src/libusb_transport.cpp.
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 find_package(Threads REQUIRED)
@@ -9,7 +9,6 @@ find_package(fmt REQUIRED)
 kobito_module(propdrive DETERMINISTIC SOURCES
   src/protocol.cpp
   src/limits.cpp
-  src/settings.cpp
   src/drive.cpp
   src/sim_device.cpp
   src/sim_bus.cpp

@@ -10,12 +10,11 @@
 #include <vector>
 
 #include "kobito/config/types.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::test_support {
 
-inline std::vector<cv::Point2d> ProjectWithOpenCv(const tracking::CameraModel& c,
-                                                  const Pose& T_camera_table,
+inline std::vector<cv::Point2d> ProjectWithOpenCv(const CameraModel& c, const Pose& T_camera_table,
                                                   const std::vector<glm::dvec3>& p_table) {
   const glm::dmat3 R = glm::mat3_cast(T_camera_table.q);
   cv::Matx33d Rcv;

@@ -12,7 +12,7 @@ foreach(part core imgproc calib3d videoio imgcodecs)
 endforeach()
 
 kobito_module(tracking SOURCES
-  src/tracking_def.cpp
+  src/tracking_config.cpp
   src/layout_file.cpp
   src/camera_yaml.cpp
   src/tag_pattern.cpp

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "kobito/config/reader.hpp"
+#include "kobito/config/tracking_def.hpp"
 #include "kobito/tracking/cv_util.hpp"
 #include "kobito/tracking/detector.hpp"
 #include "kobito/tracking/tag_pattern.hpp"
@@ -116,7 +117,10 @@ Result<BoardDetector> BoardDetector::Create(const BoardDef& def, BoardKind kind,
   impl->edge_margin_px = edge_margin_px;
   impl->points = BoardPoints(def, kind);
   if (kind == BoardKind::kAprilGrid) {
-    tracking::DetectorSettings settings;
+    // The tracker's detector (the default tracking.toml's), with the board's family and decimation.
+    auto tracking = LoadTrackingDef(DefaultTrackingFile(), tracking::KnownTagFamilies());
+    if (!tracking) return std::unexpected(tracking.error());
+    DetectorSettings settings = tracking->detector;
     settings.family = def.aprilgrid.family;
     settings.quad_decimate = def.aprilgrid.quad_decimate;
     auto detector = tracking::TagDetector::Create(settings);

@@ -199,7 +199,7 @@ Result<CameraCalibration> CalibrateCamera(std::span<const BoardView> views, Boar
       if (int(used.size()) < settings.min_views) return too_few();
       continue;
     }
-    tracking::CameraModel& c = out.camera;
+    CameraModel& c = out.camera;
     c.width_px = width_px;
     c.height_px = height_px;
     c.fx_px = solved->K(0, 0);
@@ -219,7 +219,7 @@ Result<CameraCalibration> CalibrateCamera(std::span<const BoardView> views, Boar
   }
 }
 
-Result<BoardFit> FitBoard(const tracking::CameraModel& camera, const BoardView& view) {
+Result<BoardFit> FitBoard(const CameraModel& camera, const BoardView& view) {
   if (view.size() < 4) return Fail("board fit", "fewer than 4 board points");
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
@@ -254,7 +254,7 @@ Result<BoardFit> FitBoard(const tracking::CameraModel& camera, const BoardView& 
 
 std::string CameraYaml(const CameraCalibration& r, const std::string& board,
                        const std::string& date) {
-  const tracking::CameraModel& c = r.camera;
+  const CameraModel& c = r.camera;
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   fs.writeComment(
       "Camera intrinsics from kobito calibrate camera: OpenCV's pinhole model with "

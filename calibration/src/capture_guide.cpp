@@ -97,7 +97,7 @@ size_t CaptureGuide::RegionOf(const glm::dvec2& p) const {
 }
 
 CaptureGuide::Bins CaptureGuide::Classify(const BoardView& view) const {
-  tracking::CameraModel rough;
+  CameraModel rough;
   rough.width_px = width_px_;
   rough.height_px = height_px_;
   rough.fx_px = rough.fy_px = width_px_;

@@ -25,8 +25,6 @@ namespace kobito::calibration {
 namespace {
 
 using tracking::TagDetection;
-using tracking::TagLayout;
-using tracking::TagPlacement;
 
 // Per-frame relative poses of two tags agreeing within this are one consensus.
 constexpr double kConsensusRad = 0.087;  // 5 deg
@@ -237,7 +235,7 @@ Pose FromParams(const PoseParams& x) {
 // tracking::Project for automatic differentiation. The residuals reported are tracking::Project's,
 // so a noise-free capture solving to zero residual (a test) shows the two agree.
 template <class T>
-void ProjectT(const tracking::CameraModel& c, const T* p, T* px) {
+void ProjectT(const CameraModel& c, const T* p, T* px) {
   const T x = p[0] / p[2], y = p[1] / p[2];
   const auto& [k1, k2, p1, p2, k3] = c.distortion;
   const T r2 = x * x + y * y;
@@ -250,7 +248,7 @@ void ProjectT(const tracking::CameraModel& c, const T* p, T* px) {
 
 // One corner: its pixel from T_camera_object (frame) and T_object_tag (tag) minus the detected one.
 struct CornerError {
-  tracking::CameraModel camera;
+  CameraModel camera;
   glm::dvec3 corner_tag;
   glm::dvec2 detected_px;
 
@@ -271,9 +269,9 @@ struct CornerError {
 };
 
 // Corner residuals (px) of one observation.
-std::array<double, 4> CornerResiduals(const tracking::CameraModel& camera,
-                                      const Pose& T_camera_object, const TagPlacement& tag,
-                                      const Pose& T_object_tag, const TagDetection& det) {
+std::array<double, 4> CornerResiduals(const CameraModel& camera, const Pose& T_camera_object,
+                                      const TagPlacement& tag, const Pose& T_object_tag,
+                                      const TagDetection& det) {
   const auto corners = tracking::TagCornersInTag(tag.size_m);
   std::array<double, 4> r;
   for (int k = 0; k < 4; ++k)
@@ -442,7 +440,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
 
   // Every detection of the layout's tags with the pose of the tag alone; a tag found twice in one
   // frame (a misread id) is left out of that frame.
-  tracking::PoseSettings single;
+  PoseSettings single = problem.pose;
   single.max_err_px = settings.max_view_err_px;
   std::vector<Observation> obs;
   for (size_t f = 0; f < capture.size(); ++f) {
@@ -467,7 +465,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
   Solved x;
   x.frames.resize(capture.size());
   for (const Pose& T : start) x.tags.push_back(ToParams(T));
-  tracking::PoseSettings joint;
+  PoseSettings joint = problem.pose;
   joint.max_err_px = std::numeric_limits<double>::infinity();
   std::vector<Observation> used;
   for (const auto& [frame, list] : ByFrame(obs)) {

@@ -41,7 +41,7 @@ std::string IdentityText(const CameraIdentity& c) {
                           : fmt::format("'{}' (serial {})", c.card, c.serial);
 }
 
-Result<tracking::CameraModel> LoadIntrinsicsFile(const std::filesystem::path& path) {
+Result<CameraModel> LoadIntrinsicsFile(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
   if (ext == ".toml" || ext == ".yaml" || ext == ".yml") return tracking::LoadCameraModel(path);
   return Fail(path.string(),
@@ -87,7 +87,7 @@ Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
                  "give the intrinsics either as a file (intrinsics_file = \"camera.yaml\") or "
                  "inline ([camera.intrinsics]), not both or neither");
   if (inline_intrinsics) {
-    s.camera = tracking::ReadCameraModel(camera.Table("intrinsics"));
+    s.camera = ReadCameraModel(camera.Table("intrinsics"));
     s.intrinsics_source = "inline";
   } else if (camera.Has("intrinsics_file")) {
     intrinsics_file = dir / camera.String("intrinsics_file");
@@ -198,8 +198,8 @@ Result<void> CheckCameraIdentity(const SiteCalibration& site, const CameraIdenti
   return {};
 }
 
-Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def) {
-  tracking::TrackingDef applied = def;
+Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingConfig& def) {
+  tracking::TrackingConfig applied = def;
   applied.camera = site.camera;
   applied.can = site.can;
   applied.table = site.table;

@@ -47,7 +47,7 @@ std::pair<glm::dvec2, glm::dvec2> PatternBounds(const BoardDef& def, BoardKind k
 struct BoardRenderer::Impl {
   BoardDef def;
   BoardKind kind;
-  tracking::CameraModel camera;
+  CameraModel camera;
   BoardLook look;
   glm::dvec2 paper_min, paper_max;
   std::vector<tracking::TagPattern> patterns;  // AprilGrid: per tag, row by row
@@ -100,8 +100,7 @@ BoardRenderer::BoardRenderer(BoardRenderer&&) noexcept = default;
 BoardRenderer& BoardRenderer::operator=(BoardRenderer&&) noexcept = default;
 
 Result<BoardRenderer> BoardRenderer::Create(const BoardDef& def, BoardKind kind,
-                                            const tracking::CameraModel& camera,
-                                            const BoardLook& look) {
+                                            const CameraModel& camera, const BoardLook& look) {
   auto impl = std::make_unique<Impl>();
   impl->def = def;
   impl->kind = kind;
@@ -184,8 +183,8 @@ tracking::GrayImage BoardRenderer::Render(const Pose& T_camera_board, std::uint6
                                s.look.noise_sigma, rng);
 }
 
-std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const BoardDef& def,
-                                     BoardKind kind, int count, std::uint32_t seed) {
+std::vector<Pose> ScriptedBoardPoses(const CameraModel& camera, const BoardDef& def, BoardKind kind,
+                                     int count, std::uint32_t seed) {
   std::mt19937 rng(seed);
   auto uniform = [&](double lo, double hi) {
     return std::uniform_real_distribution<double>(lo, hi)(rng);
@@ -274,7 +273,7 @@ class SyntheticBoardSource final : public tracking::FrameSource {
 }  // namespace
 
 Result<std::unique_ptr<tracking::FrameSource>> OpenSyntheticBoardSource(
-    const BoardDef& def, BoardKind kind, const tracking::CameraModel& camera, const BoardLook& look,
+    const BoardDef& def, BoardKind kind, const CameraModel& camera, const BoardLook& look,
     std::uint32_t seed, int poses, int frames_per_view, StampNs start_ns) {
   auto renderer = BoardRenderer::Create(def, kind, camera, look);
   if (!renderer) return std::unexpected(renderer.error());

@@ -47,9 +47,8 @@ std::vector<tracking::SceneTruth> CaptureMotion(CaptureObject object,
   return views;
 }
 
-Result<std::vector<CaptureFrame>> RenderCapture(const tracking::TrackingDef& scene,
-                                                const tracking::SceneLook& look,
-                                                glm::dvec2 table_size_m,
+Result<std::vector<CaptureFrame>> RenderCapture(const tracking::TrackingConfig& scene,
+                                                const SceneLook& look, glm::dvec2 table_size_m,
                                                 std::span<const tracking::SceneTruth> views) {
   auto renderer = tracking::SceneRenderer::Create(scene, look, table_size_m);
   if (!renderer) return std::unexpected(renderer.error());

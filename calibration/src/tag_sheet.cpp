@@ -61,7 +61,7 @@ Result<PageSize> PageByName(std::string_view name) {
   return Fail("page", fmt::format("unknown page size '{}' (expected a4, a3 or letter)", name));
 }
 
-Result<std::vector<Sheet>> LayoutTagSheets(const tracking::TagLayout& layout, double cut_m,
+Result<std::vector<Sheet>> LayoutTagSheets(const TagLayout& layout, double cut_m,
                                            const PageSize& page) {
   struct Tile {
     SheetTag tag;
@@ -70,7 +70,7 @@ Result<std::vector<Sheet>> LayoutTagSheets(const tracking::TagLayout& layout, do
     glm::dvec2 size_m;
   };
   std::vector<Tile> tiles;
-  for (const tracking::TagPlacement& t : layout.tags) {
+  for (const TagPlacement& t : layout.tags) {
     auto pattern = tracking::MakeTagPattern(layout.family, t.id);
     if (!pattern) return std::unexpected(pattern.error());
     Tile tile;

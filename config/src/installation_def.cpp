@@ -9,9 +9,10 @@
 namespace kobito {
 namespace {
 
-// A path field: "~/..." is under $HOME, a relative path is under `base`.
+// A path field: "~/..." is under $HOME; a relative path is under `base`, or without one under the
+// folder of the file it is written in (the user's, or the default's for a field inherited).
 std::filesystem::path PathField(TableReader& t, std::string_view key,
-                                const std::filesystem::path& base) {
+                                const std::optional<std::filesystem::path>& base = {}) {
   const std::string text = t.String(key);
   if (!t.ok()) return {};
   if (text.empty()) {
@@ -27,7 +28,8 @@ std::filesystem::path PathField(TableReader& t, std::string_view key,
     return std::filesystem::path(home) / text.substr(2);
   }
   const std::filesystem::path p(text);
-  return p.is_absolute() ? p : base / p;
+  if (p.is_absolute()) return p;
+  return base ? *base / p : t.Path(key);
 }
 
 }  // namespace
@@ -35,15 +37,14 @@ std::filesystem::path PathField(TableReader& t, std::string_view key,
 std::filesystem::path DefaultInstallationFile() { return DefaultDataDir() / "installation.toml"; }
 
 Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file) {
-  auto doc = LoadToml(file);
+  auto doc = LoadTomlOver(DefaultInstallationFile(), file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();
   InstallationDef d;
   d.file = file;
-  const std::filesystem::path here = file.parent_path();
 
   TableReader data = root.Table("data");
-  d.data.folder = PathField(data, "folder", here);
+  d.data.folder = PathField(data, "folder");
   for (auto [key, path] : {std::pair{"world", &d.data.world},
                            {"kobito", &d.data.kobito},
                            {"animation", &d.data.animation},
@@ -67,7 +68,7 @@ Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file) {
   d.camera.fps = camera.Number("fps", Between(1.0, 1000.0));
 
   TableReader log = root.Table("log");
-  const std::filesystem::path folder = PathField(log, "folder", here);
+  const std::filesystem::path folder = PathField(log, "folder");
   const std::string name = log.String("file");
   if (log.ok() && (name.empty() || name.find('/') != std::string::npos))
     log.Error("file", "must be a file name (no folder)");
@@ -84,7 +85,7 @@ Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file) {
   if (root.Has("calibration")) {
     TableReader calibration = root.Table("calibration");
     if (calibration.Has("file")) {
-      d.calibration_file = PathField(calibration, "file", here);
+      d.calibration_file = PathField(calibration, "file");
       d.calibration_where = calibration.Where("file");
     }
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "kobito/config/data_dir.hpp"
 #include "kobito/config/reader.hpp"
 
 namespace kobito {
@@ -44,8 +45,10 @@ CouplingDef ReadCoupling(TableReader t) {
 
 }  // namespace
 
+std::filesystem::path DefaultWorldFile() { return DefaultDataDir() / "world.toml"; }
+
 Result<WorldDef> LoadWorldDef(const std::filesystem::path& file) {
-  auto doc = LoadToml(file);
+  auto doc = LoadTomlOver(DefaultWorldFile(), file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();
   WorldDef w;

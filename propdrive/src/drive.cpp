@@ -117,7 +117,7 @@ class Link {
   }
 
   void Connect(StampNs now) {
-    const PropDeviceMatch match = settings_.match();
+    const PropDeviceMatch match{settings_.vid, settings_.pid, settings_.serial};
     auto found = transport_.Enumerate(match);
     if (!found) return Note(found.error().message() + "; running visual-only");
     if (found->empty()) {

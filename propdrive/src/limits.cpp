@@ -136,4 +136,11 @@ LimitedCommand SafetyLimiter::Step(const std::optional<CanTarget>& target, doubl
   return last_ = out;
 }
 
+SafetyLimits MakeSafetyLimits(const PropDriveSettings& s, const Workspace& workspace) {
+  return {.workspace = workspace,
+          .speed_m_s = s.speed_m_s,
+          .accel_m_s2 = s.accel_m_s2,
+          .tracking_stale_s = s.tracking_stale_s};
+}
+
 }  // namespace kobito::runtime

@@ -22,6 +22,12 @@ constexpr double kTickS = 0.001;
 constexpr double kGravity = 9.81;
 constexpr double kRestM_S = 1e-4;  // slower than this the stage counts as at rest
 
+// prop_drive.toml's [sim] firmware, checked on load (major and minor 0..255).
+p::FirmwareVersion Firmware(const SimDeviceDef& def) {
+  return {std::uint8_t(def.firmware[0]), std::uint8_t(def.firmware[1]),
+          std::uint16_t(def.firmware[2])};
+}
+
 }  // namespace
 
 SimPropDevice::SimPropDevice(const SimDeviceDef& def, double can_mass_kg)
@@ -118,7 +124,7 @@ void SimPropDevice::Handle(const p::Frame& f) {
           }
           speed_limit_ = def_.speed_m_s;
           accel_limit_ = def_.accel_m_s2;
-          Send(p::HelloReply{.firmware = def_.firmware,
+          Send(p::HelloReply{.firmware = Firmware(def_),
                              .watchdog_ms = std::uint16_t(def_.watchdog_ms),
                              .stop_ms = std::uint16_t(stop_ms()),
                              .telemetry_period_ms = std::uint16_t(telemetry_period_ms_),
@@ -210,7 +216,7 @@ void SimPropDevice::Step() {
                       .state = stage_.state,
                       .faults = stage_.faults,
                       .ack_seq = ack_seq_,
-                      .firmware = def_.firmware,
+                      .firmware = Firmware(def_),
                       .rejected_frames = rejected_});
   }
 }

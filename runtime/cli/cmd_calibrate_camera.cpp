@@ -113,8 +113,8 @@ Result<BoardCapture> CaptureFolder(const std::filesystem::path& dir, cal::BoardD
 // The guide window for a live capture: for a camera unless --headless, for the synthetic board
 // camera (a camera's stand-in in scripts and tests) only with --window. Without a display a
 // camera's capture carries on with the console alone; an asked-for window that cannot open fails.
-Result<std::optional<KobitoWindow>> OpenGuideWindow(const CameraArgs& args,
-                                                    const tr::CameraModel& size, bool camera) {
+Result<std::optional<KobitoWindow>> OpenGuideWindow(const CameraArgs& args, const CameraModel& size,
+                                                    bool camera) {
   std::optional<KobitoWindow> none;
   if (args.headless || !(camera || args.window)) return none;
   auto settings = LoadWindowSettings(DefaultDataDir() / "window.toml");
@@ -171,7 +171,7 @@ int RunCalibrateCamera(const CameraArgs& args) {
 
   // The views: a folder, a camera or the synthetic board camera.
   std::optional<cal::CaptureGuide> guide;
-  std::optional<tr::CameraModel> truth;
+  std::optional<CameraModel> truth;
   const std::string& s = args.source;
   std::error_code ec;
   const bool folder = std::filesystem::is_directory(s, ec);
@@ -180,7 +180,7 @@ int RunCalibrateCamera(const CameraArgs& args) {
     return fail(kExitBadInput, fmt::format("--source: '{}' is not a folder of images, a camera "
                                            "(/dev/videoN) or 'synthetic'",
                                            s));
-  std::optional<tr::CameraModel> live_size;
+  std::optional<CameraModel> live_size;
   if (camera) {
     int w = 0, h = 0;
     if (std::sscanf(args.size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16)
@@ -192,7 +192,7 @@ int RunCalibrateCamera(const CameraArgs& args) {
   }
   auto capture = [&]() -> Result<BoardCapture> {
     if (folder) return CaptureFolder(s, *detector, *def, *board, kind, guide);
-    tr::CameraModel size;
+    CameraModel size;
     std::unique_ptr<tr::FrameSource> source;
     if (s == "synthetic") {
       truth = def->synthetic.camera;
@@ -265,7 +265,7 @@ int RunCalibrateCamera(const CameraArgs& args) {
     fmt::print("  {:<24} tag {} dropped: {:.3f} px (more than {} x the median tag's)\n",
                captured->names[size_t(t.view)], board->aprilgrid.first_id + t.id, t.rms_px,
                def->solve.tag_outlier_ratio);
-  const tr::CameraModel& c = r.camera;
+  const CameraModel& c = r.camera;
   const auto& sd = r.std_dev;
   fmt::print("RMS reprojection error {:.3f} px\n", r.rms_px);
   fmt::print(

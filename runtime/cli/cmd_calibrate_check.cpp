@@ -24,9 +24,9 @@ struct CheckArgs {
   std::string config;
 };
 
-std::string LayoutLine(const std::filesystem::path& file, const tr::TagLayout& layout) {
+std::string LayoutLine(const std::filesystem::path& file, const TagLayout& layout) {
   std::string ids;
-  for (const tr::TagPlacement& t : layout.tags)
+  for (const TagPlacement& t : layout.tags)
     ids += fmt::format("{}{}", ids.empty() ? "" : ", ", t.id);
   return fmt::format("{}: {} tags of {} (ids {})", file.string(), layout.tags.size(), layout.family,
                      ids);
@@ -36,7 +36,7 @@ void Print(const cal::SiteCalibration& s) {
   using namespace std::chrono;
   const year_month_day date(s.date);
   const auto age = (floor<days>(system_clock::now()) - s.date).count();
-  const tr::CameraModel& c = s.camera;
+  const CameraModel& c = s.camera;
   const cal::DisplayCalibration& d = s.display;
   static constexpr const char* kMirror[] = {"none", "horizontal", "vertical"};
   static constexpr const char* kMapping[] = {"fit", "crop", "homography"};
@@ -90,9 +90,9 @@ int RunCheck(const CheckArgs& args) {
   const std::filesystem::path data = DefaultDataDir();
   auto world = LoadWorldDef(data / "world.toml");
   if (!world) return fail(world.error().message());
-  auto def = tr::LoadTrackingDef(args.config.empty() ? data / "tracking" / "tracking.toml"
-                                                     : std::filesystem::path(args.config),
-                                 world->can_size_m);
+  auto def = tr::LoadTrackingConfig(args.config.empty() ? data / "tracking" / "tracking.toml"
+                                                        : std::filesystem::path(args.config),
+                                    world->can_size_m);
   if (!def) return fail(def.error().message());
   if (auto applied = cal::ApplyTo(*site, *def); !applied) return fail(applied.error().message());
   Print(*site);

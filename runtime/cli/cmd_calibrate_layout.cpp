@@ -43,7 +43,7 @@ std::string TodayText() {
   return fmt::format("{:04}-{:02}-{:02}", int(d.year()), unsigned(d.month()), unsigned(d.day()));
 }
 
-tr::TagLayout& ObjectLayout(tr::TrackingDef& def, const std::string& object) {
+TagLayout& ObjectLayout(tr::TrackingConfig& def, const std::string& object) {
   return object == "can" ? def.can : def.table;
 }
 
@@ -51,12 +51,12 @@ tr::TagLayout& ObjectLayout(tr::TrackingDef& def, const std::string& object) {
 // recorded ones, else the config's; then the site calibration's, if given.
 struct Capture {
   std::vector<cal::CaptureFrame> frames;
-  std::optional<tr::TagLayout> truth;  // synthetic: the layout rendered
+  std::optional<TagLayout> truth;  // synthetic: the layout rendered
 };
 
 Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path& config,
                             const WorldDef& world, const cal::SyntheticCaptureDef& synthetic,
-                            tr::TrackingDef& def) {
+                            tr::TrackingConfig& def) {
   Capture capture;
   const std::filesystem::path source = args.source;
   std::optional<tr::TagTrack> track;
@@ -86,11 +86,11 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
       capture.frames.push_back({f.frame, f.detections});
     }
   } else if (args.source == "synthetic") {
-    tr::TrackingDef scene = def;
+    tr::TrackingConfig scene = def;
     if (!args.synthetic_truth.empty()) {
       auto truth = tr::LoadTagLayout(args.synthetic_truth);
       if (!truth) return std::unexpected(truth.error());
-      for (const tr::TagPlacement& t : ObjectLayout(def, args.object).tags)
+      for (const TagPlacement& t : ObjectLayout(def, args.object).tags)
         if (!truth->Find(t.id))
           return Fail(args.synthetic_truth,
                       fmt::format("tag {} of the nominal {} layout is missing", t.id, args.object));
@@ -99,7 +99,7 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
         return std::unexpected(ok.error());
     }
     capture.truth = ObjectLayout(scene, args.object);
-    auto look = tr::LoadSyntheticSceneDef(SyntheticSceneFile(config));
+    auto look = LoadSyntheticSceneDef(SyntheticSceneFile(config));
     if (!look) return std::unexpected(look.error());
     cal::SyntheticCaptureDef motion = synthetic;
     if (args.frames > 0) motion.frames = args.frames;
@@ -154,7 +154,7 @@ int RunCalibrateLayout(const LayoutArgs& args) {
   if (!loaded) return fail(kExitBadInput, loaded.error().message());
   const std::filesystem::path& config = loaded->file;
   const WorldDef& world = loaded->world;
-  tr::TrackingDef& def = loaded->def;
+  tr::TrackingConfig& def = loaded->def;
   auto settings = cal::LoadLayoutCalibrationDef(data / "calibration" / "layout.toml");
   if (!settings) return fail(kExitBadInput, settings.error().message());
   auto capture = ReadCapture(args, config, world, settings->synthetic, def);
@@ -162,6 +162,7 @@ int RunCalibrateLayout(const LayoutArgs& args) {
 
   cal::LayoutProblem problem;
   problem.camera = def.camera;
+  problem.pose = def.pose;
   problem.nominal = ObjectLayout(def, args.object);
   problem.reference_id = args.reference >= 0 ? args.reference : problem.nominal.tags.front().id;
   problem.frame = args.object == "table" ? cal::ObjectFrame::kTablePlane
@@ -182,8 +183,8 @@ int RunCalibrateLayout(const LayoutArgs& args) {
     auto truth_layout = cal::InObjectFrame(problem, *capture->truth);
     if (!truth_layout) return fail(kExitBadInput, truth_layout.error().message());
     double mm = 0, deg = 0;
-    for (const tr::TagPlacement& t : result->layout.tags) {
-      const tr::TagPlacement* truth = truth_layout->Find(t.id);
+    for (const TagPlacement& t : result->layout.tags) {
+      const TagPlacement* truth = truth_layout->Find(t.id);
       mm = std::max(mm, 1000 * glm::length(t.T_object_tag.p - truth->T_object_tag.p));
       deg = std::max(deg, glm::degrees(tr::AngleBetween(t.T_object_tag.q, truth->T_object_tag.q)));
     }

@@ -59,8 +59,8 @@ int RunDemo(const DemoArgs& args) {
   }
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
-  const tr::TrackingDef& def = inst->tracking;
-  auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
+  const tr::TrackingConfig& def = inst->tracking;
+  auto scene = LoadSyntheticSceneDef(inst->def.data.synthetic);
   if (!scene) return fail(kExitBadInput, scene.error().message());
   auto log = OpenLog(*inst);
   if (!log) return fail(kExitBadInput, log.error().message());

@@ -55,7 +55,7 @@ Result<void> WriteJson(const std::filesystem::path& file, const json::Json& doc)
 // looking from [sheet]'s direction at the middle of the path the Kobito takes, from at least
 // [sheet]'s distance and far enough to see the whole path (path_min_m .. path_max_m, feet).
 struct SheetCamera {
-  tr::CameraModel model;
+  CameraModel model;
   Pose T_camera_table;
 };
 

@@ -117,7 +117,7 @@ int RunReplay(const ReplayArgs& args) {
   std::optional<KobitoWindow> window;
   std::optional<tr::SceneRenderer> background;
   if (shown || args.frames_every > 0) {
-    auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
+    auto scene = LoadSyntheticSceneDef(inst->def.data.synthetic);
     if (!scene) return fail(kExitBadInput, scene.error().message());
     auto renderer = tr::SceneRenderer::Create(*recorded, scene->look, inst->table_top_m());
     if (!renderer) return fail(kExitBadInput, renderer.error().message());

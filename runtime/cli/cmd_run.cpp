@@ -42,7 +42,7 @@ int RunRun(const RunArgs& args) {
     return fail(kExitBadInput, ok.error().message());
   auto inst = LoadInstallation(args.config);
   if (!inst) return fail(kExitBadInput, inst.error().message());
-  const tr::TrackingDef& def = inst->tracking;
+  const tr::TrackingConfig& def = inst->tracking;
   const CameraDeviceDef& camera = inst->def.camera;
   if (camera.size_px.x != def.camera.width_px || camera.size_px.y != def.camera.height_px)
     return fail(

@@ -7,9 +7,9 @@
 
 #include "commands.hpp"
 #include "kobito/animation/animator.hpp"
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/kobito_poses.hpp"
 #include "kobito/runtime/partial_file.hpp"

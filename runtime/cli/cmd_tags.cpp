@@ -140,7 +140,7 @@ int RunTagsImport(const ImportArgs& args) {
   if (auto w = cal::WriteFileAtomically(args.out, tracking::TagLayoutToml(*layout, header)); !w)
     return fail(w.error().message());
   std::vector<int> ids;
-  for (const tracking::TagPlacement& t : layout->tags) ids.push_back(t.id);
+  for (const TagPlacement& t : layout->tags) ids.push_back(t.id);
   fmt::print("{} layout: {} tags of {} (ids {})\nwrote {}\n", layout->name, ids.size(),
              layout->family, fmt::join(ids, ", "), args.out);
   return kExitOk;

@@ -100,7 +100,7 @@ int RunTrack(const TrackArgs& args) {
   if (!loaded) return fail(kExitBadInput, loaded.error().message());
   const std::filesystem::path& config = loaded->file;
   const WorldDef& world = loaded->world;
-  tr::TrackingDef& def = loaded->def;
+  tr::TrackingConfig& def = loaded->def;
   const glm::dvec2 table_top{world.table_size_m.x, world.table_size_m.z};
 
   // The source: live frames through the detector, or a recorded track straight to the tracker.
@@ -109,7 +109,7 @@ int RunTrack(const TrackArgs& args) {
   int frames = args.frames;
   const std::string& s = args.source;
   if (s == "synthetic") {
-    auto scene = tr::LoadSyntheticSceneDef(SyntheticSceneFile(config));
+    auto scene = LoadSyntheticSceneDef(SyntheticSceneFile(config));
     if (!scene) return fail(kExitBadInput, scene.error().message());
     auto opened = tr::OpenSyntheticSource(def, *scene, table_top, SteadyNowNs());
     if (!opened) return fail(kExitBadInput, opened.error().message());

@@ -16,7 +16,7 @@
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/installation_loop.hpp"
 #include "kobito/runtime/stop_signals.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::runtime {
 
@@ -112,16 +112,16 @@ inline void AddForceOption(CLI::App& cmd, bool& force) {
 struct TrackingConfig {
   std::filesystem::path file;
   WorldDef world;
-  tracking::TrackingDef def;
+  tracking::TrackingConfig def;
 };
 inline std::filesystem::path TrackingConfigFile(const std::string& config) {
-  return config.empty() ? tracking::DefaultTrackingFile() : std::filesystem::path(config);
+  return config.empty() ? DefaultTrackingFile() : std::filesystem::path(config);
 }
 inline Result<TrackingConfig> LoadTrackingConfig(const std::string& config) {
   auto world = LoadWorldDef(DefaultDataDir() / "world.toml");
   if (!world) return std::unexpected(world.error());
   TrackingConfig out{TrackingConfigFile(config), std::move(*world), {}};
-  auto def = tracking::LoadTrackingDef(out.file, out.world.can_size_m);
+  auto def = tracking::LoadTrackingConfig(out.file, out.world.can_size_m);
   if (!def) return std::unexpected(def.error());
   out.def = std::move(*def);
   return out;

@@ -21,7 +21,7 @@ double YawOf(const glm::dquat& q) {
 Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path& prop_drive_file,
                                                      const WorldDef& world, const Pose& T_table_can,
                                                      Logger& log, FaultInjector* faults) {
-  auto config = LoadPropDriveConfig(prop_drive_file);
+  auto config = LoadPropDriveDef(prop_drive_file);
   if (!config) return std::unexpected(config.error());
   auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
   if (!workspace) return std::unexpected(workspace.error());

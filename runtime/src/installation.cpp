@@ -9,7 +9,7 @@ namespace kobito::runtime {
 namespace {
 
 Result<calibration::SiteCalibration> LoadSite(const InstallationDef& def,
-                                              tracking::TrackingDef& tracking) {
+                                              tracking::TrackingConfig& tracking) {
   const std::filesystem::path& file = *def.calibration_file;
   // The site file's own errors name it; a file that is not there is named by the config's line.
   if (auto checked = CheckRegularFile(file, kMaxTomlBytes); !checked)
@@ -30,7 +30,7 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config) {
   if (!def) return std::unexpected(def.error());
   auto sim = LoadSimData(def->data);
   if (!sim) return std::unexpected(sim.error());
-  auto tracking = tracking::LoadTrackingDef(def->data.tracking, sim->world.can_size_m);
+  auto tracking = tracking::LoadTrackingConfig(def->data.tracking, sim->world.can_size_m);
   if (!tracking) return std::unexpected(tracking.error());
   std::optional<calibration::SiteCalibration> site;
   if (def->calibration_file) {
@@ -65,8 +65,7 @@ Result<Logger> OpenLog(const Installation& inst) {
   return log;
 }
 
-Result<KobitoWindow> OpenInstallationWindow(const Installation& inst,
-                                            const tracking::CameraModel& camera,
+Result<KobitoWindow> OpenInstallationWindow(const Installation& inst, const CameraModel& camera,
                                             Presentation presentation) {
   auto window = KobitoWindow::Create(inst.window, camera, inst.sim.animation.model,
                                      inst.table_top_m(), presentation);

@@ -14,7 +14,7 @@ std::expected<std::unique_ptr<InstallationLoop>, SetupFailure> InstallationLoop:
   auto bad = [](SetupFailure::Kind kind, Error error) {
     return std::unexpected(SetupFailure{kind, std::move(error)});
   };
-  const tr::TrackingDef& def = inst.tracking;
+  const tr::TrackingConfig& def = inst.tracking;
   std::unique_ptr<InstallationLoop> l(new InstallationLoop(inst, log, options.drive));
   auto detector = tr::TagDetector::Create(def.detector);
   if (!detector) return bad(SetupFailure::kBadInput, detector.error());

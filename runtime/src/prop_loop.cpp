@@ -37,7 +37,7 @@ Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path&
                                                     const std::optional<Pose>& T_table_stage,
                                                     Logger& log,
                                                     const PropTransportOpener& open_transport) {
-  auto config = LoadPropDriveConfig(prop_drive_file);
+  auto config = LoadPropDriveDef(prop_drive_file);
   if (!config) return std::unexpected(config.error());
   auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
   if (!workspace) return std::unexpected(workspace.error());

@@ -9,8 +9,8 @@
 #include <glm/geometric.hpp>
 
 #include "kobito/animation/animator.hpp"
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/config/kobito_def.hpp"
 
 namespace kobito::animation {
 namespace {

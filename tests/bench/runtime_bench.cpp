@@ -87,7 +87,7 @@ TimingStats LiveRun(const Installation& inst, const std::vector<tr::Frame>& fram
 const Demo& Data() {
   static const Demo d = [] {
     Demo demo{Must(LoadInstallation({})), {}, {}};
-    auto scene = Must(tr::LoadSyntheticSceneDef(demo.inst.def.data.synthetic));
+    auto scene = Must(LoadSyntheticSceneDef(demo.inst.def.data.synthetic));
     auto source =
         Must(tr::OpenSyntheticSource(demo.inst.tracking, scene, demo.inst.table_top_m(), 0));
     demo.frames.resize(kFrames);

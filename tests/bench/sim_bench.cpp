@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <map>
 
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/sim/ragdoll_baseline.hpp"
 #include "kobito/sim/scenario.hpp"

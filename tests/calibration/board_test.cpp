@@ -11,7 +11,7 @@
 #include "fixture.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/data_dir.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 namespace {
@@ -27,7 +27,7 @@ TEST(Board, DefaultBoardIdsAreClearOfTheCanAndTheTable) {
     auto layout = tracking::LoadTagLayout(DefaultDataDir() / "tracking" / file);
     ASSERT_TRUE(layout) << layout.error().message();
     EXPECT_EQ(layout->family, g.family);
-    for (const tracking::TagPlacement& t : layout->tags)
+    for (const TagPlacement& t : layout->tags)
       EXPECT_FALSE(t.id >= g.first_id && t.id < g.first_id + g.TagCount())
           << file << ": tag " << t.id << " is also on the board";
   }

@@ -70,7 +70,7 @@ void ExpectCloseToTheSyntheticCamera(const std::filesystem::path& out) {
   const DefaultData d = LoadDefaultData();
   auto camera = tracking::LoadCameraModel(out);
   ASSERT_TRUE(camera) << camera.error().message();
-  const tracking::CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.def.synthetic.camera;
   EXPECT_EQ(camera->width_px, t.width_px);
   EXPECT_NEAR(camera->fx_px, t.fx_px, 0.005 * t.fx_px);
   EXPECT_NEAR(camera->fy_px, t.fy_px, 0.005 * t.fy_px);

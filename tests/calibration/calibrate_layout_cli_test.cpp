@@ -36,7 +36,7 @@ class CalibrateLayoutCli : public testing::Test {
 
   // A tag track of the can (really laid out as `truth`) along the synthetic capture motion,
   // corners projected with 0.2 px noise; `keep` filters each frame's detections.
-  std::filesystem::path RecordCan(const tracking::TagLayout& truth,
+  std::filesystem::path RecordCan(const TagLayout& truth,
                                   const std::function<void(tracking::TagTrackFrame&)>& edit = {}) {
     const tracking::DefaultData d = tracking::LoadDefaultData();
     const auto path = dir_ / "capture.ktt";
@@ -58,7 +58,7 @@ class CalibrateLayoutCli : public testing::Test {
   }
 
   // `truth` as the synthetic scene's can (`--synthetic-truth`).
-  std::filesystem::path TruthFile(const tracking::TagLayout& truth) {
+  std::filesystem::path TruthFile(const TagLayout& truth) {
     LayoutCalibration file;
     file.layout = truth;
     file.tags.resize(truth.tags.size());
@@ -67,7 +67,7 @@ class CalibrateLayoutCli : public testing::Test {
     return path;
   }
   // `calibrate layout` of the can rendered as `truth`, 12 views, writing dir_/can_tags.toml.
-  Output CalibrateRendered(const tracking::TagLayout& truth, const std::string& more = "") {
+  Output CalibrateRendered(const TagLayout& truth, const std::string& more = "") {
     return RunKobito(fmt::format(
         "calibrate layout --object can --source synthetic --frames 12 --synthetic-truth {} "
         "--force --out {} {}",
@@ -86,7 +86,7 @@ TagLayout NominalFit(const TagLayout& nominal, const TagLayout& truth) {
 
 TEST_F(CalibrateLayoutCli, LayoutFromATagTrackIsWrittenAsTrackingReadsIt) {
   const tracking::DefaultData d = tracking::LoadDefaultData();
-  const tracking::TagLayout truth = Perturbed(d.tracking.can, 0);
+  const TagLayout truth = Perturbed(d.tracking.can, 0);
   const auto track = RecordCan(truth);
   const auto out = dir_ / "can_tags.toml";
   Output r =
@@ -188,7 +188,7 @@ TEST_F(CalibrateLayoutCli, SyntheticCaptureIsRenderedDetectedAndRecoversTheRende
 
 TEST_F(CalibrateLayoutCli, LayoutFromAFolderOfImages) {
   const tracking::DefaultData d = tracking::LoadDefaultData();
-  tracking::TrackingDef scene = d.tracking;
+  tracking::TrackingConfig scene = d.tracking;
   scene.can = Perturbed(d.tracking.can, 0);
   auto renderer = tracking::SceneRenderer::Create(scene, d.scene.look, tracking::TableTop(d.world));
   ASSERT_TRUE(renderer) << renderer.error().message();
@@ -294,7 +294,7 @@ TEST_F(CalibrateLayoutCli, AMisplacedFirstTagNoLongerCarriesTheCanFrame) {
 TEST_F(CalibrateLayoutCli, ATagSizeSevenPercentOffIsReportedWithTheSizeThatFits) {
   const tracking::DefaultData d = tracking::LoadDefaultData();
   TagLayout truth = d.tracking.can;  // printed at 93 %: 55.8 mm, the layout says 60 mm
-  for (tracking::TagPlacement& t : truth.tags) t.size_m = 0.0558;
+  for (TagPlacement& t : truth.tags) t.size_m = 0.0558;
   Output r = CalibrateRendered(truth);
   EXPECT_EQ(r.exit_code, 2) << r.text;
   EXPECT_TRUE(std::regex_search(

@@ -14,7 +14,7 @@
 
 #include "fixture.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 namespace {
@@ -29,7 +29,7 @@ struct Views {
 
 // `count` scripted views of the board, rendered and detected.
 Views RenderViews(const Data& d, BoardKind kind, int count, std::uint32_t seed) {
-  const tracking::CameraModel& truth = d.def.synthetic.camera;
+  const CameraModel& truth = d.def.synthetic.camera;
   auto renderer = BoardRenderer::Create(d.board, kind, truth, d.def.synthetic.look);
   EXPECT_TRUE(renderer) << renderer.error().message();
   auto detector = BoardDetector::Create(d.board, kind, d.def.edge_margin_px);
@@ -52,8 +52,8 @@ struct Accuracy {
 // true projections of every board point.
 Accuracy Check(const Data& d, BoardKind kind, const CameraCalibration& result,
                const Views& held_out) {
-  const tracking::CameraModel& t = d.def.synthetic.camera;
-  const tracking::CameraModel& c = result.camera;
+  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& c = result.camera;
   Accuracy a;
   for (auto [est, truth] :
        {std::pair{c.fx_px, t.fx_px}, {c.fy_px, t.fy_px}, {c.cx_px, t.cx_px}, {c.cy_px, t.cy_px}})
@@ -91,11 +91,11 @@ void ExpectAccurate(BoardKind kind, int views) {
   const Data d = Load();
   const Views train = RenderViews(d, kind, views, 7);
   const Views held_out = RenderViews(d, kind, 6, 99);
-  const tracking::CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.def.synthetic.camera;
   auto result = CalibrateCamera(train.views, kind, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   const Accuracy a = Check(d, kind, *result, held_out);
-  const tracking::CameraModel& c = result->camera;
+  const CameraModel& c = result->camera;
   std::printf(
       "%s: %zu of %d views used, rms %.3f px; fx %.2f (%.2f) fy %.2f (%.2f) cx %.2f (%.2f) "
       "cy %.2f (%.2f); k1 %.4f (%.4f); worst %.3f%%; held-out mean %.3f px, vs truth %.3f px\n",
@@ -138,7 +138,7 @@ TEST(CameraCalibration, AViewThatDoesNotFitIsRejectedAndTheRestSolvedAgain) {
   std::mt19937 rng(1);
   std::normal_distribution<double> smear(0.0, 3.0);
   for (glm::dvec2& p : views[5].image_px) p += glm::dvec2(smear(rng), smear(rng));
-  const tracking::CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.def.synthetic.camera;
   auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   EXPECT_EQ(result->rejected_views, std::vector<int>{5});
@@ -158,7 +158,7 @@ TEST(CameraCalibration, ATagFarOffTheRestIsDroppedFromItsViewAndTheViewKept) {
   const int tag = v.point_ids[0] / 4;
   for (size_t k = 0; k < v.size() && v.point_ids[k] / 4 == tag; ++k)
     v.image_px[k] += glm::dvec2(2.5, -1.5);
-  const tracking::CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.def.synthetic.camera;
   auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   ASSERT_EQ(result->rejected_tags.size(), 1u);
@@ -189,7 +189,7 @@ TEST(CameraCalibration, ABoardFileThatDoesNotMatchTheViewsIsRefusedWithWhatToChe
         w.board_m.push_back(small_points[size_t(v.point_ids[k])]);
       }
   }
-  const tracking::CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.def.synthetic.camera;
   auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
   ASSERT_FALSE(result) << "fx " << result->camera.fx_px << ", rms " << result->rms_px;
   EXPECT_EQ(result.error().where, kBoardFileWhere);
@@ -207,7 +207,7 @@ TEST(CameraCalibration, ABoardFileThatDoesNotMatchTheViewsIsRefusedWithWhatToChe
 // Scripted poses moved sideways by 20-45 % of the image, towards an edge or a corner in turn:
 // the board overhangs the image border and tags touch it.
 std::vector<Pose> OverhangingPoses(const Data& d, int count, std::uint32_t seed) {
-  const tracking::CameraModel& c = d.def.synthetic.camera;
+  const CameraModel& c = d.def.synthetic.camera;
   std::vector<Pose> poses = ScriptedBoardPoses(c, d.board, BoardKind::kAprilGrid, count, seed);
   constexpr glm::dvec2 kDirections[] = {{1, 0}, {-1, 0}, {0, 1},  {0, -1},
                                         {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
@@ -223,7 +223,7 @@ std::vector<Pose> OverhangingPoses(const Data& d, int count, std::uint32_t seed)
 // The calibration from `images` found with `edge_margin_px`, its fx and fy error in percent.
 glm::dvec2 FocalErrorPercent(const Data& d, std::span<const tracking::GrayImage> images,
                              double edge_margin_px, const SolveSettings& solve, int& edge_tags) {
-  const tracking::CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.def.synthetic.camera;
   auto detector = BoardDetector::Create(d.board, BoardKind::kAprilGrid, edge_margin_px);
   EXPECT_TRUE(detector) << detector.error().message();
   std::vector<BoardView> views;
@@ -282,7 +282,7 @@ TEST(CameraCalibration, TooFewViewsSaysHowManyMoreToCapture) {
 
 TEST(CameraCalibration, YamlIsReadBackByOpenCvAndByTheTracker) {
   const Data d = Load();
-  const tracking::CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.def.synthetic.camera;
   auto result = CalibrateCamera(Projected(d, 10, 5), BoardKind::kAprilGrid, t.width_px, t.height_px,
                                 d.def.solve);
   ASSERT_TRUE(result) << result.error().message();

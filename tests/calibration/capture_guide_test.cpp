@@ -22,7 +22,7 @@ namespace {
 
 struct Session {
   DefaultData d = LoadDefaultData();
-  const tracking::CameraModel& camera = d.def.synthetic.camera;
+  const CameraModel& camera = d.def.synthetic.camera;
   CaptureGuide guide{d.def.capture, d.board, BoardKind::kAprilGrid, camera.width_px,
                      camera.height_px};
   std::mt19937 rng{4};

@@ -29,9 +29,8 @@ inline DefaultData LoadDefaultData() {
 
 // The board points in view at T_camera_board (inside the image, in front of the camera), with
 // Gaussian noise of `noise_px`: what a detector would report, without rendering.
-inline BoardView ProjectedView(const tracking::CameraModel& camera, const BoardDef& board,
-                               BoardKind kind, const Pose& T_camera_board, double noise_px,
-                               std::mt19937& rng) {
+inline BoardView ProjectedView(const CameraModel& camera, const BoardDef& board, BoardKind kind,
+                               const Pose& T_camera_board, double noise_px, std::mt19937& rng) {
   std::normal_distribution<double> noise(0.0, noise_px);
   BoardView view;
   const auto points = BoardPoints(board, kind);

@@ -17,10 +17,9 @@ namespace kobito::calibration {
 namespace {
 
 using tracking::DefaultData;
-using tracking::TagLayout;
 
 // The detections of `layout` seen at each T_camera_object, corners with Gaussian noise.
-std::vector<CaptureFrame> Project(const tracking::CameraModel& camera, const TagLayout& layout,
+std::vector<CaptureFrame> Project(const CameraModel& camera, const TagLayout& layout,
                                   const std::vector<Pose>& T_camera_object, double noise_px,
                                   unsigned seed = 7) {
   std::mt19937 rng(seed);
@@ -152,7 +151,7 @@ TEST(LayoutCalibration, TableFrameIsTheTagsFittedPlaneAndTheirFitOntoTheNominalL
     arm_sq += glm::dot(arm[i], arm[i]);
   }
   for (size_t i = 0; i < n; ++i) {
-    tracking::TagPlacement& t = truth.tags[i];
+    TagPlacement& t = truth.tags[i];
     t.T_object_tag.p += slide[i] - turn / arm_sq * glm::dvec3(-arm[i].z, 0, arm[i].x);
     t.T_object_tag.q =
         glm::angleAxis(glm::radians(2.5 * std::sin(double(i))), glm::dvec3(0, 1, 0)) *
@@ -173,8 +172,7 @@ TEST(LayoutCalibration, TableFrameIsTheTagsFittedPlaneAndTheirFitOntoTheNominalL
   EXPECT_LT(w.mm, 1.0);
   EXPECT_LT(w.deg, 0.5);
   glm::dvec3 measured_centre(0);
-  for (const tracking::TagPlacement& t : r->layout.tags)
-    measured_centre += t.T_object_tag.p / double(n);
+  for (const TagPlacement& t : r->layout.tags) measured_centre += t.T_object_tag.p / double(n);
   EXPECT_LT(glm::length(measured_centre - centre),
             1e-9);  // on the table top, where the nominal's is
   for (const TagReport& t : r->tags) EXPECT_LT(t.off_plane_mm, 0.5) << t.id;
@@ -235,7 +233,8 @@ TEST(LayoutCalibration, TooFewFramesAndNeverSeenTagsAreBadInput) {
   const DefaultData d = tracking::LoadDefaultData();
   const auto all = Project(d.tracking.camera, d.tracking.can,
                            CameraObjectPoses(CaptureObject::kCan, d, 24), 0.2);
-  const LayoutProblem problem{d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag};
+  const LayoutProblem problem{d.tracking.camera, d.tracking.can, 0, ObjectFrame::kReferenceTag,
+                              d.tracking.pose};
   const auto few = std::span(all).first(4);
   const auto shown =
       std::ranges::count_if(few, [](const CaptureFrame& f) { return f.detections.size() >= 2; });
@@ -268,7 +267,7 @@ TEST(LayoutCalibration, RigidFitRecoversAKnownTransform) {
   // and (a turn about y only, as the table's in-plane fit) about an axis.
   const DefaultData d = tracking::LoadDefaultData();
   std::vector<glm::dvec3> to;
-  for (const tracking::TagPlacement& t : d.tracking.can.tags)
+  for (const TagPlacement& t : d.tracking.can.tags)
     for (const glm::dvec3& c : tracking::TagCornersInTag(t.size_m))
       to.push_back(t.T_object_tag * c);
   for (const Pose& T :

@@ -12,8 +12,6 @@
 
 namespace kobito::calibration {
 
-using tracking::TagLayout;
-
 inline LayoutSolverSettings Settings() {
   auto def = LoadLayoutCalibrationDef(DefaultDataDir() / "calibration" / "layout.toml");
   EXPECT_TRUE(def) << def.error().message();
@@ -24,7 +22,7 @@ inline LayoutSolverSettings Settings() {
 // turned about its normal by up to 2 deg and tilted by up to 0.6 deg, differently for each tag.
 inline TagLayout Perturbed(TagLayout layout, int keep) {
   for (size_t i = 0; i < layout.tags.size(); ++i) {
-    tracking::TagPlacement& t = layout.tags[i];
+    TagPlacement& t = layout.tags[i];
     if (t.id == keep) continue;
     const double s = double(i) + 1;
     const glm::dvec3 shift_tag(3e-3 * std::sin(1.7 * s), 3e-3 * std::cos(2.3 * s),
@@ -45,8 +43,8 @@ struct Worst {
 
 inline Worst Compare(const TagLayout& measured, const TagLayout& truth) {
   Worst w;
-  for (const tracking::TagPlacement& t : measured.tags) {
-    const tracking::TagPlacement* u = truth.Find(t.id);
+  for (const TagPlacement& t : measured.tags) {
+    const TagPlacement* u = truth.Find(t.id);
     EXPECT_NE(u, nullptr) << t.id;
     w.mm = std::max(w.mm, 1000 * glm::length(t.T_object_tag.p - u->T_object_tag.p));
     w.deg =

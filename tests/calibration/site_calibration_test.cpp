@@ -69,7 +69,7 @@ TEST(SiteCalibration, DefaultFileLoadsAndGivesTheTrackerItsCameraAndLayouts) {
   EXPECT_EQ(site->display.mapping, ScreenMapping::kFit);
   EXPECT_FALSE(site->display.latency_ms);
   EXPECT_FALSE(site->actuator);
-  tracking::TrackingDef def = d.tracking;
+  tracking::TrackingConfig def = d.tracking;
   def.camera.fx_px = 1;
   def.table.tags.pop_back();
   ASSERT_TRUE(ApplyTo(*site, def));
@@ -262,7 +262,7 @@ TEST(SiteCalibration, LayoutsSharingATagAreRefusedWhenApplied) {
   SiteFile f({{"table = \"tracking/table_tags.toml\"", "table = \"tracking/can_tags.toml\""}});
   auto site = LoadSiteCalibration(f.path(), {});
   ASSERT_TRUE(site) << site.error().message();
-  tracking::TrackingDef def = tracking::LoadDefaultData().tracking;
+  tracking::TrackingConfig def = tracking::LoadDefaultData().tracking;
   const double fx = def.camera.fx_px;
   auto applied = ApplyTo(*site, def);
   ASSERT_FALSE(applied);

@@ -19,7 +19,7 @@ namespace {
 
 constexpr double kDpi = 150;
 
-tracking::TagLayout Layout(const char* file) {
+TagLayout Layout(const char* file) {
   auto layout = tracking::LoadTagLayout(DefaultDataDir() / "tracking" / file);
   EXPECT_TRUE(layout) << layout.error().message();
   return *layout;
@@ -41,7 +41,9 @@ std::vector<tracking::TagDetection> DetectInPng(const std::vector<std::uint8_t>&
   image.width = decoded.cols;
   image.height = decoded.rows;
   image.pixels.assign(decoded.data, decoded.data + decoded.total());
-  tracking::DetectorSettings settings;
+  // The installation's detector (tag36h11), on the full image.
+  DetectorSettings settings =
+      LoadTrackingDef(DefaultTrackingFile(), tracking::KnownTagFamilies()).value().detector;
   settings.quad_decimate = 1.0;
   return tracking::TagDetector::Create(settings)->Detect(image);
 }

@@ -30,7 +30,7 @@ bool WaitFor(const std::function<bool()>& done, std::chrono::seconds limit) {
 TEST(PropDriveHardware, HelloTelemetryMoveFiveMillimetresAndStop) {
   const char* env = std::getenv("KOBITO_PROP_DRIVE_CONFIG");
   const std::filesystem::path file = env ? env : DefaultDataDir() / "prop_drive.toml";
-  auto config = LoadPropDriveConfig(file);
+  auto config = LoadPropDriveDef(file);
   ASSERT_TRUE(config) << config.error().message();
   auto world = LoadWorldDef(DefaultDataDir() / "world.toml");
   ASSERT_TRUE(world) << world.error().message();

@@ -52,14 +52,14 @@ class LogCapture {
 };
 
 struct DriveSetup {
-  PropDriveConfig config;
+  PropDriveDef config;
   Workspace workspace;
   double can_mass_kg = 0.05;
 };
 
 DriveSetup DefaultSetup() {
   DriveSetup s;
-  auto config = LoadPropDriveConfig(DefaultDataDir() / "prop_drive.toml");
+  auto config = LoadPropDriveDef(DefaultDataDir() / "prop_drive.toml");
   auto world = LoadWorldDef(DefaultDataDir() / "world.toml");
   EXPECT_TRUE(config && world);
   s.config = *config;

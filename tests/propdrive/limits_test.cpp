@@ -16,7 +16,7 @@ namespace {
 
 struct Defaults {
   WorldDef world;
-  PropDriveConfig config;
+  PropDriveDef config;
   Workspace workspace;
   SafetyLimits limits;
 };
@@ -25,7 +25,7 @@ const Defaults& Default() {
   static const Defaults d = [] {
     Defaults out;
     auto world = LoadWorldDef(DefaultDataDir() / "world.toml");
-    auto config = LoadPropDriveConfig(DefaultDataDir() / "prop_drive.toml");
+    auto config = LoadPropDriveDef(DefaultDataDir() / "prop_drive.toml");
     EXPECT_TRUE(world && config);
     out.world = *world;
     out.config = *config;

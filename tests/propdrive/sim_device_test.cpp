@@ -15,7 +15,7 @@ namespace p = prop;
 constexpr StampNs kMs = 1'000'000;
 
 SimDeviceDef DefaultSim() {
-  auto config = LoadPropDriveConfig(DefaultDataDir() / "prop_drive.toml");
+  auto config = LoadPropDriveDef(DefaultDataDir() / "prop_drive.toml");
   EXPECT_TRUE(config) << config.error().message();
   return config ? config->sim : SimDeviceDef{};
 }

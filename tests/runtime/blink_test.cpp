@@ -61,8 +61,8 @@ class LooksAway final : public tracking::FrameSource {
 };
 
 // A small camera (and screen of its size) keeps the read-backs quick.
-tracking::CameraModel SmallCamera() {
-  tracking::CameraModel c = D().tracking.camera;
+CameraModel SmallCamera() {
+  CameraModel c = D().tracking.camera;
   const double s = 320.0 / c.width_px;
   c.width_px = 320, c.height_px = 180;
   c.fx_px *= s, c.fy_px *= s, c.cx_px *= s, c.cy_px *= s;

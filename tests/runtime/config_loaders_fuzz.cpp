@@ -19,14 +19,14 @@
 #include "kobito/calibration/display_calibration.hpp"
 #include "kobito/calibration/layout_calibration.hpp"
 #include "kobito/calibration/site_calibration.hpp"
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/installation_def.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 #include "kobito/window/settings.hpp"
 
 namespace {
@@ -82,14 +82,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Check(LoadScenarioSet(top));
   Check(LoadInstallationDef(top));
   Check(calibration::LoadSiteCalibration(top, expect));
-  Check(runtime::LoadPropDriveConfig(top));
+  Check(LoadPropDriveDef(top));
   Check(runtime::LoadWindowSettings(top));
 
   const fs::path tracking = scratch.In("tracking");
-  Check(tracking::LoadTrackingDef(tracking, world.can_size_m));
+  Check(tracking::LoadTrackingConfig(tracking, world.can_size_m));
   Check(tracking::LoadCameraModel(tracking));
   Check(tracking::LoadTagLayout(tracking));
-  Check(tracking::LoadSyntheticSceneDef(tracking));
+  Check(LoadSyntheticSceneDef(tracking));
 
   const fs::path calib = scratch.In("calibration");
   Check(calibration::LoadBoardDef(calib));

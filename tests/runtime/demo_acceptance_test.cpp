@@ -16,12 +16,12 @@
 
 #include "../opencv_projection.hpp"
 #include "../run_kobito.hpp"
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/config/kobito_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 #include "kobito/window/window.hpp"
 
 namespace kobito::runtime {
@@ -33,7 +33,7 @@ glm::dvec3 Vec(const nlohmann::json& a) { return {a[0], a[1], a[2]}; }
 glm::dquat Quat(const nlohmann::json& a) { return {a[0], a[1], a[2], a[3]}; }
 
 struct Scene {
-  tr::CameraModel camera;
+  CameraModel camera;
   Pose T_camera_table;  // the synthetic camera's (static in the demo)
   Pose T_table_can;
   double can_edge_m;
@@ -132,9 +132,9 @@ TEST(DemoCli, TenSecondsShowKobitosRegisteredOverTheCameraFrameWithShadows) {
   const auto data = DefaultDataDir();
   auto world = LoadWorldDef(data / "world.toml");
   ASSERT_TRUE(world) << world.error().message();
-  auto tracking = tr::LoadTrackingDef(data / "tracking/tracking.toml", world->can_size_m);
+  auto tracking = tr::LoadTrackingConfig(data / "tracking/tracking.toml", world->can_size_m);
   ASSERT_TRUE(tracking) << tracking.error().message();
-  auto synthetic = tr::LoadSyntheticSceneDef(data / "tracking/synthetic.toml");
+  auto synthetic = LoadSyntheticSceneDef(data / "tracking/synthetic.toml");
   ASSERT_TRUE(synthetic) << synthetic.error().message();
   ASSERT_EQ(synthetic->motion.sway_m, 0.0) << "the test takes the demo camera to be static";
   auto character = LoadCharacterDef(data / "kobito.toml");

@@ -5,12 +5,9 @@
 #include "kobito/runtime/demo_world.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
-#include <regex>
 
 #include "kobito/config/data_dir.hpp"
 #include "kobito/runtime/pipeline.hpp"
@@ -28,8 +25,8 @@ struct Data {
   SimData sim;
   DemoGeometry geometry;
   VisitorDef visitor;
-  tr::TrackingDef tracking;
-  tr::SyntheticSceneDef scene;
+  tr::TrackingConfig tracking;
+  SyntheticSceneDef scene;
 };
 
 const Data& D() {
@@ -45,10 +42,10 @@ const Data& D() {
     auto visitor = LoadVisitorDef(dir / "visitor.toml", d.geometry);
     EXPECT_TRUE(visitor) << visitor.error().message();
     d.visitor = *visitor;
-    auto tracking = tr::LoadTrackingDef(dir / "tracking/tracking.toml", d.sim.world.can_size_m);
+    auto tracking = tr::LoadTrackingConfig(dir / "tracking/tracking.toml", d.sim.world.can_size_m);
     EXPECT_TRUE(tracking) << tracking.error().message();
     d.tracking = *tracking;
-    auto scene = tr::LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
+    auto scene = LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
     EXPECT_TRUE(scene) << scene.error().message();
     d.scene = *scene;
     return d;
@@ -348,23 +345,6 @@ TEST(DemoWorld, CanMovedOnTheTableIsPickedUpFromWhereItWasMoved) {
   const Pose carried = demo.T_table_can();
   demo.MovedOnTable({{0.2, RestHeight(), 0.1}, {1, 0, 0, 0}});
   EXPECT_EQ(demo.T_table_can().p, carried.p);
-}
-
-TEST(DemoWorld, BadScriptIsAnErrorNamingFileLineAndField) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("kobito_visitor_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  std::ifstream in(DefaultDataDir() / "visitor.toml");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto file = dir / "visitor.toml";
-  std::ofstream(file) << std::regex_replace(text, std::regex("height_m = 0.16"), "height_m = 0.11");
-  auto def = LoadVisitorDef(file, D().geometry);
-  ASSERT_FALSE(def);
-  EXPECT_TRUE(std::regex_search(def.error().message(),
-                                std::regex(R"(visitor\.toml:\d+: carry\.height_m: a carried can )"
-                                           R"(must clear the Kobitos' heads)")))
-      << def.error().message();
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ class GappyCamera final : public tr::FrameSource {
 TEST(FrameLoop, ALostCameraIsReportedOnceAndTheLoopGoesOnWhenItIsBack) {
   auto inst = LoadInstallation({});
   ASSERT_TRUE(inst) << inst.error().message();
-  auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
+  auto scene = LoadSyntheticSceneDef(inst->def.data.synthetic);
   ASSERT_TRUE(scene);
   auto synthetic = tr::OpenSyntheticSource(inst->tracking, *scene, inst->table_top_m(), 0);
   ASSERT_TRUE(synthetic);

@@ -156,7 +156,7 @@ TEST(InstallationSite, TheSiteFileGivesTheTrackingItsCameraModelAndLayouts) {
   EXPECT_EQ(inst->tracking.camera.fy_px, 910.0);
   EXPECT_EQ(inst->tracking.camera.cx_px, 641.3);
   EXPECT_EQ(inst->tracking.camera.width_px, 1280);
-  const tracking::TagPlacement* tag = inst->tracking.table.Find(10);
+  const TagPlacement* tag = inst->tracking.table.Find(10);
   ASSERT_NE(tag, nullptr);
   EXPECT_EQ(tag->T_object_tag.p, glm::dvec3(-0.4875, 0.0, -0.3185));
   EXPECT_EQ(inst->tracking.can.tags.size(), inst->site->can.tags.size());

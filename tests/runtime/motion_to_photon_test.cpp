@@ -25,7 +25,7 @@ struct Ran {
 Ran RunThreeFrames(std::optional<double> display_latency_ms) {
   auto inst = LoadInstallation({});
   EXPECT_TRUE(inst) << inst.error().message();
-  auto scene = tr::LoadSyntheticSceneDef(inst->def.data.synthetic);
+  auto scene = LoadSyntheticSceneDef(inst->def.data.synthetic);
   EXPECT_TRUE(scene);
   auto camera = tr::OpenSyntheticSource(inst->tracking, *scene, inst->table_top_m(), 0);
   EXPECT_TRUE(camera);

@@ -59,7 +59,7 @@ class ClosedDemo {
     auto inst = LoadInstallation({});
     EXPECT_TRUE(inst) << inst.error().message();
     inst_ = std::move(*inst);
-    auto scene = tr::LoadSyntheticSceneDef(inst_.def.data.synthetic);
+    auto scene = LoadSyntheticSceneDef(inst_.def.data.synthetic);
     EXPECT_TRUE(scene);
     fps_ = scene->motion.fps;
     auto source = tr::OpenSyntheticSource(inst_.tracking, *scene, inst_.table_top_m(), 0);
@@ -159,7 +159,7 @@ TEST(PropLoop, KobitosPushTheDemosRealCanAndItFollowsTheVirtualCanWithoutYieldin
   ClosedDemo demo("demo", 1e9);
   const WorldDef& world = demo.inst().sim.world;
   const double lag_s = world.coupling.follow_lag_s;
-  auto config = LoadPropDriveConfig(demo.inst().def.data.prop_drive);
+  auto config = LoadPropDriveDef(demo.inst().def.data.prop_drive);
   ASSERT_TRUE(config) << config.error().message();
   const glm::dvec2 reach_m =
       glm::dvec2(world.table_size_m.x, world.table_size_m.z) / 2.0 - config->drive.margin_m;
@@ -341,7 +341,7 @@ TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
   RunStart run;
   ASSERT_TRUE(run.ready);
   auto& [inst, file, log] = run.parts;
-  auto config = LoadPropDriveConfig(inst->def.data.prop_drive);
+  auto config = LoadPropDriveDef(inst->def.data.prop_drive);
   ASSERT_TRUE(config);
   SimPropBus bus(config->sim, inst->sim.world.can_mass_kg, {});
   bus.Plug(false);

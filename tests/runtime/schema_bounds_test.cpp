@@ -23,16 +23,16 @@
 #include "kobito/calibration/camera_calibration_def.hpp"
 #include "kobito/calibration/layout_calibration.hpp"
 #include "kobito/calibration/site_calibration.hpp"
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/installation_def.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
 #include "kobito/runtime/demo_world.hpp"
 #include "kobito/runtime/force_experiment.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 #include "kobito/window/settings.hpp"
 #include "toml.hpp"  // config/src: toml++ as the reader uses it
 
@@ -78,26 +78,27 @@ const std::map<std::string, Loader>& Loaders() {
     const WorldDef world = LoadWorldDef(DefaultDataDir() / "world.toml").value();
     const double kobito_height_m = LoadCharacterDef(DefaultDataDir() / "kobito.toml")->height_m;
     const Loader tracking = [world](const fs::path& d) {
-      return ErrorOf(tracking::LoadTrackingDef(d / "tracking" / "tracking.toml", world.can_size_m));
+      return ErrorOf(
+          tracking::LoadTrackingConfig(d / "tracking" / "tracking.toml", world.can_size_m));
     };
     for (const char* f : {"tracking", "camera", "can_tags", "table_tags"})
       m[fmt::format("tracking/{}.toml", f)] = tracking;
     m["tracking/synthetic.toml"] = [](const fs::path& d) {
-      return ErrorOf(tracking::LoadSyntheticSceneDef(d / "tracking" / "synthetic.toml"));
+      return ErrorOf(LoadSyntheticSceneDef(d / "tracking" / "synthetic.toml"));
     };
     m["visitor.toml"] = [world, kobito_height_m](const fs::path& d) {
-      const runtime::DemoGeometry geometry{
+      const DemoGeometry geometry{
           {world.table_size_m.x, world.table_size_m.z}, world.can_size_m, kobito_height_m};
-      return ErrorOf(runtime::LoadVisitorDef(d / "visitor.toml", geometry));
+      return ErrorOf(LoadVisitorDef(d / "visitor.toml", geometry));
     };
     m["window.toml"] = [](const fs::path& d) {
       return ErrorOf(runtime::LoadWindowSettings(d / "window.toml"));
     };
     m["prop_drive.toml"] = [](const fs::path& d) {
-      return ErrorOf(runtime::LoadPropDriveConfig(d / "prop_drive.toml"));
+      return ErrorOf(LoadPropDriveDef(d / "prop_drive.toml"));
     };
     m["experiment.toml"] = [](const fs::path& d) {
-      return ErrorOf(runtime::LoadExperimentDef(d / "experiment.toml"));
+      return ErrorOf(LoadExperimentDef(d / "experiment.toml"));
     };
     m["site_calibration.toml"] = [](const fs::path& d) {
       return ErrorOf(calibration::LoadSiteCalibration(d / "site_calibration.toml", {}));

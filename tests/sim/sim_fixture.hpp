@@ -6,9 +6,9 @@
 #include <numbers>
 #include <vector>
 
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/data_dir.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/tilt.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/sim/prop_coupling.hpp"

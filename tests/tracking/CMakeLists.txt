@@ -1,6 +1,6 @@
 kobito_test(tracking_tests LABEL unit
   SOURCES detector_test.cpp accuracy_test.cpp tracker_test.cpp tag_track_test.cpp
-          frame_source_test.cpp v4l2_source_test.cpp prop_filter_test.cpp tracking_def_test.cpp
+          frame_source_test.cpp v4l2_source_test.cpp prop_filter_test.cpp tracking_config_test.cpp
           layout_file_test.cpp
           pose_log_test.cpp tag_track_disk_full_test.cpp
   LIBS kobito::tracking kobito_opencv)

@@ -10,7 +10,7 @@
 #include <glm/mat3x3.hpp>
 #include <string>
 
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 

@@ -7,7 +7,7 @@
 #include <cstdlib>
 
 #include "fuzz/scratch_file.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace kobito::tracking;

@@ -19,8 +19,6 @@
 
 namespace kobito::test_support {
 
-using tracking::CameraModel;
-
 using tracking::V4l2Device;
 
 constexpr int kW = 64, kH = 48;

@@ -6,13 +6,13 @@
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 
 struct DefaultData {
   WorldDef world;
-  TrackingDef tracking;
+  TrackingConfig tracking;
   SyntheticSceneDef scene;
 };
 
@@ -20,7 +20,7 @@ inline DefaultData LoadDefaultData() {
   const auto dir = DefaultDataDir();
   auto world = LoadWorldDef(dir / "world.toml");
   EXPECT_TRUE(world) << world.error().message();
-  auto tracking = LoadTrackingDef(dir / "tracking/tracking.toml", world->can_size_m);
+  auto tracking = LoadTrackingConfig(dir / "tracking/tracking.toml", world->can_size_m);
   EXPECT_TRUE(tracking) << tracking.error().message();
   auto scene = LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
   EXPECT_TRUE(scene) << scene.error().message();

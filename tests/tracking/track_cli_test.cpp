@@ -184,9 +184,9 @@ TEST(TrackCli, ALayoutTagSeenMoreThanOnceInAFrameIsWarnedAboutOnceWithItsCount) 
   auto track = tr::ReadTagTrack(kDemoTrack);
   ASSERT_TRUE(track) << track.error().message();
   auto recorded = [&](const std::string& name) {
-    return *std::ranges::find(track->header.layouts, name, &tr::TagLayout::name);
+    return *std::ranges::find(track->header.layouts, name, &TagLayout::name);
   };
-  const tr::TagLayout table = recorded("table"), can = recorded("can");
+  const TagLayout table = recorded("table"), can = recorded("can");
   const int table_id = table.tags[0].id;
   const auto dir = TempDir();
   const auto file = dir / "twice.ktt";

@@ -22,7 +22,7 @@ namespace {
 constexpr int kFrames = 150;  // 5 s of the scripted scene
 
 struct Scene {
-  kt::TrackingDef def;
+  kt::TrackingConfig def;
   std::vector<kt::Frame> frames;
   std::vector<kt::SceneTruth> truth;
 };
@@ -32,8 +32,8 @@ const Scene& Frames() {
     const auto dir = kobito::DefaultDataDir();
     const auto world = *kobito::LoadWorldDef(dir / "world.toml");
     Scene scene_frames{
-        *kt::LoadTrackingDef(dir / "tracking/tracking.toml", world.can_size_m), {}, {}};
-    const auto scene = *kt::LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
+        *kt::LoadTrackingConfig(dir / "tracking/tracking.toml", world.can_size_m), {}, {}};
+    const auto scene = *LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
     auto renderer = *kt::SceneRenderer::Create(scene_frames.def, scene.look,
                                                {world.table_size_m.x, world.table_size_m.z});
     for (int i = 0; i < kFrames; ++i) {
@@ -51,7 +51,7 @@ std::map<std::string, std::vector<double>> g_err_mm;
 
 void Run(benchmark::State& state, bool roi) {
   const Scene& s = Frames();
-  kt::TrackingDef def = s.def;
+  kt::TrackingConfig def = s.def;
   def.roi.enabled = roi;
   auto detector = *kt::TagDetector::Create(def.detector);
   std::vector<kt::TagDetection> found;

@@ -1,5 +1,5 @@
 kobito_test(window_unit_tests LABEL unit
-  SOURCES settings_test.cpp lens_warp_test.cpp pointer_test.cpp overlay_hull_edges_test.cpp
+  SOURCES lens_warp_test.cpp pointer_test.cpp overlay_hull_edges_test.cpp
   LIBS kobito::window kobito_opencv)
 target_include_directories(window_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/window/src)
 

@@ -21,7 +21,7 @@ constexpr int kCols = 4, kRows = 3;
 std::uint8_t FrameGrey(int x) { return (x / 32) % 2 ? 200 : 40; }
 
 struct GuideScene {
-  tracking::CameraModel camera = D().tracking.camera;
+  CameraModel camera = D().tracking.camera;
   tracking::GrayImage frame;
   std::vector<GuideRegion> regions;
   std::vector<glm::dvec2> points{{700.5, 100.25}};

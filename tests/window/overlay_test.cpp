@@ -100,7 +100,7 @@ class OverlayTest : public testing::Test {
     shot_ = FirstShot();
     kobitos_.AddFour(shot_.truth);
     // "Detections": the table's tags projected by OpenCV, those wholly inside the image.
-    for (const kt::TagPlacement& tag : D().tracking.table.tags) {
+    for (const TagPlacement& tag : D().tracking.table.tags) {
       std::vector<glm::dvec3> corners;
       for (const glm::dvec3& c : kt::TagCornersInTag(tag.size_m))
         corners.push_back(tag.T_object_tag * c);

@@ -73,7 +73,7 @@ TEST(Letterbox, FramebufferPositionsMapToImagePixels) {
 }
 
 struct Scene {
-  kt::CameraModel camera;
+  CameraModel camera;
   Pose T_camera_table;
 };
 
@@ -81,7 +81,7 @@ Scene DefaultScene() {
   const auto dir = DefaultDataDir() / "tracking";
   auto camera = kt::LoadCameraModel(dir / "camera.toml");
   EXPECT_TRUE(camera) << camera.error().message();
-  auto scene = kt::LoadSyntheticSceneDef(dir / "synthetic.toml");
+  auto scene = LoadSyntheticSceneDef(dir / "synthetic.toml");
   EXPECT_TRUE(scene) << scene.error().message();
   const kt::SceneTruth truth = kt::ScriptedTruth(scene->motion, 0.08, 0);
   return {*camera, kt::Inverse(truth.T_table_camera)};

@@ -32,10 +32,10 @@ const Data& D() {
     auto world = LoadWorldDef(dir / "world.toml");
     EXPECT_TRUE(world) << world.error().message();
     d.world = *world;
-    auto tracking = kt::LoadTrackingDef(dir / "tracking/tracking.toml", d.world.can_size_m);
+    auto tracking = kt::LoadTrackingConfig(dir / "tracking/tracking.toml", d.world.can_size_m);
     EXPECT_TRUE(tracking) << tracking.error().message();
     d.tracking = *tracking;
-    auto scene = kt::LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
+    auto scene = LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
     EXPECT_TRUE(scene) << scene.error().message();
     d.scene = *scene;
     auto settings = LoadWindowSettings(dir / "window.toml");

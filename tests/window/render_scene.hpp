@@ -22,8 +22,8 @@ void PinGlDriver();
 
 struct Data {
   WorldDef world;
-  tracking::TrackingDef tracking;
-  tracking::SyntheticSceneDef scene;
+  tracking::TrackingConfig tracking;
+  SyntheticSceneDef scene;
   WindowSettings settings;
   animation::Model model;
   glm::dvec2 table_m;

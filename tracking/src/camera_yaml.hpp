@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 

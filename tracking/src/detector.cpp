@@ -14,21 +14,36 @@ extern "C" {
 
 namespace kobito::tracking {
 
+namespace {
+
+struct FamilyEntry {
+  std::string_view name;
+  apriltag_family_t* (*create)();
+  void (*destroy)(apriltag_family_t*);
+};
+constexpr FamilyEntry kFamilies[] = {
+    {"tag36h11", tag36h11_create, tag36h11_destroy},
+    {"tag25h9", tag25h9_create, tag25h9_destroy},
+    {"tag16h5", tag16h5_create, tag16h5_destroy},
+    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
+};
+
+}  // namespace
+
 FamilyPtr CreateFamily(std::string_view name) {
-  struct Entry {
-    std::string_view name;
-    apriltag_family_t* (*create)();
-    void (*destroy)(apriltag_family_t*);
-  };
-  static constexpr Entry kFamilies[] = {
-      {"tag36h11", tag36h11_create, tag36h11_destroy},
-      {"tag25h9", tag25h9_create, tag25h9_destroy},
-      {"tag16h5", tag16h5_create, tag16h5_destroy},
-      {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
-  };
-  for (const Entry& e : kFamilies)
+  for (const FamilyEntry& e : kFamilies)
     if (e.name == name) return FamilyPtr(e.create(), FamilyDeleter{e.destroy});
   return nullptr;
+}
+
+const TagFamilies& KnownTagFamilies() {
+  static const TagFamilies families = [] {
+    TagFamilies out;
+    for (const FamilyEntry& e : kFamilies)
+      out.emplace(std::string(e.name), int(CreateFamily(e.name)->ncodes));
+    return out;
+  }();
+  return families;
 }
 
 struct TagDetector::Impl {

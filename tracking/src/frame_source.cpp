@@ -127,7 +127,7 @@ Result<SourceStatus> SyntheticSource::Next(Frame& out) {
   return SourceStatus::kFrame;
 }
 
-Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingDef& def,
+Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingConfig& def,
                                                              const SyntheticSceneDef& scene,
                                                              glm::dvec2 table_size_m,
                                                              StampNs start_ns) {

@@ -8,63 +8,11 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "kobito/config/reader.hpp"
 #include "kobito/tracking/cv_util.hpp"
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/tag_pattern.hpp"
 
 namespace kobito::tracking {
-
-namespace {
-
-// The bounds of synthetic.toml's quantities (a camera over a table), in one place.
-Range Position() { return Between(-10.0, 10.0); }                      // m, table frame
-Range Length() { return Between(0.0, 10.0); }                          // m
-Range Period() { return {.min = 0.0, .max = 1e5, .min_open = true}; }  // s
-
-}  // namespace
-
-Result<SyntheticSceneDef> LoadSyntheticSceneDef(const std::filesystem::path& file) {
-  auto doc = LoadToml(file);
-  if (!doc) return std::unexpected(doc.error());
-  TableReader root = doc->root();
-  SyntheticSceneDef d;
-  d.seed = static_cast<std::uint32_t>(root.Integer("seed", Between(0, 2147483647)));
-  d.motion.fps = root.Number("fps", Between(1, 1000));
-  TableReader look = root.Table("look");
-  const Range grey = Between(0, 255);
-  d.look.table_grey = look.Number("table_grey", grey);
-  d.look.background_grey = look.Number("background_grey", grey);
-  d.look.can_grey = look.Number("can_grey", grey);
-  d.look.tag_black = look.Number("tag_black", grey);
-  d.look.tag_white = look.Number("tag_white", grey);
-  d.look.ambient = look.Number("ambient", Between(0, 1));
-  glm::dvec3 light = look.Vec3("light_dir", Between(-1e3, 1e3));
-  if (look.ok() && glm::length(light) < 1e-9) look.Error("light_dir", "must not be zero");
-  if (look.ok()) d.look.light_dir = glm::normalize(light);
-  d.look.exposure_jitter = look.Number("exposure_jitter", Between(0, 0.9));
-  d.look.blur_sigma_px = look.Vec2("blur_sigma_px", Between(0.0, 64.0));
-  if (look.ok() && !(d.look.blur_sigma_px.x <= d.look.blur_sigma_px.y))
-    look.Error("blur_sigma_px", "expected [min, max] with min <= max");
-  d.look.noise_sigma = look.Number("noise_sigma", Between(0, 64));
-  TableReader cam = root.Table("camera");
-  d.motion.eye_m = cam.Vec3("eye_m", Position());
-  d.motion.target_m = cam.Vec3("target_m", Position());
-  d.motion.sway_m = cam.Number("sway_m", Between(0.0, 1.0));
-  TableReader can = root.Table("can");
-  d.motion.can_centre_m = can.Vec3("centre_m", Position());
-  d.motion.can_amplitude_m = can.Vec2("amplitude_m", Length());
-  d.motion.can_period_s = can.Vec2("period_s", Period());
-  d.motion.yaw_period_s = can.Number("yaw_period_s", Period());
-  d.motion.lift_every_s = can.Number("lift_every_s", Period());
-  d.motion.lift_duration_s = can.Number("lift_duration_s", Between(0.0, Period().max));
-  d.motion.lift_height_m = can.Number("lift_height_m", Length());
-  d.motion.lift_tilt_deg = can.Number("lift_tilt_deg", Between(0, 90));
-  if (can.ok() && d.motion.lift_duration_s > d.motion.lift_every_s)
-    can.Error("lift_duration_s", "must not exceed lift_every_s");
-  if (auto err = doc->Finish()) return std::unexpected(*err);
-  return d;
-}
 
 Pose LookAt(const glm::dvec3& eye, const glm::dvec3& target) {
   const glm::dvec3 z = glm::normalize(target - eye);
@@ -193,7 +141,7 @@ SceneRenderer::~SceneRenderer() = default;
 SceneRenderer::SceneRenderer(SceneRenderer&&) noexcept = default;
 SceneRenderer& SceneRenderer::operator=(SceneRenderer&&) noexcept = default;
 
-Result<SceneRenderer> SceneRenderer::Create(const TrackingDef& tracking, const SceneLook& look,
+Result<SceneRenderer> SceneRenderer::Create(const TrackingConfig& tracking, const SceneLook& look,
                                             glm::dvec2 table_size_m) {
   auto impl = std::make_unique<Impl>();
   impl->camera = tracking.camera;

@@ -172,7 +172,7 @@ std::string DecodeHeader(In& in, TagTrackHeader& h, int& family_codes) {
   c.fy_px = in.Finite("fy");
   c.cx_px = in.Finite("cx");
   c.cy_px = in.Finite("cy");
-  // The bounds of the camera files (tracking_def.hpp): a header is config too.
+  // The bounds of the camera files (kobito/config/tracking_def.hpp): a header is config too.
   if (in.error.empty() &&
       !(c.fx_px > 0 && c.fx_px <= kMaxFocalPx && c.fy_px > 0 && c.fy_px <= kMaxFocalPx &&
         c.cx_px >= 0 && c.cx_px <= c.width_px && c.cy_px >= 0 && c.cy_px <= c.height_px))
@@ -278,10 +278,10 @@ std::optional<std::string> NotACutFrame(std::span<const std::uint8_t> payload, s
       len, count, fits);
 }
 
-// The header's camera and "table" and "can" layouts as a TrackingDef of its family, held to the
+// The header's camera and "table" and "can" layouts as a TrackingConfig of its family, held to the
 // checks of the config's layouts (CheckLayouts). Errors are reported at `where`.
-Result<TrackingDef> RecordedModels(const TagTrackHeader& header, const std::string& where) {
-  TrackingDef d;
+Result<TrackingConfig> RecordedModels(const TagTrackHeader& header, const std::string& where) {
+  TrackingConfig d;
   d.detector.family = header.family;
   d.camera = header.camera;
   bool table = false, can = false;
@@ -296,17 +296,17 @@ Result<TrackingDef> RecordedModels(const TagTrackHeader& header, const std::stri
 
 }  // namespace
 
-TagTrackHeader HeaderFor(const TrackingDef& def) {
+TagTrackHeader HeaderFor(const TrackingConfig& def) {
   return {def.detector.family, def.camera, {def.table, def.can}};
 }
 
-Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHeader& header) {
+Result<TrackingConfig> WithRecordedModels(const TrackingConfig& def, const TagTrackHeader& header) {
   if (header.family != def.detector.family)
     return Fail("tag track", fmt::format("recorded with {}, the config detects {}", header.family,
                                          def.detector.family));
   auto recorded = RecordedModels(header, "tag track");
   if (!recorded) return std::unexpected(recorded.error());
-  TrackingDef out = def;
+  TrackingConfig out = def;
   out.camera = recorded->camera;
   out.table = std::move(recorded->table);
   out.can = std::move(recorded->can);

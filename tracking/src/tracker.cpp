@@ -8,7 +8,7 @@
 
 namespace kobito::tracking {
 
-Tracker::Tracker(const TrackingDef& def) : def_(def), filter_(def.prop, def.can_edge_m / 2) {
+Tracker::Tracker(const TrackingConfig& def) : def_(def), filter_(def.prop, def.can_edge_m / 2) {
   const double h = def.can_edge_m / 2;
   for (int i = 0; i < 8; ++i)
     can_corners_.emplace_back(i & 1 ? h : -h, i & 2 ? h : -h, i & 4 ? h : -h);

@@ -6,7 +6,7 @@
 
 namespace kobito::runtime {
 
-LensWarp MakeLensWarp(const tracking::CameraModel& c, int cell_px) {
+LensWarp MakeLensWarp(const CameraModel& c, int cell_px) {
   LensWarp w;
   w.columns = std::max(2, static_cast<int>(std::ceil(c.width_px / double(cell_px))) + 1);
   w.rows = std::max(2, static_cast<int>(std::ceil(c.height_px / double(cell_px))) + 1);

@@ -7,7 +7,7 @@
 #include <glm/vec2.hpp>
 #include <vector>
 
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/config/tracking_def.hpp"
 
 namespace kobito::runtime {
 
@@ -23,6 +23,6 @@ struct LensWarp {
 };
 
 // Grid cells of about `cell_px` pixels over the image, borders included.
-LensWarp MakeLensWarp(const tracking::CameraModel& camera, int cell_px);
+LensWarp MakeLensWarp(const CameraModel& camera, int cell_px);
 
 }  // namespace kobito::runtime

@@ -100,7 +100,7 @@ std::vector<std::array<int, 2>> HullEdges(std::span<const glm::dvec3> points) {
 }
 
 Result<std::unique_ptr<DebugOverlay>> DebugOverlay::Create(const WindowSettings& settings,
-                                                           const tracking::CameraModel& camera,
+                                                           const CameraModel& camera,
                                                            const LensWarp& warp, double head_m) {
   std::unique_ptr<DebugOverlay> o(new DebugOverlay);
   o->settings_ = settings;

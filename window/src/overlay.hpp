@@ -35,7 +35,7 @@ class DebugOverlay {
  public:
   // With the window's GL context current. `head_m`: how far above a Kobito's feet its label sits.
   static Result<std::unique_ptr<DebugOverlay>> Create(const WindowSettings& settings,
-                                                      const tracking::CameraModel& camera,
+                                                      const CameraModel& camera,
                                                       const LensWarp& warp, double head_m);
   ~DebugOverlay();  // with the GL context current
   DebugOverlay(const DebugOverlay&) = delete;
@@ -74,7 +74,7 @@ class DebugOverlay {
   ImGuiContext* imgui_ = nullptr;
   bool backend_ = false;  // ImGui's OpenGL 3 backend is initialised
   WindowSettings settings_;
-  tracking::CameraModel camera_;
+  CameraModel camera_;
   glm::dvec2 field_lo_px_{0.0}, field_hi_px_{0.0};  // ideal pinhole pixels the lens model covers
   double head_m_ = 0;
   std::vector<Shape> shapes_;

@@ -77,7 +77,7 @@ std::optional<glm::dvec2> ImagePixelAt(const glm::dmat3& m, glm::ivec2 image_px,
 }
 
 // Newton's method on tracking::Project, so a pointer lands exactly where the same model draws.
-std::optional<glm::dvec2> UndistortPixel(const tracking::CameraModel& c, glm::dvec2 px) {
+std::optional<glm::dvec2> UndistortPixel(const CameraModel& c, glm::dvec2 px) {
   if (!(std::isfinite(px.x) && std::isfinite(px.y))) return std::nullopt;
   auto project = [&](glm::dvec2 xy) { return tracking::Project(c, {xy.x, xy.y, 1.0}); };
   glm::dvec2 xy((px.x - c.cx_px) / c.fx_px, (px.y - c.cy_px) / c.fy_px);
@@ -95,8 +95,8 @@ std::optional<glm::dvec2> UndistortPixel(const tracking::CameraModel& c, glm::dv
   return std::nullopt;
 }
 
-std::optional<glm::dvec3> TableUnderPixel(const tracking::CameraModel& camera,
-                                          const Pose& T_camera_table, glm::dvec2 px) {
+std::optional<glm::dvec3> TableUnderPixel(const CameraModel& camera, const Pose& T_camera_table,
+                                          glm::dvec2 px) {
   const std::optional<glm::dvec2> xy = UndistortPixel(camera, px);
   if (!xy) return std::nullopt;
   const Pose T_table_camera = tracking::Inverse(T_camera_table);

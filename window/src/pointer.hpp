@@ -8,8 +8,8 @@
 #include <glm/vec3.hpp>
 #include <optional>
 
+#include "kobito/config/tracking_def.hpp"
 #include "kobito/config/types.hpp"
-#include "kobito/tracking/tracking_def.hpp"
 #include "kobito/window/settings.hpp"
 
 namespace kobito::runtime {
@@ -38,11 +38,11 @@ std::optional<glm::dvec2> ImagePixelAt(const glm::dmat3& screen_from_image, glm:
 // The ideal pinhole point (x/z, y/z) of the ray the camera images at `px`: the inverse of
 // tracking::Project. None if the iteration does not converge to 1e-6 px (far outside the image,
 // where the distortion polynomial folds).
-std::optional<glm::dvec2> UndistortPixel(const tracking::CameraModel& camera, glm::dvec2 px);
+std::optional<glm::dvec2> UndistortPixel(const CameraModel& camera, glm::dvec2 px);
 
 // Where the ray through image pixel `px` meets the table plane y = 0, table frame; none when it
 // does not (parallel, or behind the camera) or `px` cannot be undistorted.
-std::optional<glm::dvec3> TableUnderPixel(const tracking::CameraModel& camera,
-                                          const Pose& T_camera_table, glm::dvec2 px);
+std::optional<glm::dvec3> TableUnderPixel(const CameraModel& camera, const Pose& T_camera_table,
+                                          glm::dvec2 px);
 
 }  // namespace kobito::runtime

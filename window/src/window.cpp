@@ -69,7 +69,7 @@ bool Finite(const animation::Pose& pose) {
 // OpenGL clip space from the camera frame (x right, y down, z forward) for the ideal pinhole,
 // into a buffer covering pixels origin .. origin + size. Image rows map to GL rows unflipped
 // (row 0 at GL y = 0), so textures and read-backs keep the image's row order.
-glm::dmat4 PinholeProjection(const tracking::CameraModel& c, glm::ivec2 origin, glm::ivec2 size,
+glm::dmat4 PinholeProjection(const CameraModel& c, glm::ivec2 origin, glm::ivec2 size,
                              double near_m, double far_m) {
   glm::dmat4 p(0.0);
   p[0][0] = 2.0 * c.fx_px / size.x;
@@ -102,7 +102,7 @@ struct KobitoWindow::Impl {
   GLFWwindow* window = nullptr;
   Presentation presentation = Presentation::kHidden;
   WindowSettings settings;
-  tracking::CameraModel camera;
+  CameraModel camera;
   animation::Skeleton skeleton;
   LensWarp warp;
   glm::dmat4 light_clip_from_table{1.0};  // the light's view-projection
@@ -588,8 +588,7 @@ KobitoWindow::~KobitoWindow() = default;
 KobitoWindow::KobitoWindow(KobitoWindow&&) noexcept = default;
 KobitoWindow& KobitoWindow::operator=(KobitoWindow&&) noexcept = default;
 
-Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings,
-                                          const tracking::CameraModel& camera,
+Result<KobitoWindow> KobitoWindow::Create(const WindowSettings& settings, const CameraModel& camera,
                                           const animation::Model& model, glm::dvec2 table_size_m,
                                           Presentation presentation) {
   if (auto ok = StartGlfw(); !ok) return std::unexpected(ok.error());

@@ -49,15 +49,15 @@ class Rig : public ActuatorRig {
 
 class SimRig final : public Rig {
  public:
-  static Result<std::unique_ptr<SimRig>> Create(const PropDriveConfig& config,
+  static Result<std::unique_ptr<SimRig>> Create(const PropDriveDef& config,
                                                 const Workspace& workspace, const WorldDef& world,
                                                 const StageTransform& mount,
                                                 const std::filesystem::path& data) {
     auto rig = std::unique_ptr<SimRig>(new SimRig);
     const std::filesystem::path tracking_toml = data / "tracking" / "tracking.toml";
-    auto def = tr::LoadTrackingDef(tracking_toml, world.can_size_m);
+    auto def = tr::LoadTrackingConfig(tracking_toml, world.can_size_m);
     if (!def) return std::unexpected(def.error());
-    auto scene = tr::LoadSyntheticSceneDef(tracking_toml.parent_path() / "synthetic.toml");
+    auto scene = LoadSyntheticSceneDef(tracking_toml.parent_path() / "synthetic.toml");
     if (!scene) return std::unexpected(scene.error());
     auto renderer =
         tr::SceneRenderer::Create(*def, scene->look, {world.table_size_m.x, world.table_size_m.z});
@@ -116,9 +116,9 @@ StampNs SteadyNs() {
 class UsbRig final : public Rig {
  public:
   // The drive first: without a device there is nothing to calibrate, whatever the camera.
-  static Result<std::unique_ptr<UsbRig>> Create(const PropDriveConfig& config,
+  static Result<std::unique_ptr<UsbRig>> Create(const PropDriveDef& config,
                                                 const Workspace& workspace,
-                                                const tr::TrackingDef& tracking,
+                                                const tr::TrackingConfig& tracking,
                                                 const std::string& camera) {
     auto rig = std::unique_ptr<UsbRig>(new UsbRig);
     auto transport = OpenLibusbTransport();
@@ -156,7 +156,7 @@ class UsbRig final : public Rig {
 
 }  // namespace
 
-Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveConfig& config,
+Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveDef& config,
                                                         const Workspace& workspace,
                                                         const WorldDef& world,
                                                         const StageTransform& mount,
@@ -166,9 +166,9 @@ Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveConfig& c
   return std::unique_ptr<ActuatorRig>(std::move(*rig));
 }
 
-Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveConfig& config,
+Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveDef& config,
                                                         const Workspace& workspace,
-                                                        const tracking::TrackingDef& tracking,
+                                                        const tracking::TrackingConfig& tracking,
                                                         const std::string& camera) {
   auto rig = UsbRig::Create(config, workspace, tracking, camera);
   if (!rig) return std::unexpected(rig.error());

@@ -13,7 +13,7 @@
 #include "kobito/calibration/board.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
@@ -39,7 +39,7 @@ struct RejectedTag {
 };
 
 struct CameraCalibration {
-  tracking::CameraModel camera;
+  CameraModel camera;
   double rms_px = 0;                       // over all points of the used views
   std::vector<int> used_views;             // indices into the views given, in order
   std::vector<double> view_rms_px;         // per used view
@@ -70,7 +70,7 @@ struct BoardFit {
   double mean_px = 0;  // mean distance between the detected and the reprojected points
   double rms_px = 0;
 };
-Result<BoardFit> FitBoard(const tracking::CameraModel& camera, const BoardView& view);
+Result<BoardFit> FitBoard(const CameraModel& camera, const BoardView& view);
 
 // OpenCV FileStorage YAML: camera_matrix, distortion_coefficients, image_width, image_height,
 // rms, date, board, and the per-view errors and standard deviations.

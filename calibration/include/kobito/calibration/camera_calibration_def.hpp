@@ -8,12 +8,12 @@
 #include "kobito/calibration/capture_guide.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
 #include "kobito/config/error.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
 struct SyntheticViewsDef {
-  tracking::CameraModel camera;  // the truth the calibration should recover
+  CameraModel camera;  // the truth the calibration should recover
   BoardLook look;
   std::uint32_t seed = 1;
   int views = 24;           // scripted board poses

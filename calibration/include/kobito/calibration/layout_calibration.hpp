@@ -12,7 +12,7 @@
 
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/detector.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
@@ -75,10 +75,12 @@ enum class ObjectFrame {
 };
 
 struct LayoutProblem {
-  tracking::CameraModel camera;  // intrinsics, known
-  tracking::TagLayout nominal;   // the ids and sizes to calibrate, and the starting guess's frame
-  int reference_id = 0;          // held fixed in the solve (kReferenceTag: defines the frame)
+  CameraModel camera;    // intrinsics, known
+  TagLayout nominal;     // the ids and sizes to calibrate, and the starting guess's frame
+  int reference_id = 0;  // held fixed in the solve (kReferenceTag: defines the frame)
   ObjectFrame frame = ObjectFrame::kReferenceTag;
+  // How tracking solves poses (tracking.toml's [pose]); the solve sets its own max_err_px.
+  PoseSettings pose;
 };
 
 struct TagReport {
@@ -93,7 +95,7 @@ struct TagReport {
 };
 
 struct LayoutCalibration {
-  tracking::TagLayout layout;   // the measured layout: the nominal's name, family, order, sizes
+  TagLayout layout;             // the measured layout: the nominal's name, family, order, sizes
   std::vector<TagReport> tags;  // in layout order
   int frames_used = 0;          // frames that entered the solve
   int frames_total = 0;         // frames in the capture
@@ -116,24 +118,21 @@ Pose FitRigid(std::span<const glm::dvec3> from, std::span<const glm::dvec3> to,
 // The tags of `layout` (each of problem.nominal's ids must be in it) expressed in the object
 // frame that problem.frame defines, as CalibrateLayout places its result: for comparing a truth
 // with a measurement. Fails as the table's plane fit does.
-Result<tracking::TagLayout> InObjectFrame(const LayoutProblem& problem,
-                                          const tracking::TagLayout& layout);
+Result<TagLayout> InObjectFrame(const LayoutProblem& problem, const TagLayout& layout);
 
 // The can: the mean spacing, along their normal, of the measured tags on opposite faces (normals
 // opposite in `nominal` and in `measured`), m; nullopt if there are no such two tags.
-std::optional<double> OppositeFaceSpacing(const tracking::TagLayout& nominal,
-                                          const tracking::TagLayout& measured);
+std::optional<double> OppositeFaceSpacing(const TagLayout& nominal, const TagLayout& measured);
 
 // Refuses a measured layout that is not plausible for `nominal` (problem.nominal), saying what it
 // probably means: for the can (`can_edge_m` set) opposite faces measured apart by other than the
 // cube's edge while no tag turned beyond the limit (a wrong tag size, which scales the layout: the
 // message gives the size that fits); a tag moved or turned beyond the checks' limits (tags on
 // other faces than the layout says, another object's layout).
-Result<void> CheckMeasuredLayout(const LayoutCalibration& result,
-                                 const tracking::TagLayout& nominal,
+Result<void> CheckMeasuredLayout(const LayoutCalibration& result, const TagLayout& nominal,
                                  std::optional<double> can_edge_m, const LayoutChecks& checks);
 
-// The layout as a TOML file that tracking::LoadTagLayout reads, each tag annotated with its report;
+// The layout as a TOML file that LoadTagLayout reads, each tag annotated with its report;
 // `header` (one or more lines, without '#') opens the file as a comment.
 std::string LayoutToml(const LayoutCalibration& result, const std::string& header);
 

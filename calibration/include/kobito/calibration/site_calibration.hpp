@@ -15,7 +15,7 @@
 
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
@@ -56,9 +56,9 @@ struct SiteCalibration {
   CameraIdentity camera_identity;
   std::string camera_identity_where;  // "file:line: camera.card", for the messages about it
   std::string intrinsics_source;      // the file the intrinsics were read from, or "inline"
-  tracking::CameraModel camera;       // its size is the file's image_size_px
+  CameraModel camera;                 // its size is the file's image_size_px
   std::filesystem::path can_layout_file, table_layout_file;
-  tracking::TagLayout can, table;
+  TagLayout can, table;
   DisplayCalibration display;
   std::optional<ActuatorCalibration> actuator;
   // Problems that leave the calibration usable: stale, no camera identity recorded.
@@ -86,7 +86,7 @@ Result<void> CheckCameraIdentity(const SiteCalibration& site, const CameraIdenti
 
 // The site's camera model and layouts replace those of `def` (left unchanged on failure: a layout
 // of another family than the detector's, a tag id in both layouts).
-Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingDef& def);
+Result<void> ApplyTo(const SiteCalibration& site, tracking::TrackingConfig& def);
 
 // Writes `section` (its `[name]` header first) into the TOML file `file`: an existing file is
 // parsed and only its [name] table is replaced (ReplaceTomlTable, kobito/config/toml_edit.hpp:

@@ -13,7 +13,7 @@
 #include "kobito/config/types.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/tracking/image.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
@@ -27,7 +27,7 @@ struct BoardLook {
 class BoardRenderer {
  public:
   static Result<BoardRenderer> Create(const BoardDef& def, BoardKind kind,
-                                      const tracking::CameraModel& camera, const BoardLook& look);
+                                      const CameraModel& camera, const BoardLook& look);
   ~BoardRenderer();
   BoardRenderer(BoardRenderer&&) noexcept;
   BoardRenderer& operator=(BoardRenderer&&) noexcept;
@@ -46,13 +46,13 @@ class BoardRenderer {
 // part of the image, near, mid-range and far, facing the camera and tilted 30-45 degrees each
 // way, turned a little about its normal. The chessboard stays wholly in view; the AprilGrid is
 // sometimes cut by the image border. Deterministic for a seed.
-std::vector<Pose> ScriptedBoardPoses(const tracking::CameraModel& camera, const BoardDef& def,
-                                     BoardKind kind, int count, std::uint32_t seed);
+std::vector<Pose> ScriptedBoardPoses(const CameraModel& camera, const BoardDef& def, BoardKind kind,
+                                     int count, std::uint32_t seed);
 
 // A camera that films the scripted poses, each for `frames_per_view` frames (fresh noise each),
 // at 30 frames/s from `start_ns`; ends after the last pose.
 Result<std::unique_ptr<tracking::FrameSource>> OpenSyntheticBoardSource(
-    const BoardDef& def, BoardKind kind, const tracking::CameraModel& camera, const BoardLook& look,
+    const BoardDef& def, BoardKind kind, const CameraModel& camera, const BoardLook& look,
     std::uint32_t seed, int poses, int frames_per_view, StampNs start_ns);
 
 }  // namespace kobito::calibration

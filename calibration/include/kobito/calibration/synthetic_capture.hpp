@@ -10,7 +10,7 @@
 #include "kobito/calibration/layout_calibration.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
@@ -26,9 +26,8 @@ std::vector<tracking::SceneTruth> CaptureMotion(CaptureObject object,
 
 // Each view rendered through `scene` (its camera, and its table and can layouts as the truth)
 // and detected with its detector settings.
-Result<std::vector<CaptureFrame>> RenderCapture(const tracking::TrackingDef& scene,
-                                                const tracking::SceneLook& look,
-                                                glm::dvec2 table_size_m,
+Result<std::vector<CaptureFrame>> RenderCapture(const tracking::TrackingConfig& scene,
+                                                const SceneLook& look, glm::dvec2 table_size_m,
                                                 std::span<const tracking::SceneTruth> views);
 
 }  // namespace kobito::calibration

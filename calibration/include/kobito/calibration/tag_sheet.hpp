@@ -15,7 +15,7 @@
 #include "kobito/calibration/board.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/image.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
@@ -59,7 +59,7 @@ struct Sheet {
 // One tile per tag of `layout`, labelled with its id, size, place on the object and which way its
 // top edge points; `cut_m` > 0 draws a square of that side around each tag to cut along (the can's
 // faces). As many pages as needed.
-Result<std::vector<Sheet>> LayoutTagSheets(const tracking::TagLayout& layout, double cut_m,
+Result<std::vector<Sheet>> LayoutTagSheets(const TagLayout& layout, double cut_m,
                                            const PageSize& page);
 // The board on one page (landscape if wider than tall), each tag's id beside it; an error if it
 // does not fit.

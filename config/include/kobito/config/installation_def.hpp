@@ -23,17 +23,17 @@ struct DataFiles {
 
 struct CameraDeviceDef {
   std::string device;  // V4L2 device path, e.g. /dev/video0
-  glm::ivec2 size_px{1280, 720};
-  double fps = 30.0;       // asked of the camera
+  glm::ivec2 size_px{0};
+  double fps = 0;          // asked of the camera
   std::string size_where;  // "file:line: camera.size_px", for a size the camera model lacks
 };
 
 struct LogDef {
-  std::filesystem::path file;                // folder / file name, resolved
-  std::int64_t max_file_bytes = 10'000'000;  // a file is rotated before it grows past this
-  int keep_files = 5;                        // rotated files kept (FILE.1 .. FILE.keep_files)
+  std::filesystem::path file;       // folder / file name, resolved
+  std::int64_t max_file_bytes = 0;  // a file is rotated before it grows past this
+  int keep_files = 0;               // rotated files kept (FILE.1 .. FILE.keep_files)
   LogLevel level = LogLevel::kInfo;
-  double timing_every_s = 60.0;
+  double timing_every_s = 0;
 };
 
 struct InstallationDef {
@@ -49,8 +49,10 @@ struct InstallationDef {
 // The embedded default: installation.toml of DefaultDataDir().
 std::filesystem::path DefaultInstallationFile();
 
-// Reads an installation config; errors name file:line: field (unknown fields are errors). Paths
-// are resolved against the folder of the file naming them ("~/" against $HOME); they are not
+// Reads an installation config over DefaultInstallationFile() (a field the file leaves out is the
+// default file's); errors name file:line: field (unknown fields are errors). Paths are resolved
+// against the folder of the file naming them (the default's for a field inherited; the data files
+// against data.folder) ("~/" against $HOME); they are not
 // opened here, so a missing data file is reported by its own loader, naming it.
 Result<InstallationDef> LoadInstallationDef(const std::filesystem::path& file);
 

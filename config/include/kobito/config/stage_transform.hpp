@@ -37,6 +37,8 @@ struct StageTransform {
   // The most a unit length on the stage stretches on the table (largest singular value of A):
   // a stage speed of s moves the magnet at most s * Stretch() over the table.
   double Stretch() const;
+
+  bool operator==(const StageTransform&) const = default;
 };
 
 }  // namespace kobito

@@ -20,7 +20,6 @@
 #include "kobito/config/types.hpp"
 #include "kobito/propdrive/limits.hpp"
 #include "kobito/propdrive/protocol.hpp"
-#include "kobito/propdrive/settings.hpp"
 #include "kobito/propdrive/transport.hpp"
 
 namespace kobito::runtime {

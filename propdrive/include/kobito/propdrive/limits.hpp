@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/prop_drive_def.hpp"
 #include "kobito/config/stage_transform.hpp"
 #include "kobito/propdrive/protocol.hpp"
 
@@ -87,5 +88,9 @@ class SafetyLimiter {
   Workspace reach_;
   LimitedCommand last_;
 };
+
+// The limits the driver's SafetyLimiter enforces over `workspace` (WorkspaceFromTable): the
+// settings' [safety].
+SafetyLimits MakeSafetyLimits(const PropDriveSettings& s, const Workspace& workspace);
 
 }  // namespace kobito::runtime

@@ -9,8 +9,8 @@
 #include <glm/vec2.hpp>
 #include <memory>
 
+#include "kobito/config/prop_drive_def.hpp"
 #include "kobito/config/types.hpp"
-#include "kobito/propdrive/settings.hpp"
 #include "kobito/propdrive/sim_device.hpp"
 #include "kobito/propdrive/transport.hpp"
 

@@ -3,12 +3,12 @@
 // up, pokes a Kobito with it and puts it down somewhere free), or the pointer drags it. Every
 // camera frame the demo asks it where the can is; the synthetic camera renders the can there and
 // the frame goes through the real pipeline (detection, poses, sim) like a live one. The script's
-// numbers are data (config/default/visitor.toml, docs/demo.md). Deterministic: the same seed and
-// the same Kobito poses at the same frame times give the same can poses.
+// numbers are data (config/default/visitor.toml: kobito/config/visitor_def.hpp, docs/demo.md).
+// Deterministic: the same seed and the same Kobito poses at the same frame times give the same can
+// poses.
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <optional>
@@ -16,47 +16,10 @@
 #include <span>
 #include <vector>
 
-#include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
+#include "kobito/config/visitor_def.hpp"
 
 namespace kobito::runtime {
-
-// What the demo world knows of the table, the can and the Kobitos (world.toml, kobito.toml).
-struct DemoGeometry {
-  glm::dvec2 table_size_m{0.0};  // the table top's width (x) and depth (z)
-  double can_edge_m = 0.0;       // the cube's edge; resting, its centre is half of it up
-  double kobito_height_m = 0.0;
-};
-
-// The visitor's script (visitor.toml). Positions are the can's centre in the table frame: x, z on
-// the table top, heights y above it.
-struct VisitorDef {
-  std::uint64_t seed = 1;
-  glm::dvec2 can_start_m{0.0};                  // x, z where the can rests at the start
-  glm::dvec2 area_min_m{0.0}, area_max_m{0.0};  // x, z: where the visitor moves the can
-  double first_visit_s = 0.0;
-  glm::dvec2 rest_s{0.0};  // the can rests between visits for a time uniform in [min, max]
-  double carry_height_m = 0.0;
-  double carry_speed_m_s = 0.0;
-  double lift_speed_m_s = 0.0;  // picking up, lowering, raising
-  double poke_height_m = 0.0;
-  double poke_start_m = 0.0;  // the swing starts this far from the Kobito (horizontally)
-  double poke_speed_m_s = 0.0;
-  double poke_reach_m = 0.0;  // and ends with the can's centre this far from the Kobito's
-  double poke_hold_s = 0.0;
-  double retract_speed_m_s = 0.0;
-  int poke_directions = 0;      // evenly spaced headings a swing may come from
-  double upright_deg = 0.0;     // a Kobito tilted further is lying: not poked
-  double push_room_m = 0.0;     // table a poked Kobito needs beyond it, in the swing's direction
-  double clearance_m = 0.0;     // no Kobito this close (horizontally) where the can is put down
-  int put_down_candidates = 0;  // random spots in the area considered for a put-down
-  double drag_lift_m = 0.0;     // the pointer drags the can this far above the table
-  double drag_speed_m_s = 0.0;  // and moves it at most this fast
-};
-
-// visitor.toml; errors name file:line: field, including a script that does not fit `geometry`
-// (an area off the table, a carry height that would hit the Kobitos' heads).
-Result<VisitorDef> LoadVisitorDef(const std::filesystem::path& file, const DemoGeometry& geometry);
 
 // Who has the can.
 enum class CanHolder { kTable, kVisitor, kPointer };

@@ -1,8 +1,9 @@
 // The paper's force experiment (shared/METHOD.md 5.1-5.2; docs/character-ai.md "The force
-// experiment"): the grid of forces (config/default/experiment.toml), one run of a pushed Kobito
-// until it rests again, the rule-based motion-pattern classifier over a run's state log, and the
-// nearest-neighbour observer that guesses the force back from the motion. No GL, no clock:
-// deterministic for a given binary, data and seed.
+// experiment"): the grid of forces (config/default/experiment.toml:
+// kobito/config/experiment_def.hpp), one run of a pushed Kobito until it rests again, the
+// rule-based motion-pattern classifier over a run's state log, and the nearest-neighbour observer
+// that guesses the force back from the motion. No GL, no clock: deterministic for a given binary,
+// data and seed.
 #pragma once
 
 #include <cstdint>
@@ -15,32 +16,12 @@
 #include <vector>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/experiment_def.hpp"
 #include "kobito/runtime/kobito_poses.hpp"
 #include "kobito/runtime/sim_data.hpp"
 #include "kobito/sim/world.hpp"
 
 namespace kobito::runtime {
-
-struct ExperimentDef {
-  double settle_s = 0.5;
-  std::vector<double> heights, lateral, directions_deg;  // [grid]
-  double weak_n_s = 0.0, strong_n_s = 0.0, duration_s = 0.0;
-  std::vector<double> intervals_s, second_directions_deg;  // [double]
-  std::vector<bool> second_strong;
-  double rest_speed_m_s = 0.02, rest_rate_rad_s = 0.5, rest_for_s = 0.5, timeout_s = 15.0;
-  double lying_deg = 60.0, travel_min_m = 0.015, turn_min_deg = 20.0;        // [classifier]
-  std::vector<int> observed_heights, observed_lateral, observed_directions;  // [observer]
-  struct Sheet {
-    double frame_every_s = 0.1;
-    int max_frames = 48, columns = 8;
-    glm::ivec2 thumb_px{240, 180};
-    glm::dvec3 camera_m{0.3, 0.2, 0.2}, looks_at_m{0.0};
-    double fov_deg = 50.0;
-  } sheet;
-};
-
-// experiment.toml; errors name file:line and field; indices of [observer] checked against [grid].
-Result<ExperimentDef> LoadExperimentDef(const std::filesystem::path& file);
 
 // One force: indices into the grid's heights and lateral offsets, a direction and a strength.
 struct Force {

@@ -11,7 +11,7 @@
 #include "kobito/config/installation_def.hpp"
 #include "kobito/runtime/logger.hpp"
 #include "kobito/runtime/sim_data.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 #include "kobito/tracking/v4l2_source.hpp"
 #include "kobito/window/window.hpp"
 
@@ -21,7 +21,7 @@ struct Installation {
   InstallationDef def;
   SimData sim;
   // The tracking config, with the site calibration's camera model and layouts when there is one.
-  tracking::TrackingDef tracking;
+  tracking::TrackingConfig tracking;
   // [calibration] file, validated for the installation's camera size and applied to `tracking`.
   std::optional<calibration::SiteCalibration> site;
   WindowSettings window;  // read here, so that a bad window.toml is refused like any data file
@@ -48,8 +48,7 @@ Result<Logger> OpenLog(const Installation& inst);
 
 // The Kobito Window of the installation, filming through `camera` (the tracking's, or a tag
 // track's recorded one), with the debug overlay's collision hulls.
-Result<KobitoWindow> OpenInstallationWindow(const Installation& inst,
-                                            const tracking::CameraModel& camera,
+Result<KobitoWindow> OpenInstallationWindow(const Installation& inst, const CameraModel& camera,
                                             Presentation presentation);
 
 // Whether the live camera is the one the site file calibrated (no site file: any camera is).

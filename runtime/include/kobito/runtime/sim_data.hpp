@@ -5,10 +5,10 @@
 #include <filesystem>
 
 #include "kobito/animation/animator.hpp"
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/installation_def.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 
 namespace kobito::runtime {

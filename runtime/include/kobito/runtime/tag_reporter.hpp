@@ -11,19 +11,19 @@
 
 #include "kobito/runtime/logger.hpp"
 #include "kobito/tracking/detector.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::runtime {
 
 class RepeatedTagReporter {
  public:
   // Keeps a reference to `def`.
-  explicit RepeatedTagReporter(const tracking::TrackingDef& def) : def_(&def) {}
+  explicit RepeatedTagReporter(const tracking::TrackingConfig& def) : def_(&def) {}
   // One frame's detections.
   void Observe(std::span<const tracking::TagDetection> detections, std::int64_t frame, Logger& log);
 
  private:
-  const tracking::TrackingDef* def_;
+  const tracking::TrackingConfig* def_;
   std::vector<int> ids_;  // this frame's layout ids, sorted
   std::set<int> warned_;
 };

@@ -10,8 +10,8 @@
 #include <glm/vec3.hpp>
 #include <string_view>
 
-#include "kobito/config/character_def.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 
 namespace kobito::sim {
 

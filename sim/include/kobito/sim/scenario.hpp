@@ -5,8 +5,8 @@
 
 #include <cstdint>
 
-#include "kobito/config/character_def.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/sim/world.hpp"
 

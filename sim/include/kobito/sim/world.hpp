@@ -8,9 +8,9 @@
 #include <memory>
 #include <vector>
 
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/error.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/sim/character_ai.hpp"

@@ -8,7 +8,7 @@
 
 #include "kobito/config/types.hpp"
 #include "kobito/tracking/image.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 

@@ -9,9 +9,13 @@
 
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/image.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
+
+// The families TagDetector::Create takes, by name, with their number of codes (the files' tag
+// families are checked against these: kobito/config/tracking_def.hpp).
+const TagFamilies& KnownTagFamilies();
 
 struct TagDetection {
   int id = 0;

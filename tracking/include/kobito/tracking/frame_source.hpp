@@ -11,7 +11,7 @@
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/image.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 
@@ -59,7 +59,7 @@ class SyntheticSource final : public FrameSource {
   std::optional<std::int64_t> end_;
 };
 
-Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingDef& def,
+Result<std::unique_ptr<SyntheticSource>> OpenSyntheticSource(const TrackingConfig& def,
                                                              const SyntheticSceneDef& scene,
                                                              glm::dvec2 table_size_m,
                                                              StampNs start_ns);

@@ -9,7 +9,7 @@
 #include <string_view>
 
 #include "kobito/config/error.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 

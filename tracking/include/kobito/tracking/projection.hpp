@@ -1,10 +1,11 @@
-// Projection through the camera model, and pose helpers, in the conventions of tracking_def.hpp.
+// Projection through the camera model, and pose helpers, in the conventions of
+// kobito/config/tracking_def.hpp (CameraModel).
 #pragma once
 
 #include <glm/vec2.hpp>
 
 #include "kobito/config/types.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 

@@ -5,7 +5,7 @@
 #include <optional>
 
 #include "kobito/config/types.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 

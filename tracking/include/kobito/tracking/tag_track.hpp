@@ -14,7 +14,7 @@
 #include "kobito/config/error.hpp"
 #include "kobito/config/record_file.hpp"
 #include "kobito/tracking/detector.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 
@@ -39,10 +39,10 @@ struct TagTrack {
 };
 
 // The header recording `def` (its family, camera and the table and can layouts).
-TagTrackHeader HeaderFor(const TrackingDef& def);
+TagTrackHeader HeaderFor(const TrackingConfig& def);
 // `def` with the camera and layouts of a recorded track, so a replay solves with exactly what the
 // live run used. Fails when the track has no "table" or "can" layout or another family.
-Result<TrackingDef> WithRecordedModels(const TrackingDef& def, const TagTrackHeader& header);
+Result<TrackingConfig> WithRecordedModels(const TrackingConfig& def, const TagTrackHeader& header);
 
 // Appends frames to a new track file (docs/tag-track-format.md, "Crash tolerance"). Each record
 // is written whole with one write (through the record files' seam, record_file.hpp), so a crash

@@ -11,7 +11,7 @@
 #include "kobito/tracking/detector.hpp"
 #include "kobito/tracking/object_pose.hpp"
 #include "kobito/tracking/prop_filter.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::tracking {
 
@@ -37,7 +37,7 @@ struct DetectionPlan {
 
 class Tracker {
  public:
-  explicit Tracker(const TrackingDef& def);
+  explicit Tracker(const TrackingConfig& def);
 
   // One frame's detections (live or replayed), `full_frame` as planned for it.
   const TrackOutput& Update(StampNs stamp_ns, std::int64_t frame,
@@ -48,7 +48,7 @@ class Tracker {
   // camera pose is known, or every roi.full_frame_interval frames.
   DetectionPlan Plan() const;
   const TrackOutput& output() const { return out_; }
-  const TrackingDef& def() const { return def_; }
+  const TrackingConfig& def() const { return def_; }
 
  private:
   void UpdateCamera(std::span<const TagDetection> detections, bool full_frame);
@@ -60,7 +60,7 @@ class Tracker {
   void AddRegion(DetectionPlan& plan, const Pose& T_camera_object,
                  std::span<const glm::dvec3> points, double margin_px) const;
 
-  TrackingDef def_;
+  TrackingConfig def_;
   PropFilter filter_;
   TrackOutput out_;
   std::optional<Pose> T_camera_table_;  // current estimate (held in static mode)

@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "kobito/animation/model.hpp"
-#include "kobito/config/character_def.hpp"
 #include "kobito/config/error.hpp"
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/tracking_def.hpp"
 #include "kobito/window/scene.hpp"
 #include "kobito/window/settings.hpp"
 
@@ -77,8 +77,7 @@ class KobitoWindow {
   // 3.3 core context and builds the GPU resources. `table_size_m`: the table top's width (x) and
   // depth (z), where shadows fall. Fails with GLFW's or GL's message (no display, no GL 3.3,
   // monitor index out of range).
-  static Result<KobitoWindow> Create(const WindowSettings& settings,
-                                     const tracking::CameraModel& camera,
+  static Result<KobitoWindow> Create(const WindowSettings& settings, const CameraModel& camera,
                                      const animation::Model& model, glm::dvec2 table_size_m,
                                      Presentation presentation);
   ~KobitoWindow();

@@ -35,16 +35,16 @@ class ActuatorRig {
 // The simulated device mounted at `mount` (the truth the calibration must find) on its bus, driven
 // in simulated time and filmed by the synthetic camera of `data`'s tracking folder. Fails when the
 // device does not answer within 3 s.
-Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveConfig& config,
+Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveDef& config,
                                                         const Workspace& workspace,
                                                         const WorldDef& world,
                                                         const StageTransform& mount,
                                                         const std::filesystem::path& data);
 // The real stage over libusb (first: without a device there is nothing to calibrate) and the V4L2
 // `camera`.
-Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveConfig& config,
+Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveDef& config,
                                                         const Workspace& workspace,
-                                                        const tracking::TrackingDef& tracking,
+                                                        const tracking::TrackingConfig& tracking,
                                                         const std::string& camera);
 
 // Carries the can to `p_stage_m` and waits until the stage has been at rest there for `settle_s`.

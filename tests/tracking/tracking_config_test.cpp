@@ -1,5 +1,5 @@
 // Loading the tracking data: the defaults load clean; mistakes name file, line and field.
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -24,8 +24,8 @@ std::filesystem::path CopyWith(const std::string& file, const std::string& text)
   return dir;
 }
 
-TEST(TrackingDef, DefaultsLoad) {
-  auto def = LoadTrackingDef(DefaultDataDir() / "tracking/tracking.toml", 0.08);
+TEST(TrackingConfig, DefaultsLoad) {
+  auto def = LoadTrackingConfig(DefaultDataDir() / "tracking/tracking.toml", 0.08);
   ASSERT_TRUE(def) << def.error().message();
   EXPECT_EQ(def->camera.width_px, 1280);
   EXPECT_EQ(def->table.tags.size(), 8u);
@@ -33,7 +33,7 @@ TEST(TrackingDef, DefaultsLoad) {
   EXPECT_EQ(def->detector.family, "tag36h11");
 }
 
-TEST(TrackingDef, DuplicateTagIdNamesFileLineAndField) {
+TEST(TrackingConfig, DuplicateTagIdNamesFileLineAndField) {
   const auto dir = CopyWith("can_tags.toml", R"(name = "can"
 family = "tag36h11"
 [[tag]]
@@ -47,14 +47,14 @@ size_m = 0.06
 p = [0.0, 0.0, 0.04]
 q = [1.0, 0.0, 0.0, 0.0]
 )");
-  auto def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  auto def = LoadTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_FALSE(def);
   EXPECT_EQ(def.error().message(),
             (dir / "can_tags.toml").string() + ":9: tag[1].id: tag 0 appears twice in the layout");
   std::filesystem::remove_all(dir);
 }
 
-TEST(TrackingDef, IdOutsideTheFamilyAndShortDistortionAreErrors) {
+TEST(TrackingConfig, IdOutsideTheFamilyAndShortDistortionAreErrors) {
   auto dir = CopyWith("camera.toml", R"(width_px = 1280
 height_px = 720
 fx_px = 900.0
@@ -63,7 +63,7 @@ cx_px = 640.0
 cy_px = 360.0
 distortion = [0.1, 0.0, 0.0, 0.0]
 )");
-  auto def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  auto def = LoadTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_FALSE(def);
   EXPECT_EQ(def.error().message(),
             (dir / "camera.toml").string() +
@@ -76,7 +76,7 @@ size_m = 0.06
 p = [0.0, 0.0, 0.0]
 q = [1.0, 0.0, 0.0, 0.0]
 )");
-  def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  def = LoadTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_FALSE(def);
   EXPECT_EQ(def.error().message(),
             (dir / "table_tags.toml").string() + ":4: tag[0].id: tag36h11 has ids 0..586");
@@ -104,11 +104,11 @@ table_layout = "layouts/table.toml"
 can_layout = "layouts/can.toml"
 )";
 
-TEST(TrackingDef, AFourLineUserFileInheritsEverythingElse) {
+TEST(TrackingConfig, AFourLineUserFileInheritsEverythingElse) {
   const auto dir = UserFolder(kFourLines);
-  auto mine = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  auto mine = LoadTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_TRUE(mine) << mine.error().message();
-  auto full = LoadTrackingDef(DefaultTrackingFile(), 0.08);
+  auto full = LoadTrackingConfig(DefaultTrackingFile(), 0.08);
   ASSERT_TRUE(full) << full.error().message();
   EXPECT_EQ(mine->camera.fx_px, full->camera.fx_px);
   EXPECT_EQ(mine->table.tags.size(), 8u);
@@ -126,22 +126,22 @@ TEST(TrackingDef, AFourLineUserFileInheritsEverythingElse) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(TrackingDef, AUsersTypoIsRefusedNamingTheirFileAndLine) {
+TEST(TrackingConfig, AUsersTypoIsRefusedNamingTheirFileAndLine) {
   const auto dir = UserFolder(std::string(kFourLines) + "\n[pose]\nmax_err_pxx = 2.0\n");
-  auto def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  auto def = LoadTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_FALSE(def);
   EXPECT_EQ(def.error().message(), (dir / "tracking.toml").string() +
                                        ":7: pose.max_err_pxx: unknown field (misspelt, or not "
                                        "used by this version)");
   std::ofstream(dir / "tracking.toml", std::ios::trunc) << "camera = \"no_such_camera.toml\"\n";
-  def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  def = LoadTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_FALSE(def);
   EXPECT_TRUE(def.error().message().starts_with((dir / "no_such_camera.toml").string()))
       << def.error().message();
   std::filesystem::remove_all(dir);
 }
 
-TEST(TrackingDef, ThePrintedConfigReloadsToTheSameConfig) {
+TEST(TrackingConfig, ThePrintedConfigReloadsToTheSameConfig) {
   const auto dir = UserFolder(std::string(kFourLines) + "[detector]\nquad_decimate = 1.25\n");
   auto text = EffectiveTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_TRUE(text) << text.error().message();
@@ -152,8 +152,8 @@ TEST(TrackingDef, ThePrintedConfigReloadsToTheSameConfig) {
   auto printed = EffectiveTrackingConfig(elsewhere, 0.08);
   ASSERT_TRUE(printed) << printed.error().message();
   EXPECT_EQ(*printed, *text);
-  auto a = LoadTrackingDef(dir / "tracking.toml", 0.08);
-  auto b = LoadTrackingDef(elsewhere, 0.08);
+  auto a = LoadTrackingConfig(dir / "tracking.toml", 0.08);
+  auto b = LoadTrackingConfig(elsewhere, 0.08);
   ASSERT_TRUE(a && b);
   EXPECT_EQ(b->detector.quad_decimate, 1.25);
   EXPECT_EQ(b->camera.cx_px, a->camera.cx_px);
@@ -186,7 +186,7 @@ distortion_coefficients: !!opencv-matrix
 avg_reprojection_error: 0.21
 )";
 
-TEST(TrackingDef, TrackingTomlMayNameAnOpenCvYamlCamera) {
+TEST(TrackingConfig, TrackingTomlMayNameAnOpenCvYamlCamera) {
   std::string tracking;
   {
     std::ifstream in(DefaultDataDir() / "tracking/tracking.toml");
@@ -196,7 +196,7 @@ TEST(TrackingDef, TrackingTomlMayNameAnOpenCvYamlCamera) {
   tracking.replace(tracking.find(from), from.size(), "camera = \"camera.yaml\"");
   const auto dir = CopyWith("tracking.toml", tracking);
   std::ofstream(dir / "camera.yaml") << kOpenCvYaml;
-  auto def = LoadTrackingDef(dir / "tracking.toml", 0.08);
+  auto def = LoadTrackingConfig(dir / "tracking.toml", 0.08);
   ASSERT_TRUE(def) << def.error().message();
   EXPECT_EQ(def->camera.width_px, 1280);
   EXPECT_EQ(def->camera.fx_px, 905.5);
@@ -207,7 +207,7 @@ TEST(TrackingDef, TrackingTomlMayNameAnOpenCvYamlCamera) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(TrackingDef, YamlCameraErrorsNameFileAndField) {
+TEST(TrackingConfig, YamlCameraErrorsNameFileAndField) {
   const auto dir = CopyWith("camera.toml", "");
   auto load = [&](std::string text) {
     std::ofstream(dir / "camera.yaml", std::ios::trunc) << text;
@@ -256,7 +256,7 @@ TEST(TrackingDef, YamlCameraErrorsNameFileAndField) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(TrackingDef, YamlCameraRefusesWhatCameraTomlRefuses) {
+TEST(TrackingConfig, YamlCameraRefusesWhatCameraTomlRefuses) {
   const auto dir = CopyWith("camera.toml", "");
   auto load = [&](const std::string& from, const std::string& to) {
     std::string text = kOpenCvYaml;
@@ -289,7 +289,7 @@ TEST(TrackingDef, YamlCameraRefusesWhatCameraTomlRefuses) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(TrackingDef, CameraTomlRefusesAbsurdIntrinsics) {
+TEST(TrackingConfig, CameraTomlRefusesAbsurdIntrinsics) {
   std::string camera;
   {
     std::ifstream in(DefaultDataDir() / "tracking/camera.toml");

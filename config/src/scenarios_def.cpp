@@ -1,4 +1,4 @@
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "kobito/config/character_def.hpp"
+#include "kobito/config/kobito_def.hpp"
 
 #include <fmt/format.h>
 
@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 #include <numbers>
 
+#include "kobito/config/data_dir.hpp"
 #include "kobito/config/reader.hpp"
 
 namespace kobito {
@@ -91,8 +92,10 @@ std::optional<std::string> CheckConvexHull(const std::vector<glm::dvec3>& points
   return std::nullopt;
 }
 
+std::filesystem::path DefaultCharacterFile() { return DefaultDataDir() / "kobito.toml"; }
+
 Result<CharacterDef> LoadCharacterDef(const std::filesystem::path& file) {
-  auto doc = LoadToml(file);
+  auto doc = LoadTomlOver(DefaultCharacterFile(), file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();
   CharacterDef c;

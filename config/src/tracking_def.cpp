@@ -1,16 +1,14 @@
-#include "kobito/tracking/tracking_def.hpp"
+#include "kobito/config/tracking_def.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <glm/trigonometric.hpp>
 #include <set>
 
-#include "camera_yaml.hpp"
-#include "families.hpp"
 #include "kobito/config/data_dir.hpp"
-#include "kobito/config/reader.hpp"
 
-namespace kobito::tracking {
+namespace kobito {
 namespace {
 
 // The bounds of the tracking files' quantities (tracking.toml, the camera and layout files), in
@@ -30,11 +28,6 @@ const TagPlacement* TagLayout::Find(int id) const {
   return nullptr;
 }
 
-std::array<glm::dvec3, 4> TagCornersInTag(double size_m) {
-  const double h = size_m / 2;
-  return {glm::dvec3{-h, h, 0}, glm::dvec3{h, h, 0}, glm::dvec3{h, -h, 0}, glm::dvec3{-h, -h, 0}};
-}
-
 CameraModel ReadCameraModel(TableReader t) {
   CameraModel c;
   c.width_px = t.Integer("width_px", Between(16, 16384));
@@ -52,9 +45,7 @@ CameraModel ReadCameraModel(TableReader t) {
   return c;
 }
 
-Result<CameraModel> LoadCameraModel(const std::filesystem::path& file) {
-  const std::string ext = file.extension().string();
-  if (ext == ".yaml" || ext == ".yml") return LoadCameraModelYaml(file);
+Result<CameraModel> LoadCameraToml(const std::filesystem::path& file) {
   auto doc = LoadToml(file);
   if (!doc) return std::unexpected(doc.error());
   CameraModel c = ReadCameraModel(doc->root());
@@ -62,15 +53,15 @@ Result<CameraModel> LoadCameraModel(const std::filesystem::path& file) {
   return c;
 }
 
-Result<TagLayout> LoadTagLayout(const std::filesystem::path& file) {
+Result<TagLayout> LoadTagLayout(const std::filesystem::path& file, const TagFamilies& families) {
   auto doc = LoadToml(file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();
   TagLayout layout;
   layout.name = root.String("name");
   layout.family = root.String("family");
-  FamilyPtr family = root.ok() ? CreateFamily(layout.family) : nullptr;
-  if (root.ok() && !family)
+  const auto family = root.ok() ? families.find(layout.family) : families.end();
+  if (root.ok() && family == families.end())
     root.Error("family", fmt::format("unknown tag family '{}'", layout.family));
   std::set<int> seen;
   for (TableReader t : root.TableArray("tag")) {
@@ -79,8 +70,8 @@ Result<TagLayout> LoadTagLayout(const std::filesystem::path& file) {
     tag.size_m = t.Number("size_m", Between(0.005, 2.0));
     tag.T_object_tag.p = t.Vec3("p", Position());
     tag.T_object_tag.q = t.Quat("q");
-    if (t.ok() && family && tag.id >= static_cast<int>(family->ncodes))
-      t.Error("id", fmt::format("{} has ids 0..{}", layout.family, family->ncodes - 1));
+    if (t.ok() && family != families.end() && tag.id >= family->second)
+      t.Error("id", fmt::format("{} has ids 0..{}", layout.family, family->second - 1));
     if (t.ok() && !seen.insert(tag.id).second)
       t.Error("id", fmt::format("tag {} appears twice in the layout", tag.id));
     layout.tags.push_back(tag);
@@ -90,35 +81,23 @@ Result<TagLayout> LoadTagLayout(const std::filesystem::path& file) {
   return layout;
 }
 
-Result<void> CheckLayouts(const TrackingDef& def, const std::string& where) {
-  for (const TagLayout* l : {&def.table, &def.can}) {
-    if (l->tags.empty()) return Fail(where, fmt::format("layout '{}' has no tags", l->name));
-    if (l->family != def.detector.family)
-      return Fail(where, fmt::format("layout '{}' uses {} but the detector looks for {}", l->name,
-                                     l->family, def.detector.family));
-  }
-  for (const TagPlacement& t : def.can.tags)
-    if (def.table.Find(t.id))
-      return Fail(where, fmt::format("tag {} is in both the table and the can layout", t.id));
-  return {};
-}
-
 std::filesystem::path DefaultTrackingFile() {
   return DefaultDataDir() / "tracking" / "tracking.toml";
 }
 
-// The tracking config `doc` (a user's file over the defaults) and the files it names.
-static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
-  TableReader root = doc.root();
-  const std::filesystem::path camera_file = root.Path("camera");
-  const std::filesystem::path table_file = root.Path("table_layout");
-  const std::filesystem::path can_file = root.Path("can_layout");
-
+Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml,
+                                    const TagFamilies& families) {
+  auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
+  if (!doc) return std::unexpected(doc.error());
+  TableReader root = doc->root();
   TrackingDef def;
-  def.can_edge_m = can_edge_m;
+  def.camera_file = root.Path("camera");
+  def.table_layout_file = root.Path("table_layout");
+  def.can_layout_file = root.Path("can_layout");
+
   TableReader det = root.Table("detector");
   def.detector.family = det.String("family");
-  if (det.ok() && !CreateFamily(def.detector.family))
+  if (det.ok() && !families.contains(def.detector.family))
     det.Error("family", fmt::format("unknown tag family '{}'", def.detector.family));
   def.detector.quad_decimate = det.Number("quad_decimate", Between(1.0, 8.0));
   def.detector.roi_decimate = det.Number("roi_decimate", Between(1.0, 8.0));
@@ -161,34 +140,9 @@ static Result<TrackingDef> ReadTrackingDef(TomlFile& doc, double can_edge_m) {
       prop.Number("start_speed_m_s", {.min = 0.0, .max = 100.0, .min_open = true});
   def.prop.start_turn_rad_s =
       glm::radians(prop.Number("start_turn_deg_s", {.min = 0.0, .max = 1e5, .min_open = true}));
-  if (auto err = doc.Finish()) return std::unexpected(*err);
-
-  auto camera = LoadCameraModel(camera_file);
-  if (!camera) return std::unexpected(camera.error());
-  def.camera = *camera;
-  auto table = LoadTagLayout(table_file);
-  if (!table) return std::unexpected(table.error());
-  def.table = std::move(*table);
-  auto can = LoadTagLayout(can_file);
-  if (!can) return std::unexpected(can.error());
-  def.can = std::move(*can);
-  if (auto checked = CheckLayouts(def, doc.path().string()); !checked)
-    return std::unexpected(checked.error());
+  if (auto err = doc->Finish()) return std::unexpected(*err);
+  def.effective_toml = doc->Text();
   return def;
 }
 
-Result<TrackingDef> LoadTrackingDef(const std::filesystem::path& tracking_toml, double can_edge_m) {
-  auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
-  if (!doc) return std::unexpected(doc.error());
-  return ReadTrackingDef(*doc, can_edge_m);
-}
-
-Result<std::string> EffectiveTrackingConfig(const std::filesystem::path& tracking_toml,
-                                            double can_edge_m) {
-  auto doc = LoadTomlOver(DefaultTrackingFile(), tracking_toml);
-  if (!doc) return std::unexpected(doc.error());
-  if (auto def = ReadTrackingDef(*doc, can_edge_m); !def) return std::unexpected(def.error());
-  return doc->Text();
-}
-
-}  // namespace kobito::tracking
+}  // namespace kobito

@@ -1,14 +1,17 @@
-#include "kobito/propdrive/settings.hpp"
+#include "kobito/config/prop_drive_def.hpp"
 
+#include "kobito/config/data_dir.hpp"
 #include "kobito/config/reader.hpp"
 
-namespace kobito::runtime {
+namespace kobito {
 
-Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
-  auto doc = LoadToml(file);
+std::filesystem::path DefaultPropDriveFile() { return DefaultDataDir() / "prop_drive.toml"; }
+
+Result<PropDriveDef> LoadPropDriveDef(const std::filesystem::path& file) {
+  auto doc = LoadTomlOver(DefaultPropDriveFile(), file);
   if (!doc) return std::unexpected(doc.error());
   TableReader root = doc->root();
-  PropDriveConfig c;
+  PropDriveDef c;
   PropDriveSettings& d = c.drive;
 
   TableReader device = root.Table("device");
@@ -52,7 +55,7 @@ Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
   const std::vector<double> fw = sim.NumberList("firmware", Between(0, 65535));
   if (sim.ok() && (fw.size() != 3 || fw[0] > 255 || fw[1] > 255))
     sim.Error("firmware", "expected [major, minor, patch] with major and minor 0..255");
-  if (sim.ok()) s.firmware = {std::uint8_t(fw[0]), std::uint8_t(fw[1]), std::uint16_t(fw[2])};
+  if (sim.ok()) s.firmware = {int(fw[0]), int(fw[1]), int(fw[2])};
   TableReader can = sim.Table("can");
   s.can_friction = can.Number("friction", Between(0.0, 2.0));
   // A magnet that holds a can of some 50 g: forces of newtons, offsets of millimetres.
@@ -68,11 +71,4 @@ Result<PropDriveConfig> LoadPropDriveConfig(const std::filesystem::path& file) {
   return c;
 }
 
-SafetyLimits MakeSafetyLimits(const PropDriveSettings& s, const Workspace& workspace) {
-  return {.workspace = workspace,
-          .speed_m_s = s.speed_m_s,
-          .accel_m_s2 = s.accel_m_s2,
-          .tracking_stale_s = s.tracking_stale_s};
-}
-
-}  // namespace kobito::runtime
+}  // namespace kobito
