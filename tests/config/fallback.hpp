@@ -17,7 +17,8 @@ namespace kobito::test_support {
 // The dotted paths of the leaves of `t` (an array is one leaf).
 inline void Leaves(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
   for (auto&& [k, v] : t) {
-    const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + k.str();
+    const std::string path =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const toml::table* sub = v.as_table())
       Leaves(*sub, path, out);
     else
