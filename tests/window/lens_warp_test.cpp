@@ -14,7 +14,7 @@ namespace kobito::runtime {
 namespace {
 
 TEST(LensWarp, InterpolatedMapMatchesOpenCvUndistortion) {
-  auto camera = tracking::LoadCameraModel(DefaultDataDir() / "tracking/camera.toml");
+  auto camera = LoadCameraToml(DefaultDataDir() / "tracking/camera.toml");
   ASSERT_TRUE(camera) << camera.error().message();
   const LensWarp w = MakeLensWarp(*camera, 16);
   const cv::Matx33d K(camera->fx_px, 0, camera->cx_px, 0, camera->fy_px, camera->cy_px, 0, 0, 1);
