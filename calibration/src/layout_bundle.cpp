@@ -11,7 +11,6 @@
 namespace kobito::calibration {
 
 using tracking::TagDetection;
-using tracking::TagPlacement;
 
 PoseParams ToParams(const Pose& T) {
   const glm::dquat q = T.q.w < 0 ? -T.q : T.q;
@@ -33,7 +32,7 @@ namespace {
 // tracking::Project for automatic differentiation. The residuals reported are tracking::Project's,
 // so a noise-free capture solving to zero residual (a test) shows the two agree.
 template <class T>
-void ProjectT(const tracking::CameraModel& c, const T* p, T* px) {
+void ProjectT(const CameraModel& c, const T* p, T* px) {
   const T x = p[0] / p[2], y = p[1] / p[2];
   const auto& [k1, k2, p1, p2, k3] = c.distortion;
   const T r2 = x * x + y * y;
@@ -46,7 +45,7 @@ void ProjectT(const tracking::CameraModel& c, const T* p, T* px) {
 
 // One corner: its pixel from T_camera_object (frame) and T_object_tag (tag) minus the detected one.
 struct CornerError {
-  tracking::CameraModel camera;
+  CameraModel camera;
   glm::dvec3 corner_tag;
   glm::dvec2 detected_px;
 
@@ -68,7 +67,7 @@ struct CornerError {
 
 }  // namespace
 
-std::array<double, 4> CornerResiduals(const tracking::CameraModel& camera,
+std::array<double, 4> CornerResiduals(const CameraModel& camera,
                                       const Pose& T_camera_object, const TagPlacement& tag,
                                       const Pose& T_object_tag, const TagDetection& det) {
   const auto corners = tracking::TagCornersInTag(tag.size_m);

@@ -25,8 +25,6 @@ namespace kobito::calibration {
 namespace {
 
 using tracking::TagDetection;
-using tracking::TagLayout;
-using tracking::TagPlacement;
 
 // The table's tags must span a plane: the second principal spread of their centres at least this.
 constexpr double kMinPlaneSpreadM = 0.01;
@@ -326,7 +324,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
 
   // Every detection of the layout's tags with the pose of the tag alone; a tag found twice in one
   // frame (a misread id) is left out of that frame.
-  tracking::PoseSettings single = problem.pose;
+  PoseSettings single = problem.pose;
   single.max_err_px = settings.max_view_err_px;
   std::vector<Observation> obs;
   for (size_t f = 0; f < capture.size(); ++f) {
@@ -351,7 +349,7 @@ Result<LayoutCalibration> CalibrateLayout(const LayoutProblem& problem,
   Solved x;
   x.frames.resize(capture.size());
   for (const Pose& T : start) x.tags.push_back(ToParams(T));
-  tracking::PoseSettings joint = problem.pose;
+  PoseSettings joint = problem.pose;
   joint.max_err_px = std::numeric_limits<double>::infinity();
   std::vector<Observation> used;
   for (const auto& [frame, list] : ByFrame(obs)) {

@@ -41,7 +41,7 @@ struct KobitoWindow::Impl {
   GLFWwindow* window = nullptr;
   Presentation presentation = Presentation::kHidden;
   WindowSettings settings;
-  tracking::CameraModel camera;
+  CameraModel camera;
   animation::Skeleton skeleton;
   LensWarp warp;
   glm::dmat4 light_clip_from_table{1.0};  // the light's view-projection

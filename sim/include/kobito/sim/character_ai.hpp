@@ -11,8 +11,8 @@
 #include <string_view>
 
 #include "kobito/config/action.hpp"
-#include "kobito/config/character_def.hpp"
-#include "kobito/config/scenario_def.hpp"
+#include "kobito/config/kobito_def.hpp"
+#include "kobito/config/scenarios_def.hpp"
 
 namespace kobito::sim {
 

@@ -36,14 +36,14 @@ class ActuatorRig {
 // in simulated time and filmed by the synthetic camera of `data`'s tracking folder, stepped every
 // def.step_s. Fails when the device does not answer within def.connect_timeout_s.
 Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(
-    const PropDriveConfig& config, const Workspace& workspace, const WorldDef& world,
+    const PropDriveDef& config, const Workspace& workspace, const WorldDef& world,
     const StageTransform& mount, const std::filesystem::path& data,
     const calibration::ActuatorCalibrationDef& def);
 // The real stage over libusb (first: without a device there is nothing to calibrate) and the V4L2
 // `camera`; the same steps and connection timeout.
 Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(
-    const PropDriveConfig& config, const Workspace& workspace,
-    const tracking::TrackingDef& tracking, const std::string& camera,
+    const PropDriveDef& config, const Workspace& workspace,
+    const tracking::TrackingConfig& tracking, const std::string& camera,
     const calibration::ActuatorCalibrationDef& def);
 
 // Carries the can to `p_stage_m` and waits until the stage has been at rest there (def.rest_m,
