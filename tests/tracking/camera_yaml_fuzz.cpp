@@ -10,7 +10,8 @@
 #include "kobito/tracking/tracking_config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  using namespace kobito::tracking;
+  using namespace kobito;
+  using kobito::tracking::LoadCameraModel;
   static const std::filesystem::path file = kobito::fuzz::ScratchDir() / "camera.yaml";
   kobito::fuzz::WriteInput(file, data, size);
   auto camera = LoadCameraModel(file);

@@ -33,7 +33,7 @@ const Scene& Frames() {
     const auto world = *kobito::LoadWorldDef(dir / "world.toml");
     Scene scene_frames{
         *kt::LoadTrackingConfig(dir / "tracking/tracking.toml", world.can_size_m), {}, {}};
-    const auto scene = *LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
+    const auto scene = *kobito::LoadSyntheticSceneDef(dir / "tracking/synthetic.toml");
     auto renderer = *kt::SceneRenderer::Create(scene_frames.def, scene.look,
                                                {world.table_size_m.x, world.table_size_m.z});
     for (int i = 0; i < kFrames; ++i) {
