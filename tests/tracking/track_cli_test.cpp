@@ -23,6 +23,7 @@ namespace {
 using kobito::test_support::Output;
 using kobito::test_support::RunKobito;
 namespace tr = kobito::tracking;
+using kobito::TagLayout;
 
 const std::string kDemoTrack = std::string(KOBITO_TEST_DATA_DIR) + "/replay/demo_10s.ktt";
 
