@@ -253,6 +253,9 @@ TEST(TrackingDef, YamlCameraErrorsNameFileAndField) {
                                  "basic_string::_M_create)");
   EXPECT_TRUE(load("image_width: [").starts_with(file + ": not an OpenCV FileStorage file"))
       << load("image_width: [");
+  // A NUL byte made OpenCV 4.6's XML reader dereference null (camera_yaml_fuzz): refused first.
+  EXPECT_EQ(load(std::string("<?xml version=\"1.0\"?>\n<opencv_storage>\0</opencv_storage>\n", 57)),
+            file + ": a NUL byte at byte 38: a camera file is text (YAML, XML or JSON)");
   std::filesystem::remove_all(dir);
 }
 

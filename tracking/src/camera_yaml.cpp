@@ -23,8 +23,14 @@ constexpr int kMaxMatSide = 14;
 
 Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
   const std::string where = file.string();
-  if (auto checked = CheckRegularFile(file, kMaxTomlBytes); !checked)
-    return std::unexpected(checked.error());
+  auto text = ReadRegularFile(file, kMaxTomlBytes);
+  if (!text) return std::unexpected(text.error());
+  // A camera file is text: OpenCV's XML reader runs off its buffer at a NUL byte (a crash the
+  // fuzzer found), so none reaches it.
+  if (const auto nul = text->find('\0'); nul != std::string::npos)
+    return Fail(
+        where,
+        fmt::format("a NUL byte at byte {}: a camera file is text (YAML, XML or JSON)", nul));
   cv::FileStorage fs;
   try {
     if (!fs.open(where, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
