@@ -8,6 +8,32 @@
 #include "window_impl.hpp"
 
 namespace kobito::runtime {
+namespace {
+
+// An indexed vertex array of interleaved float attributes 0 and 1, `components` each (position,
+// then normal or texture coordinate).
+void UploadIndexed(gl::VertexArray& vao, gl::Buffer& vbo, gl::Buffer& ibo,
+                   const std::vector<float>& vertices, const std::vector<uint32_t>& indices,
+                   int components) {
+  vao = gl::MakeVertexArray();
+  vbo = gl::MakeBuffer();
+  ibo = gl::MakeBuffer();
+  glBindVertexArray(vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+               vertices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
+               indices.data(), GL_STATIC_DRAW);
+  const GLsizei stride = 2 * components * sizeof(float);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, components, GL_FLOAT, GL_FALSE, stride, nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, components, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<void*>(components * sizeof(float)));
+}
+
+}  // namespace
 
 Result<void> KobitoWindow::Impl::BuildPrograms() {
   auto d = gl::BuildProgram("depth", shaders::kDepthVertex, shaders::kDepthFragment);
@@ -67,21 +93,7 @@ void KobitoWindow::Impl::UploadMeshes(const animation::Model& model) {
                                           2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
   cube = add(corners, std::vector<glm::dvec3>(8, glm::dvec3(0, 1, 0)), cube_idx);
 
-  mesh_vao = gl::MakeVertexArray();
-  mesh_vbo = gl::MakeBuffer();
-  mesh_ibo = gl::MakeBuffer();
-  glBindVertexArray(mesh_vao.get());
-  glBindBuffer(GL_ARRAY_BUFFER, mesh_vbo.get());
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
-               vertices.data(), GL_STATIC_DRAW);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_ibo.get());
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
-               indices.data(), GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
-                        reinterpret_cast<void*>(3 * sizeof(float)));
+  UploadIndexed(mesh_vao, mesh_vbo, mesh_ibo, vertices, indices, 3);
 }
 
 // The catcher is drawn only where a shadow can fall: per caster, the table rectangle holding the
@@ -153,21 +165,7 @@ void KobitoWindow::Impl::UploadWarp() {
     }
     band_rows_px.push_back(range);
   }
-  warp_vao = gl::MakeVertexArray();
-  warp_vbo = gl::MakeBuffer();
-  warp_ibo = gl::MakeBuffer();
-  glBindVertexArray(warp_vao.get());
-  glBindBuffer(GL_ARRAY_BUFFER, warp_vbo.get());
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
-               vertices.data(), GL_STATIC_DRAW);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, warp_ibo.get());
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(uint32_t)),
-               indices.data(), GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
-                        reinterpret_cast<void*>(2 * sizeof(float)));
+  UploadIndexed(warp_vao, warp_vbo, warp_ibo, vertices, indices, 2);
 }
 
 gl::Texture MakeTarget(GLenum internal, GLenum format, GLenum type, glm::ivec2 size, GLint filter) {
