@@ -5,8 +5,13 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <algorithm>
+#include <cctype>
 #include <exception>
 #include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
 #include <tuple>
 #include <utility>
 
@@ -18,6 +23,57 @@ namespace {
 
 // The longest side of a camera file's matrices: 14 distortion coefficients (OpenCV's longest).
 constexpr int kMaxMatSide = 14;
+// OpenCV reads a file a line at a time into a buffer of a few times its CV_FS_MAX_LEN (4096) and
+// takes a column for an indentation: a longer line would be split into lines it never had.
+constexpr std::size_t kMaxLineBytes = 4096;
+
+// OpenCV 4.6's YAML reader loops for ever on some streams of more than one document: after the
+// first document's top-level collection it steps three characters, expecting `---` or `...`, and
+// spins where it finds a lone `-` (a hang the fuzzer found: "%YAML:1.0\n---x: 1\na---\n"). It
+// cannot get there when the file is one document whose top-level mapping starts at the beginning
+// of a line (a block, not a {flow}; a block sequence is read, then refused as not a map) and only blank lines and comments follow a `...`, as in
+// every camera file OpenCV writes: anything else is refused here, with its line.
+std::optional<std::string> YamlShapeProblem(std::string_view text) {
+  enum class Part { kDirectives, kStarted, kDocument, kEnded } part = Part::kDirectives;
+  int line_no = 0;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::string_view line = text.substr(at, end - at);
+    at = end + 1;
+    ++line_no;
+    const std::size_t first = line.find_first_not_of(" \t\r\xEF\xBB\xBF");
+    if (first == std::string_view::npos || line[first] == '#') continue;  // blank or a comment
+    const auto problem = [&](std::string_view what) {
+      return fmt::format("line {}: {}", line_no, what);
+    };
+    const auto marker_alone = [&] {  // the three-character marker that starts the line
+      const std::string_view rest = line.substr(3);
+      const std::size_t c = rest.find_first_not_of(" \t\r");
+      return c == std::string_view::npos || (rest[c] == '#' && c > 0);
+    };
+    if (part == Part::kEnded)
+      return problem("text after the end of the document ('...'): a camera file is one document");
+    if (line.starts_with("...")) {
+      if (!marker_alone()) return problem("text after '...' (the end of the document)");
+      part = Part::kEnded;
+    } else if (line.starts_with("---")) {
+      if (part == Part::kDocument)
+        return problem("a second document ('---'): a camera file is one document");
+      if (!marker_alone())
+        return problem("text after '---' on its line: the camera's fields go on the lines below");
+      part = Part::kStarted;
+    } else if (part == Part::kDirectives && line[first] == '%') {
+      continue;  // %YAML:1.0
+    } else if (part != Part::kDocument) {
+      const char c = line[first];
+      if (first != 0 || !(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
+        return problem(
+            "expected the first field's name at the beginning of the line (image_width: …)");
+      part = Part::kDocument;
+    }
+  }
+  return std::nullopt;
+}
 
 }  // namespace
 
@@ -31,9 +87,23 @@ Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
     return Fail(
         where,
         fmt::format("a NUL byte at byte {}: a camera file is text (YAML, XML or JSON)", nul));
+  for (std::size_t at = 0, line_no = 1; at < text->size(); ++line_no) {
+    const std::size_t end = std::min(text->find('\n', at), text->size());
+    if (end - at > kMaxLineBytes)
+      return Fail(where, fmt::format("line {} is {} bytes long; a camera file's lines are at most {}",
+                                     line_no, end - at, kMaxLineBytes));
+    at = end + 1;
+  }
+  // OpenCV picks its YAML reader for a text that starts with %YAML (after a byte-order mark;
+  // leading blanks are taken as YAML too, to be safe).
+  const std::size_t start = text->find_first_not_of(" \t\r\n\xEF\xBB\xBF");
+  if (start != std::string::npos && std::string_view(*text).substr(start).starts_with("%YAML"))
+    if (auto problem = YamlShapeProblem(*text)) return Fail(where, *problem);
   cv::FileStorage fs;
   try {
-    if (!fs.open(where, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO))
+    // From the text read above, so what was checked is what OpenCV reads.
+    if (!fs.open(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
+                            cv::FileStorage::FORMAT_AUTO))
       return Fail(where, "cannot open the camera file");
   } catch (const cv::Exception& e) {
     return Fail(where, fmt::format("not an OpenCV FileStorage file: {}", e.err));
