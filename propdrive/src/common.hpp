@@ -11,7 +11,7 @@
 
 #include "kobito/config/types.hpp"
 
-namespace kobito::runtime::detail {
+namespace kobito::propdrive::detail {
 
 inline constexpr StampNs kMs = 1'000'000;
 
@@ -33,4 +33,4 @@ inline glm::dvec2 ClampLength(glm::dvec2 v, double max_length) {
   return n > max_length ? v * (max_length / n) : v;
 }
 
-}  // namespace kobito::runtime::detail
+}  // namespace kobito::propdrive::detail

@@ -15,9 +15,9 @@
 
 #include "common.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 
-namespace p = prop;
+namespace p = wire;
 using detail::kMs;
 using detail::Micro;
 using detail::SteadyNs;
@@ -483,4 +483,4 @@ void PropDrive::Step(StampNs now_ns) {
   impl_->link->Step(false);
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

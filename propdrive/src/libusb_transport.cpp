@@ -9,7 +9,7 @@
 #include <array>
 #include <optional>
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace {
 
 std::string PortOf(libusb_device* dev) {
@@ -227,4 +227,4 @@ Result<std::unique_ptr<PropTransport>> OpenLibusbTransport() {
   return std::unique_ptr<PropTransport>(std::make_unique<LibusbTransport>(ctx));
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

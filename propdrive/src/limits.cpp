@@ -10,7 +10,7 @@
 
 #include "common.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace {
 
 constexpr double kMaxStepS = 0.1;
@@ -58,7 +58,7 @@ SafetyLimiter::SafetyLimiter(const SafetyLimits& limits) : limits_(limits) {
   // Braking at a_w = a / sqrt(2) per axis, a setpoint at speed v towards an edge of reach_
   // stops within v^2 / (2 a_w) of it, and the device's extrapolation over H runs v H ahead of it:
   // s + v^2 / (2 a_w) >= v H for every v exactly when s >= a_w H^2 / 2.
-  const double h = prop::kExtrapolateMs * 1e-3;
+  const double h = wire::kExtrapolateMs * 1e-3;
   const glm::dvec2 half = (w.max_xz_m - w.min_xz_m) / 2.0;
   const glm::dvec2 sliver =
       glm::min(glm::dvec2(limits.accel_m_s2 / std::sqrt(2.0) * h * h / 2), half);
@@ -143,4 +143,4 @@ SafetyLimits MakeSafetyLimits(const PropDriveSettings& s, const Workspace& works
           .tracking_stale_s = s.tracking_stale_s};
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <numeric>
 
-namespace kobito::runtime::prop {
+namespace kobito::propdrive::wire {
 namespace {
 
 constexpr std::array<std::uint32_t, 256> MakeCrcTable() {
@@ -364,4 +364,4 @@ void FrameDecoder::Reset() {
   last_seq_.reset();
 }
 
-}  // namespace kobito::runtime::prop
+}  // namespace kobito::propdrive::wire

@@ -9,7 +9,7 @@
 
 #include "common.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace detail {
 namespace {
 
@@ -240,7 +240,7 @@ SimCan SimPropBus::can() const {
   return shared_->device.can();
 }
 
-prop::DecoderCounters SimPropBus::device_received() const {
+wire::DecoderCounters SimPropBus::device_received() const {
   std::lock_guard lock(shared_->mu);
   return shared_->device.received();
 }
@@ -260,4 +260,4 @@ void SimPropBus::HoldCan(bool held) {
   shared_->device.HoldCan(held);
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -10,10 +10,10 @@
 
 #include "common.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace {
 
-namespace p = prop;
+namespace p = wire;
 using detail::ClampLength;
 using detail::Micro;
 constexpr StampNs kTickNs = detail::kMs;
@@ -250,4 +250,4 @@ void SimPropDevice::StepCan(double dt) {
   can_.p_xz_m += v * dt;
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -87,7 +87,7 @@ int RunActuator(const ActuatorArgs& args) {
   if (!world) return fail(kExitBadInput, world.error().message());
   auto config = LoadPropDriveDef(data / "prop_drive.toml");
   if (!config) return fail(kExitBadInput, config.error().message());
-  auto workspace = WorkspaceFromTable(world->table_size_m, config->drive.margin_m);
+  auto workspace = propdrive::WorkspaceFromTable(world->table_size_m, config->drive.margin_m);
   if (!workspace) return fail(kExitBadInput, workspace.error().message());
   auto tracking = tr::LoadTrackingConfig(data / "tracking" / "tracking.toml", world->can_size_m);
   if (!tracking) return fail(kExitBadInput, tracking.error().message());

@@ -114,18 +114,18 @@ Result<BoardCapture> CaptureFolder(const std::filesystem::path& dir, cal::BoardD
 // The guide window for a live capture: for a camera unless --headless, for the synthetic board
 // camera (a camera's stand-in in scripts and tests) only with --window. Without a display a
 // camera's capture carries on with the console alone; an asked-for window that cannot open fails.
-Result<std::optional<KobitoWindow>> OpenGuideWindow(const CameraArgs& args, const CameraModel& size,
-                                                    bool camera) {
-  std::optional<KobitoWindow> none;
+Result<std::optional<window::KobitoWindow>> OpenGuideWindow(const CameraArgs& args,
+                                                            const CameraModel& size, bool camera) {
+  std::optional<window::KobitoWindow> none;
   if (args.headless || !(camera || args.window)) return none;
-  auto settings = LoadWindowSettings(DefaultDataDir() / "window.toml");
+  auto settings = window::LoadWindowSettings(DefaultDataDir() / "window.toml");
   if (!settings) return std::unexpected(settings.error());
   settings->title = "Kobito camera calibration";
   settings->fullscreen = false;
   // No Kobitos are drawn: no model, and the table only sizes their shadows.
-  auto window = KobitoWindow::Create(*settings, size, animation::Model{}, glm::dvec2(1.0),
-                                     Presentation::kVisible);
-  if (window) return std::optional<KobitoWindow>(std::move(*window));
+  auto window = window::KobitoWindow::Create(*settings, size, animation::Model{}, glm::dvec2(1.0),
+                                             window::Presentation::kVisible);
+  if (window) return std::optional<window::KobitoWindow>(std::move(*window));
   if (args.window) return std::unexpected(window.error());
   fmt::print(stderr, "kobito calibrate camera: no guide window ({}); guidance on the console\n",
              window.error().message());

@@ -45,9 +45,9 @@ std::optional<Enum> Parse(std::span<const std::string_view> names, const std::st
   return std::nullopt;
 }
 
-void PrintMonitors(const std::vector<MonitorInfo>& monitors) {
+void PrintMonitors(const std::vector<window::MonitorInfo>& monitors) {
   fmt::print("monitor  name                      mode\n");
-  for (const MonitorInfo& m : monitors)
+  for (const window::MonitorInfo& m : monitors)
     fmt::print("{:7}  {:24}  {}x{} @ {} Hz{}\n", m.index, m.name, m.mode_px.x, m.mode_px.y,
                m.refresh_hz, m.primary ? "  (primary)" : "");
 }
@@ -58,7 +58,7 @@ int RunDisplay(const DisplayArgs& args) {
     return code;
   };
   if (args.list_monitors) {
-    auto monitors = ListMonitors();
+    auto monitors = window::ListMonitors();
     if (!monitors) return fail(kExitFailure, monitors.error().message());
     PrintMonitors(*monitors);
     return kExitOk;
@@ -123,14 +123,14 @@ int RunDisplay(const DisplayArgs& args) {
     return fail(kExitBadInput, "--points is for --mapping homography");
   }
 
-  auto monitors = ListMonitors();
+  auto monitors = window::ListMonitors();
   if (!monitors) return fail(kExitFailure, monitors.error().message());
   if (d.monitor >= int(monitors->size())) {
     PrintMonitors(*monitors);
     return fail(kExitBadInput,
                 fmt::format("--monitor {}: {} monitor(s) connected", d.monitor, monitors->size()));
   }
-  const MonitorInfo& monitor = (*monitors)[size_t(d.monitor)];
+  const window::MonitorInfo& monitor = (*monitors)[size_t(d.monitor)];
 
   int blinks = 0;  // flips the blink test measured
   if (args.latency) {
@@ -141,12 +141,12 @@ int RunDisplay(const DisplayArgs& args) {
     auto blink_def =
         cal::LoadBlinkTestDef(DefaultDataDir() / "calibration" / "display_calibration.toml");
     if (!blink_def) return fail(kExitBadInput, blink_def.error().message());
-    auto settings = LoadWindowSettings(inst->def.data.window);
+    auto settings = window::LoadWindowSettings(inst->def.data.window);
     if (!settings) return fail(kExitBadInput, settings.error().message());
     ApplyDisplay(d, *settings);
     settings->title = "Kobito blink test";
-    auto window = KobitoWindow::Create(*settings, site->camera, inst->sim.animation.model,
-                                       inst->table_top_m(), Presentation::kVisible);
+    auto window = window::KobitoWindow::Create(*settings, site->camera, inst->sim.animation.model,
+                                               inst->table_top_m(), window::Presentation::kVisible);
     if (!window) return fail(kExitFailure, window.error().message());
     const bool device = args.camera.starts_with("/dev/");
     auto source =

@@ -95,9 +95,9 @@ int RunDemo(const DemoArgs& args) {
     drive = std::move(*created);
   }
   // The window draws when shown, or hidden for a screenshot; --headless without one draws nothing.
-  std::optional<Presentation> presentation;
+  std::optional<window::Presentation> presentation;
   if (!args.headless || !args.screenshot.empty())
-    presentation = args.headless ? Presentation::kHidden : Presentation::kVisible;
+    presentation = args.headless ? window::Presentation::kHidden : window::Presentation::kVisible;
   auto installation = InstallationLoop::Open(*inst, *log,
                                              {.record = args.record,
                                               .out = args.out,
@@ -106,7 +106,7 @@ int RunDemo(const DemoArgs& args) {
                                               .drive = drive ? &drive->loop() : nullptr});
   if (!installation) return ReportSetupFailure("kobito demo", installation.error());
   Pipeline& pipeline = (*installation)->pipeline();
-  KobitoWindow* window = (*installation)->window();
+  window::KobitoWindow* window = (*installation)->window();
 
   std::vector<Pose> T_table_kobitos(size_t(pipeline.world().kobito_count()));
   auto film = [&](std::int64_t) {
@@ -124,7 +124,8 @@ int RunDemo(const DemoArgs& args) {
                           faulty_source ? static_cast<tr::FrameSource&>(*faulty_source) : **source,
                           (*installation)->detector(), film);
   auto inject = [&](const FrameResult& result) -> Result<void> {
-    const PropDriveStatus status = drive ? drive->drive().Status() : PropDriveStatus{};
+    const propdrive::PropDriveStatus status =
+        drive ? drive->drive().Status() : propdrive::PropDriveStatus{};
     faults->AfterFrame(result.track, pipeline, drive ? &status : nullptr, &*faulty_disk);
     return {};
   };

@@ -82,7 +82,7 @@ SheetCamera MakeSheetCamera(const ExperimentDef::Sheet& s, const glm::dvec3& pat
 // Draws the representative run of a pattern into one contact sheet (PNG): a frame every
 // frame_every_s from the first force on, the force as an arrow on the first frame.
 Result<void> DrawSheet(const SimData& data, const ExperimentDef& def, const Condition& c,
-                       std::uint64_t seed, KobitoWindow& window, const std::string& title,
+                       std::uint64_t seed, window::KobitoWindow& window, const std::string& title,
                        const std::filesystem::path& png) {
   const ExperimentDef::Sheet& s = def.sheet;
   // The run is deterministic: once to frame its path, once to draw it.
@@ -96,7 +96,7 @@ Result<void> DrawSheet(const SimData& data, const ExperimentDef& def, const Cond
   tr::GrayImage background{s.thumb_px.x, s.thumb_px.y,
                            std::vector<std::uint8_t>(size_t(s.thumb_px.x * s.thumb_px.y), 176)};
   std::vector<cv::Mat> frames;
-  ColorImage image;
+  window::ColorImage image;
   const double hz = data.world.tick_hz;
   const int every = std::max(1, int(std::lround(s.frame_every_s * hz)));
   int tick = 0;
@@ -106,8 +106,8 @@ Result<void> DrawSheet(const SimData& data, const ExperimentDef& def, const Cond
     if (t + 1 < first_tick || (t + 1 - first_tick) % every != 0 ||
         int(frames.size()) >= s.max_frames)
       return;
-    const KobitoDraw kobito{.T_table_body = w.kobito(0).T_table_body, .pose = &p.pose(0)};
-    window.Draw({.frame = View(background),
+    const window::KobitoDraw kobito{.T_table_body = w.kobito(0).T_table_body, .pose = &p.pose(0)};
+    window.Draw({.frame = window::View(background),
                  .T_camera_table = cam.T_camera_table,
                  .T_table_can = {},
                  .can_present = false,
@@ -161,7 +161,7 @@ int RunForces(const ExperimentArgs& args) {
   if (!data) return fail(kExitBadInput, data.error().message());
   auto def = LoadExperimentDef(data_dir / "experiment.toml");
   if (!def) return fail(kExitBadInput, def.error().message());
-  auto settings = LoadWindowSettings(data_dir / "window.toml");
+  auto settings = window::LoadWindowSettings(data_dir / "window.toml");
   if (!settings) return fail(kExitBadInput, settings.error().message());
   const std::filesystem::path dir = args.out_dir, logs = dir / "runs";
   const std::vector<Condition> grid = ExperimentGrid(*def, args.doubles);
@@ -250,12 +250,12 @@ int RunForces(const ExperimentArgs& args) {
   const int total = int(patterns.size());
 
   // Contact sheets, one per pattern, then patterns.md pointing at them.
-  std::optional<KobitoWindow> window;
+  std::optional<window::KobitoWindow> window;
   if (!args.no_sheets) {
     const SheetCamera cam = MakeSheetCamera(def->sheet, glm::dvec3(0.0), glm::dvec3(0.0));
-    auto created = KobitoWindow::Create(*settings, cam.model, data->animation.model,
-                                        {data->world.table_size_m.x, data->world.table_size_m.z},
-                                        Presentation::kHidden);
+    auto created = window::KobitoWindow::Create(
+        *settings, cam.model, data->animation.model,
+        {data->world.table_size_m.x, data->world.table_size_m.z}, window::Presentation::kHidden);
     if (!created)
       return fail(kExitFailure,
                   "contact sheets need a display (or --no-sheets): " + created.error().message());

@@ -115,7 +115,7 @@ int RunReplay(const ReplayArgs& args) {
   const bool shown = !args.headless && HaveDisplay();
   if (!args.headless && !shown)
     fmt::print(stderr, "kobito replay: no display ($DISPLAY is not set); replaying headless\n");
-  std::optional<KobitoWindow> window;
+  std::optional<window::KobitoWindow> window;
   std::optional<tr::SceneRenderer> background;
   if (shown || args.frames_every > 0) {
     auto scene = LoadSyntheticSceneDef(inst->def.data.synthetic);
@@ -123,8 +123,9 @@ int RunReplay(const ReplayArgs& args) {
     auto renderer = tr::SceneRenderer::Create(*recorded, scene->look, inst->table_top_m());
     if (!renderer) return fail(kExitBadInput, renderer.error().message());
     background.emplace(std::move(*renderer));
-    auto created = OpenInstallationWindow(*inst, recorded->camera,
-                                          shown ? Presentation::kVisible : Presentation::kHidden);
+    auto created = OpenInstallationWindow(
+        *inst, recorded->camera,
+        shown ? window::Presentation::kVisible : window::Presentation::kHidden);
     if (!created) return fail(kExitFailure, created.error().message());
     window = std::move(*created);
   }

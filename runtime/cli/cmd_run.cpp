@@ -90,7 +90,7 @@ int RunRun(const RunArgs& args) {
       {.record = args.record,
        .out = args.out,
        .force = args.force,
-       .window = args.headless ? std::nullopt : std::optional(Presentation::kVisible),
+       .window = args.headless ? std::nullopt : std::optional(window::Presentation::kVisible),
        .drive = prop.get()});
   if (!installation) return ReportSetupFailure("kobito run", installation.error());
   CameraDetections detections(device, **source, (*installation)->detector());

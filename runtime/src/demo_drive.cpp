@@ -23,23 +23,24 @@ Result<std::unique_ptr<DemoDrive>> DemoDrive::Create(const std::filesystem::path
                                                      Logger& log, FaultInjector* faults) {
   auto config = LoadPropDriveDef(prop_drive_file);
   if (!config) return std::unexpected(config.error());
-  auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
+  auto workspace = propdrive::WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
   if (!workspace) return std::unexpected(workspace.error());
   std::unique_ptr<DemoDrive> d(new DemoDrive());
   d->can_size_m_ = world.can_size_m;
   d->T_table_stage_ = config->sim.T_table_stage;
   DemoDrive* self = d.get();
-  d->bus_ = std::make_unique<SimPropBus>(config->sim, world.can_mass_kg,
-                                         SimBusOptions{.clock = [self] { return self->now_ns_; }});
+  d->bus_ = std::make_unique<propdrive::SimPropBus>(
+      config->sim, world.can_mass_kg,
+      propdrive::SimBusOptions{.clock = [self] { return self->now_ns_; }});
   d->bus_->PlaceCan({T_table_can.p.x, T_table_can.p.z}, YawOf(T_table_can.q));
   d->can_ = T_table_can;
-  std::unique_ptr<PropTransport> transport = d->bus_->Transport();
+  std::unique_ptr<propdrive::PropTransport> transport = d->bus_->Transport();
   if (faults)
     transport = std::make_unique<FaultyPropTransport>(std::move(transport), *faults,
                                                       [self] { return self->now_ns_; });
-  auto drive =
-      PropDrive::Start(config->drive, *workspace, config->sim.T_table_stage, std::move(transport),
-                       PropDrive::Threading::kCallerSteps, LoggerPropLog(log));
+  auto drive = propdrive::PropDrive::Start(
+      config->drive, *workspace, config->sim.T_table_stage, std::move(transport),
+      propdrive::PropDrive::Threading::kCallerSteps, LoggerPropLog(log));
   if (!drive) return std::unexpected(drive.error());
   d->loop_ =
       std::make_unique<PropLoop>(std::move(*drive), *workspace, [self] { return self->now_ns_; });
@@ -52,7 +53,7 @@ const Pose& DemoDrive::Film(DemoWorld& world, double t_s, std::span<const Pose> 
     now_ns_ = std::min(now_ns_ + kTurnNs, t_ns);
     loop_->drive().Step(now_ns_);
   }
-  const SimCan real = bus_->can();
+  const propdrive::SimCan real = bus_->can();
   world.MovedOnTable({{real.p_xz_m.x, can_size_m_ / 2, real.p_xz_m.y},
                       glm::angleAxis(real.yaw_rad, glm::dvec3(0, 1, 0))});
   can_ = world.Update(t_s, T_table_kobitos);

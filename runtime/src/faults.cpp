@@ -256,7 +256,7 @@ StampNs FaultInjector::DelayNs(StampNs t_ns) {
 void FaultInjector::AtFrame(StampNs t_ns) { disk_full_ = Active(FaultKind::kDiskFull, t_ns); }
 
 void FaultInjector::AfterFrame(const tr::TrackOutput& out, Pipeline& pipeline,
-                               const PropDriveStatus* drive, const FaultyDisk* disk) {
+                               const propdrive::PropDriveStatus* drive, const FaultyDisk* disk) {
   const StampNs t = out.stamp_ns;
   const StampNs wall = SteadyNowNs();
   if (last_stamp_ns_ && t - *last_stamp_ns_ > Ns(1) && !withheld_) {
@@ -282,7 +282,7 @@ void FaultInjector::AfterFrame(const tr::TrackOutput& out, Pipeline& pipeline,
   if (past(FaultKind::kOcclude) && out.camera_known)
     Recover(FaultKind::kOcclude, t, "the camera's pose known again");
   if (drive) {
-    const bool connected = drive->state == PropDriveState::kConnected;
+    const bool connected = drive->state == propdrive::PropDriveState::kConnected;
     Pending& unplug = pending(FaultKind::kDriveUnplug);
     if (unplug.count > 0 && unplug.before < 0) unplug.before = drive->connects;
     if (past(FaultKind::kDriveUnplug) && connected && drive->connects > unplug.before)
@@ -424,18 +424,19 @@ void* FaultyV4l2Device::Map(int fd, std::size_t length, std::int64_t offset) {
   return p;
 }
 
-FaultyPropTransport::FaultyPropTransport(std::unique_ptr<PropTransport> inner,
+FaultyPropTransport::FaultyPropTransport(std::unique_ptr<propdrive::PropTransport> inner,
                                          FaultInjector& faults, std::function<StampNs()> clock)
     : inner_(std::move(inner)), faults_(&faults), clock_(std::move(clock)) {}
 
 bool FaultyPropTransport::Gone() { return faults_->Active(FaultKind::kDriveUnplug, clock_()); }
 
-Result<std::vector<PropDeviceInfo>> FaultyPropTransport::Enumerate(const PropDeviceMatch& match) {
-  if (Gone()) return std::vector<PropDeviceInfo>{};
+Result<std::vector<propdrive::PropDeviceInfo>> FaultyPropTransport::Enumerate(
+    const propdrive::PropDeviceMatch& match) {
+  if (Gone()) return std::vector<propdrive::PropDeviceInfo>{};
   return inner_->Enumerate(match);
 }
 
-Result<void> FaultyPropTransport::Open(const PropDeviceInfo& device) {
+Result<void> FaultyPropTransport::Open(const propdrive::PropDeviceInfo& device) {
   if (Gone()) return Fail(Describe(device), "unplugged (an injected fault)");
   auto opened = inner_->Open(device);
   if (opened) device_ = device;
@@ -453,21 +454,24 @@ std::size_t FaultyPropTransport::Spoil(std::span<std::uint8_t> bytes, StampNs t_
   return kept;
 }
 
-IoResult FaultyPropTransport::Write(std::span<const std::uint8_t> bytes, int timeout_ms) {
-  if (Gone()) return {IoStatus::kNoDevice, 0, "unplugged (an injected fault)"};
+propdrive::IoResult FaultyPropTransport::Write(std::span<const std::uint8_t> bytes,
+                                               int timeout_ms) {
+  if (Gone()) return {propdrive::IoStatus::kNoDevice, 0, "unplugged (an injected fault)"};
   scratch_.assign(bytes.begin(), bytes.end());
   const std::size_t kept = Spoil(scratch_, clock_());
-  IoResult r = kept > 0 ? inner_->Write(std::span(scratch_).first(kept), timeout_ms) : IoResult{};
-  if (r.status == IoStatus::kOk) r.bytes = bytes.size();  // the host believes it all went out
+  propdrive::IoResult r =
+      kept > 0 ? inner_->Write(std::span(scratch_).first(kept), timeout_ms) : propdrive::IoResult{};
+  if (r.status == propdrive::IoStatus::kOk)
+    r.bytes = bytes.size();  // the host believes it all went out
   return r;
 }
 
-IoResult FaultyPropTransport::Read(std::span<std::uint8_t> buffer, int timeout_ms) {
-  if (Gone()) return {IoStatus::kNoDevice, 0, "unplugged (an injected fault)"};
+propdrive::IoResult FaultyPropTransport::Read(std::span<std::uint8_t> buffer, int timeout_ms) {
+  if (Gone()) return {propdrive::IoStatus::kNoDevice, 0, "unplugged (an injected fault)"};
   const StampNs t = clock_();
   const StampNs delay = faults_->DelayNs(t);
-  IoResult r = inner_->Read(buffer, timeout_ms);
-  if (r.status != IoStatus::kOk && r.status != IoStatus::kTimeout) return r;
+  propdrive::IoResult r = inner_->Read(buffer, timeout_ms);
+  if (r.status != propdrive::IoStatus::kOk && r.status != propdrive::IoStatus::kTimeout) return r;
   std::size_t n = Spoil(buffer.first(r.bytes), t);
   if (delay > 0 || !late_.empty()) {
     for (std::size_t i = 0; i < n; ++i) late_.emplace_back(t + delay, buffer[i]);
@@ -477,14 +481,15 @@ IoResult FaultyPropTransport::Read(std::span<std::uint8_t> buffer, int timeout_m
       late_.pop_front();
     }
   }
-  return {n > 0 ? IoStatus::kOk : IoStatus::kTimeout, n, r.detail};
+  return {n > 0 ? propdrive::IoStatus::kOk : propdrive::IoStatus::kTimeout, n, r.detail};
 }
 
-void FaultyPropTransport::PollEvents(int timeout_ms, std::vector<HotplugEvent>& out) {
+void FaultyPropTransport::PollEvents(int timeout_ms, std::vector<propdrive::HotplugEvent>& out) {
   inner_->PollEvents(timeout_ms, out);
   const bool gone = Gone();
   if (gone != gone_ && device_ && inner_->has_hotplug())
-    out.push_back({.kind = gone ? HotplugEvent::Kind::kLeft : HotplugEvent::Kind::kArrived,
+    out.push_back({.kind = gone ? propdrive::HotplugEvent::Kind::kLeft
+                                : propdrive::HotplugEvent::Kind::kArrived,
                    .vid = device_->vid,
                    .pid = device_->pid,
                    .port = device_->port});

@@ -38,7 +38,7 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config) {
     if (!loaded) return std::unexpected(loaded.error());
     site = std::move(*loaded);
   }
-  auto window = LoadWindowSettings(def->data.window);
+  auto window = window::LoadWindowSettings(def->data.window);
   if (!window) return std::unexpected(window.error());
   // The site's display calibration says how this site's screen shows the image; it overrides
   // window.toml's monitor and fullscreen.
@@ -65,10 +65,11 @@ Result<Logger> OpenLog(const Installation& inst) {
   return log;
 }
 
-Result<KobitoWindow> OpenInstallationWindow(const Installation& inst, const CameraModel& camera,
-                                            Presentation presentation) {
-  auto window = KobitoWindow::Create(inst.window, camera, inst.sim.animation.model,
-                                     inst.table_top_m(), presentation);
+Result<window::KobitoWindow> OpenInstallationWindow(const Installation& inst,
+                                                    const CameraModel& camera,
+                                                    window::Presentation presentation) {
+  auto window = window::KobitoWindow::Create(inst.window, camera, inst.sim.animation.model,
+                                             inst.table_top_m(), presentation);
   if (!window) return std::unexpected(window.error());
   window->SetCollisionShapes(inst.sim.character);  // the debug overlay's hull layer
   return window;
@@ -79,7 +80,7 @@ Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Ident
   return calibration::CheckCameraIdentity(*inst.site, {.card = live.card, .serial = live.serial});
 }
 
-void ApplyDisplay(const calibration::DisplayCalibration& d, WindowSettings& settings) {
+void ApplyDisplay(const calibration::DisplayCalibration& d, window::WindowSettings& settings) {
   settings.monitor = d.monitor;
   settings.fullscreen = d.fullscreen;
   settings.display = d.mapping;

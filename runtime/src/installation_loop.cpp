@@ -27,9 +27,9 @@ std::expected<std::unique_ptr<InstallationLoop>, SetupFailure> InstallationLoop:
     auto created = OpenInstallationWindow(inst, def.camera, *options.window);
     if (!created) return bad(SetupFailure::kWindow, created.error());
     l->window_ = std::move(*created);
-    l->window_sink_.emplace(*l->window_,
-                            WindowSinkOptions{.shown = *options.window == Presentation::kVisible,
-                                              .can_size_m = inst.sim.world.can_size_m});
+    l->window_sink_.emplace(
+        *l->window_, WindowSinkOptions{.shown = *options.window == window::Presentation::kVisible,
+                                       .can_size_m = inst.sim.world.can_size_m});
   }
   if (StopRequested()) return bad(SetupFailure::kStopped, {"", "nothing written"});
   // The outputs last, so that nothing is written when the set-up fails.

@@ -7,8 +7,8 @@
 
 namespace kobito::runtime {
 
-PropLoop::PropLoop(std::unique_ptr<PropDrive> drive, const Workspace& workspace,
-                   std::function<StampNs()> now_ns)
+PropLoop::PropLoop(std::unique_ptr<propdrive::PropDrive> drive,
+                   const propdrive::Workspace& workspace, std::function<StampNs()> now_ns)
     : drive_(std::move(drive)),
       reach_{workspace.min_xz_m, workspace.max_xz_m},
       now_ns_(std::move(now_ns)) {}
@@ -28,7 +28,7 @@ void PropLoop::Command(const FrameResult& result) {
                      .tracking_age_s = prop.unseen_s + std::max(0.0, double(age_ns) * 1e-9)});
 }
 
-PropLog LoggerPropLog(Logger& log) {
+propdrive::PropLog LoggerPropLog(Logger& log) {
   return [&log](std::string_view line) { log.Info("prop drive: {}", line); };
 }
 
@@ -39,7 +39,7 @@ Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path&
                                                     const PropTransportOpener& open_transport) {
   auto config = LoadPropDriveDef(prop_drive_file);
   if (!config) return std::unexpected(config.error());
-  auto workspace = WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
+  auto workspace = propdrive::WorkspaceFromTable(world.table_size_m, config->drive.margin_m);
   if (!workspace) return std::unexpected(workspace.error());
   if (!T_table_stage) {
     log.Info(
@@ -47,7 +47,7 @@ Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path&
         "calibrate actuator); running visual-only");
     return nullptr;
   }
-  std::unique_ptr<PropTransport> transport;
+  std::unique_ptr<propdrive::PropTransport> transport;
   if (config->drive.enabled) {
     auto opened = open_transport();
     if (!opened) {
@@ -56,9 +56,9 @@ Result<std::unique_ptr<PropLoop>> StartLivePropLoop(const std::filesystem::path&
     }
     transport = std::move(*opened);
   }
-  auto drive =
-      PropDrive::Start(config->drive, *workspace, StageTransform::FromPose(*T_table_stage),
-                       std::move(transport), PropDrive::Threading::kOwnThread, LoggerPropLog(log));
+  auto drive = propdrive::PropDrive::Start(
+      config->drive, *workspace, StageTransform::FromPose(*T_table_stage), std::move(transport),
+      propdrive::PropDrive::Threading::kOwnThread, LoggerPropLog(log));
   if (!drive) return std::unexpected(drive.error());
   return std::make_unique<PropLoop>(std::move(*drive), *workspace, SteadyNowNs);
 }

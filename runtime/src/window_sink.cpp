@@ -9,10 +9,10 @@ namespace kobito::runtime {
 
 namespace tr = kobito::tracking;
 
-DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr::TrackOutput& out,
-                      const Pipeline& pipeline, double can_size_m,
-                      std::span<const tr::TagDetection> detections, const FrameTiming& timing,
-                      DrawScratch& scratch) {
+window::DrawStats DrawTracked(window::KobitoWindow& window, const tr::GrayImage& image,
+                              const tr::TrackOutput& out, const Pipeline& pipeline,
+                              double can_size_m, std::span<const tr::TagDetection> detections,
+                              const FrameTiming& timing, DrawScratch& scratch) {
   const sim::World& world = pipeline.world();
   const auto n = size_t(world.kobito_count());
   scratch.draws.resize(n);
@@ -31,10 +31,10 @@ DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr
     if (timing.ns[size_t(s)] != FrameTiming::kNone)
       scratch.timing.push_back({StageName(Stage(s)), double(timing.ns[size_t(s)]) * 1e-6});
   const bool known = out.camera_known;
-  const auto kobitos =
-      known ? std::span<const KobitoDraw>(scratch.draws) : std::span<const KobitoDraw>();
+  const auto kobitos = known ? std::span<const window::KobitoDraw>(scratch.draws)
+                             : std::span<const window::KobitoDraw>();
   return window.Draw(
-      {.frame = View(image),
+      {.frame = window::View(image),
        .T_camera_table = known ? tr::Inverse(out.T_table_camera) : Pose{},
        .T_table_can = out.prop.T_table_can,
        .can_size_m = can_size_m,
@@ -43,7 +43,7 @@ DrawStats DrawTracked(KobitoWindow& window, const tr::GrayImage& image, const tr
        .overlay = {.tags = scratch.tags, .labels = scratch.labels, .timing = scratch.timing}});
 }
 
-WindowSink::WindowSink(KobitoWindow& window, WindowSinkOptions options)
+WindowSink::WindowSink(window::KobitoWindow& window, WindowSinkOptions options)
     : window_(&window), options_(std::move(options)) {}
 
 Result<void> WindowSink::Take(const FrameResult& result, std::int64_t n, FrameTiming& timing) {

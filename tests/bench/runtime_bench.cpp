@@ -69,7 +69,7 @@ class Frames final : public tr::FrameSource {
 
 // One run of the live loop over `frames`, drawn by `window` if given.
 TimingStats LiveRun(const Installation& inst, const std::vector<tr::Frame>& frames,
-                    KobitoWindow* window, tr::TagTrackWriter* recorder) {
+                    window::KobitoWindow* window, tr::TagTrackWriter* recorder) {
   Frames source(frames);
   auto detector = Must(tr::TagDetector::Create(inst.tracking.detector));
   tr::Tracker tracker(inst.tracking);
@@ -125,9 +125,10 @@ BENCHMARK(BM_LiveFrames)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_LiveFramesDrawn(benchmark::State& state) {
   const Demo& d = Data();
-  const auto settings = Must(LoadWindowSettings(d.inst.def.data.window));
-  auto window = KobitoWindow::Create(settings, d.inst.tracking.camera, d.inst.sim.animation.model,
-                                     d.inst.table_top_m(), Presentation::kHidden);
+  const auto settings = Must(window::LoadWindowSettings(d.inst.def.data.window));
+  auto window =
+      window::KobitoWindow::Create(settings, d.inst.tracking.camera, d.inst.sim.animation.model,
+                                   d.inst.table_top_m(), window::Presentation::kHidden);
   if (!window) {
     state.SkipWithError(("no Kobito Window: " + window.error().message()).c_str());
     return;

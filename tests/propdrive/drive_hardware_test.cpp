@@ -15,7 +15,7 @@
 #include "kobito/propdrive/drive.hpp"
 #include "kobito/propdrive/libusb_transport.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace {
 
 bool WaitFor(const std::function<bool()>& done, std::chrono::seconds limit) {
@@ -72,4 +72,4 @@ TEST(PropDriveHardware, HelloTelemetryMoveFiveMillimetresAndStop) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

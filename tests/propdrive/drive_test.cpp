@@ -16,7 +16,7 @@
 #include "kobito/propdrive/libusb_transport.hpp"
 #include "kobito/propdrive/sim_bus.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace {
 
 constexpr StampNs kMs = 1'000'000;
@@ -175,7 +175,7 @@ TEST(PropDrive, HeartbeatLossStopsTheStageWithinTheStatedTimeAndTheDriverRecover
   for (StampNs t = silent_from; t <= limit; t += kMs) rig.bus->AdvanceTo(t);
   EXPECT_EQ(glm::length(rig.bus->stage().v_m_s), 0.0);
   EXPECT_FALSE(rig.bus->stage().magnet_on);
-  EXPECT_TRUE(rig.bus->stage().faults & prop::kFaultWatchdog);
+  EXPECT_TRUE(rig.bus->stage().faults & wire::kFaultWatchdog);
   // When it comes back, the driver sees the ended session and starts a new one.
   rig.now = limit;
   rig.Follow(2.0, {0.5, 0.0});
@@ -291,7 +291,7 @@ class ThreadedRig {
   }
   bool Near(glm::dvec2 target) const {
     return glm::length(bus->stage().p_m - target) < 1e-4 &&
-           bus->stage().state == prop::DeviceState::kReady;
+           bus->stage().state == wire::DeviceState::kReady;
   }
 
   LogCapture log;
@@ -309,7 +309,7 @@ TEST(PropDriveThreaded, UnplugInTheMiddleAndReconnectWhenItReturns) {
   // Unplug while it heads for b: the frame loop keeps calling and nothing breaks.
   rig.drive->SetTarget({.p_xz_m = b});
   ASSERT_TRUE(
-      rig.FollowUntil(b, [&] { return rig.bus->stage().state == prop::DeviceState::kMoving; }));
+      rig.FollowUntil(b, [&] { return rig.bus->stage().state == wire::DeviceState::kMoving; }));
   rig.bus->Plug(false);
   ASSERT_TRUE(
       rig.FollowUntil(b, [&] { return rig.drive->Status().state == PropDriveState::kNoDevice; }));
@@ -341,7 +341,7 @@ TEST(PropDriveThreaded, CallerNeverWaitsForAStalledTransfer) {
 TEST(PropDriveThreaded, ShuttingDownStopsTheStageAndReleasesTheCan) {
   ThreadedRig rig;
   ASSERT_TRUE(rig.FollowUntil({-0.4, 0.0}, [&] {
-    return rig.bus->stage().magnet_on && rig.bus->stage().state == prop::DeviceState::kMoving;
+    return rig.bus->stage().magnet_on && rig.bus->stage().state == wire::DeviceState::kMoving;
   }));
   rig.drive.reset();
   // One device tick later: braking on STOP, long before its watchdog would have tripped.
@@ -351,9 +351,9 @@ TEST(PropDriveThreaded, ShuttingDownStopsTheStageAndReleasesTheCan) {
                      2 * kMs);
   const SimStage s = rig.bus->stage();
   EXPECT_FALSE(s.magnet_on);
-  EXPECT_EQ(s.state, prop::DeviceState::kStopping);
-  EXPECT_FALSE(s.faults & prop::kFaultWatchdog);
+  EXPECT_EQ(s.state, wire::DeviceState::kStopping);
+  EXPECT_FALSE(s.faults & wire::kFaultWatchdog);
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -11,7 +11,7 @@
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace {
 
 struct Defaults {
@@ -102,7 +102,7 @@ TEST(PropLimits, HundredThousandRandomTargetsStayInsideTheLimits) {
 
     ASSERT_TRUE(lim.workspace.Contains(c.p_xz_m)) << i << ": " << c.p_xz_m.x << ", " << c.p_xz_m.y;
     // The device runs on with the setpoint's velocity for up to kExtrapolateMs: inside too.
-    ASSERT_TRUE(lim.workspace.Contains(c.p_xz_m + c.v_xz_m_s * (prop::kExtrapolateMs * 1e-3))) << i;
+    ASSERT_TRUE(lim.workspace.Contains(c.p_xz_m + c.v_xz_m_s * (wire::kExtrapolateMs * 1e-3))) << i;
     ASSERT_LE(glm::length(c.v_xz_m_s), lim.speed_m_s * (1 + tol)) << i;
     ASSERT_LE(glm::length(c.v_xz_m_s - v_prev), lim.accel_m_s2 * h * (1 + tol) + 1e-15) << i;
     ASSERT_LE(glm::length(c.p_xz_m - p_prev), lim.speed_m_s * h * (1 + tol) + 1e-15) << i;
@@ -171,4 +171,4 @@ TEST(PropLimits, StaleTrackingBrakesAndReleasesTheMagnet) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -10,7 +10,7 @@
 #include "kobito/propdrive/protocol.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  namespace p = kobito::runtime::prop;
+  namespace p = kobito::propdrive::wire;
   if (size == 0) return 0;
   const p::Receiver receiver = (data[0] & 1) ? p::Receiver::kHost : p::Receiver::kDevice;
   const std::size_t chunk = 1 + data[0] / 2;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace kobito::runtime::prop {
+namespace kobito::propdrive::wire {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
@@ -249,4 +249,4 @@ TEST(PropProtocol, OtherVersionsAndBadPayloadsAreRejected) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime::prop
+}  // namespace kobito::propdrive::wire

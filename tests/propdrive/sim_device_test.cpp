@@ -8,10 +8,10 @@
 
 #include "kobito/config/data_dir.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 namespace {
 
-namespace p = prop;
+namespace p = wire;
 constexpr StampNs kMs = 1'000'000;
 
 SimDeviceDef DefaultSim() {
@@ -260,4 +260,4 @@ TEST(PropSimDevice, SameInputsGiveTheSameBytes) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -19,7 +19,7 @@ constexpr StampNs kFrameNs = 40'000'000;  // a 25 fps camera
 // frames ago, stamped with the clock, which then moves on by a frame.
 class DelayedLoop final : public tracking::FrameSource {
  public:
-  DelayedLoop(KobitoWindow& window, int delay, StampNs& clock)
+  DelayedLoop(window::KobitoWindow& window, int delay, StampNs& clock)
       : window_(window), delay_(delay), clock_(clock) {}
   Result<tracking::SourceStatus> Next(tracking::Frame& out) override {
     window_.ReadBackScreen(screen_);
@@ -35,10 +35,10 @@ class DelayedLoop final : public tracking::FrameSource {
   }
 
  private:
-  KobitoWindow& window_;
+  window::KobitoWindow& window_;
   int delay_;
   StampNs& clock_;
-  ColorImage screen_;
+  window::ColorImage screen_;
   std::deque<tracking::GrayImage> shown_;
   std::int64_t index_ = 0;
 };
@@ -63,7 +63,7 @@ class LooksAway final : public tracking::FrameSource {
 
 // A small camera (and screen of its size) keeps the read-backs quick.
 CameraModel SmallCamera() {
-  CameraModel c = D().tracking.camera;
+  CameraModel c = window::D().tracking.camera;
   const double s = 320.0 / c.width_px;
   c.width_px = 320, c.height_px = 180;
   c.fx_px *= s, c.fy_px *= s, c.cx_px *= s, c.cy_px *= s;
@@ -78,18 +78,18 @@ calibration::BlinkTestDef DefaultBlinkTest() {
   return def.value_or(calibration::BlinkTestDef{});
 }
 
-KobitoWindow SmallWindow() {
-  WindowSettings settings = D().settings;
+window::KobitoWindow SmallWindow() {
+  window::WindowSettings settings = window::D().settings;
   settings.size_px = {320, 180};
-  auto w =
-      KobitoWindow::Create(settings, SmallCamera(), D().model, D().table_m, Presentation::kHidden);
+  auto w = window::KobitoWindow::Create(settings, SmallCamera(), window::D().model,
+                                        window::D().table_m, window::Presentation::kHidden);
   EXPECT_TRUE(w) << w.error().message();
-  PinGlDriver();
+  window::PinGlDriver();
   return std::move(*w);
 }
 
 TEST(BlinkTest, ADelayedLoopMeasuresItsDelayInFrames) {
-  KobitoWindow window = SmallWindow();
+  window::KobitoWindow window = SmallWindow();
   for (int delay : {0, 1, 3, 5}) {
     SCOPED_TRACE(delay);
     StampNs clock = 1'000'000'000;
@@ -111,7 +111,7 @@ TEST(BlinkTest, ADelayedLoopMeasuresItsDelayInFrames) {
 }
 
 TEST(BlinkTest, ACameraThatNeverSeesTheScreenIsToldWhereToLook) {
-  KobitoWindow window = SmallWindow();
+  window::KobitoWindow window = SmallWindow();
   StampNs clock = 0;
   LooksAway camera({320, 180}, clock);
   auto r = MeasureBlinkLatency(

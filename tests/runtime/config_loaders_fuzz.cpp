@@ -83,7 +83,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Check(LoadInstallationDef(top));
   Check(calibration::LoadSiteCalibration(top, expect));
   Check(LoadPropDriveDef(top));
-  Check(runtime::LoadWindowSettings(top));
+  Check(window::LoadWindowSettings(top));
 
   const fs::path tracking = scratch.In("tracking");
   Check(tracking::LoadTrackingConfig(tracking, world.can_size_m));

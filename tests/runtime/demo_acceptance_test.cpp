@@ -140,7 +140,7 @@ TEST(DemoCli, TenSecondsShowKobitosRegisteredOverTheCameraFrameWithShadows) {
   auto character = LoadCharacterDef(data / "kobito.toml");
   ASSERT_TRUE(character) << character.error().message();
   const double kobito_mid_m = character->height_m / 2;
-  auto window = LoadWindowSettings(data / "window.toml");
+  auto window = window::LoadWindowSettings(data / "window.toml");
   ASSERT_TRUE(window) << window.error().message();
 
   std::ifstream in(log);

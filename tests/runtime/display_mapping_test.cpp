@@ -46,7 +46,7 @@ glm::dvec2 Expected(const DisplayMapping& m, glm::dvec2 px, glm::ivec2 image) {
 }
 
 // The intensity-weighted centre of the bright pixels (continuous positions).
-std::optional<glm::dvec2> BrightCentre(const ColorImage& img) {
+std::optional<glm::dvec2> BrightCentre(const window::ColorImage& img) {
   glm::dvec2 sum(0.0);
   double weight = 0;
   for (int y = 0; y < img.height_px; ++y) {
@@ -92,26 +92,27 @@ std::vector<Case> Cases() {
 }
 
 TEST(DisplayMapping, ACameraPixelLandsWhereTheMappingPutsIt) {
-  const glm::ivec2 image(D().tracking.camera.width_px, D().tracking.camera.height_px);
+  const glm::ivec2 image(window::D().tracking.camera.width_px,
+                         window::D().tracking.camera.height_px);
   tracking::GrayImage frame{image.x, image.y,
                             std::vector<std::uint8_t>(size_t(image.x) * image.y, 0)};
   for (int y = -2; y <= 2; ++y) {
     for (int x = -2; x <= 2; ++x)
       frame.pixels[size_t(kDot.y + y) * image.x + size_t(kDot.x + x)] = 255;
   }
-  SceneView scene;
-  scene.frame = View(frame);
+  window::SceneView scene;
+  scene.frame = window::View(frame);
   scene.can_present = false;
   double worst_px = 0, worst_back_px = 0;
   for (const Case& c : Cases()) {
     SCOPED_TRACE(c.name);
-    WindowSettings settings = D().settings;
+    window::WindowSettings settings = window::D().settings;
     settings.size_px = kScreen;
     settings.display = c.mapping;
-    KobitoWindow window = MakeWindow(settings);
-    PinGlDriver();
+    window::KobitoWindow window = MakeWindow(settings);
+    window::PinGlDriver();
     window.Draw(scene);
-    ColorImage screen;
+    window::ColorImage screen;
     window.ReadBackScreen(screen);
     ASSERT_EQ(screen.width_px, kScreen.x);
     ASSERT_EQ(screen.height_px, kScreen.y);
@@ -122,13 +123,14 @@ TEST(DisplayMapping, ACameraPixelLandsWhereTheMappingPutsIt) {
     EXPECT_NEAR(seen->y, want.y, 1.0);
     worst_px = std::max(worst_px, glm::length(*seen - want));
     // The pointer over the dot's image on the screen points at the dot.
-    const auto back = ImagePixelAt(ScreenFromImage(c.mapping, image, kScreen), image, *seen);
+    const auto back =
+        window::ImagePixelAt(window::ScreenFromImage(c.mapping, image, kScreen), image, *seen);
     ASSERT_TRUE(back);
     EXPECT_NEAR(back->x, kDot.x, 1.0);
     EXPECT_NEAR(back->y, kDot.y, 1.0);
     worst_back_px = std::max(worst_back_px, glm::length(*back - kDot));
     // The drawn image (screenshots) is the camera's, whatever the mapping.
-    ColorImage drawn;
+    window::ColorImage drawn;
     window.ReadBack(drawn);
     EXPECT_EQ(Grey(drawn, int(kDot.x), int(kDot.y)), 255);
   }
@@ -141,7 +143,7 @@ TEST(DisplayMapping, ApplyDisplayTakesTheSiteFilesTable) {
   d.monitor = 1, d.fullscreen = true, d.mapping.rotation_deg = 270;
   d.mapping.mirror = DisplayMapping::Mirror::kVertical;
   d.mapping.fill = Fill::kCrop;
-  WindowSettings s;
+  window::WindowSettings s;
   ApplyDisplay(d, s);
   EXPECT_EQ(s.monitor, 1);
   EXPECT_TRUE(s.fullscreen);
@@ -154,7 +156,7 @@ TEST(DisplayMapping, ApplyDisplayTakesTheSiteFilesTable) {
   const glm::dvec3 p = s.display.screen_from_image * glm::dvec3(5, 7, 1);
   EXPECT_EQ(glm::dvec2(p), glm::dvec2(20, 41));
   // No site file: window.toml's letterbox, the default.
-  EXPECT_EQ(WindowSettings{}.display.fill, Fill::kFit);
+  EXPECT_EQ(window::WindowSettings{}.display.fill, Fill::kFit);
 }
 
 }  // namespace

@@ -34,9 +34,9 @@ Ran RunThreeFrames(std::optional<double> display_latency_ms) {
   tr::Tracker tracker(inst->tracking);
   auto pipeline = Pipeline::Create(inst->sim);
   EXPECT_TRUE(pipeline);
-  auto window = OpenInstallationWindow(*inst, inst->tracking.camera, Presentation::kHidden);
+  auto window = OpenInstallationWindow(*inst, inst->tracking.camera, window::Presentation::kHidden);
   EXPECT_TRUE(window) << window.error().message();
-  PinGlDriver();
+  window::PinGlDriver();
   const auto log_file = test_support::FreshDir("m2p") / "kobito.log";
   auto log = Logger::Open({.file = log_file, .max_file_bytes = 1'000'000}, false);
   EXPECT_TRUE(log);

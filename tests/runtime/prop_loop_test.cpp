@@ -46,7 +46,7 @@ struct FrameSample {
   glm::dvec2 real_m{0.0};  // the device's can at the frame's exposure
   tr::PropState prop;
   sim::DriveView drive;
-  SimStage stage;
+  propdrive::SimStage stage;
   glm::dvec2 magnet_m{0.0};  // the stage's magnet on the table top
   CanHolder holder = CanHolder::kTable;
 };
@@ -326,7 +326,7 @@ TEST(PropLoop, RunWithoutAStageTransformIsVisualOnlyAndSaysSo) {
   auto started =
       StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, std::nullopt, *log, [&] {
         opened = true;
-        return Result<std::unique_ptr<PropTransport>>(nullptr);
+        return Result<std::unique_ptr<propdrive::PropTransport>>(nullptr);
       });
   ASSERT_TRUE(started) << started.error().message();
   EXPECT_EQ(*started, nullptr);
@@ -342,13 +342,13 @@ TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
   auto& [inst, file, log] = run.parts;
   auto config = LoadPropDriveDef(inst->def.data.prop_drive);
   ASSERT_TRUE(config);
-  SimPropBus bus(config->sim, inst->sim.world.can_mass_kg, {});
+  propdrive::SimPropBus bus(config->sim, inst->sim.world.can_mass_kg, {});
   bus.Plug(false);
   // Upright under the table top, 5 cm below it.
   const Pose T_table_stage = StageTransform::Similarity(0.0, 1.0, {0.0, 0.0}).ToPose(-0.05);
-  auto started =
-      StartLivePropLoop(inst->def.data.prop_drive, inst->sim.world, T_table_stage, *log,
-                        [&] { return Result<std::unique_ptr<PropTransport>>(bus.Transport()); });
+  auto started = StartLivePropLoop(
+      inst->def.data.prop_drive, inst->sim.world, T_table_stage, *log,
+      [&] { return Result<std::unique_ptr<propdrive::PropTransport>>(bus.Transport()); });
   ASSERT_TRUE(started) << started.error().message();
   ASSERT_NE(*started, nullptr);
   PropLoop& loop = **started;
@@ -365,8 +365,8 @@ TEST(PropLoop, RunWithoutTheDeviceIsVisualOnlyAndSaysSoOnce) {
     loop.Command({input, out, &*pipeline, timing});
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
-  const PropDriveStatus status = loop.drive().Status();
-  EXPECT_EQ(status.state, PropDriveState::kNoDevice);
+  const propdrive::PropDriveStatus status = loop.drive().Status();
+  EXPECT_EQ(status.state, propdrive::PropDriveState::kNoDevice);
   EXPECT_TRUE(status.visual_only());
   EXPECT_EQ(status.frames_sent, 0u);
   started->reset();  // joins the driver's thread before the log is read

@@ -93,7 +93,7 @@ const std::map<std::string, Loader>& Loaders() {
       return ErrorOf(LoadVisitorDef(d / "visitor.toml", geometry));
     };
     m["window.toml"] = [](const fs::path& d) {
-      return ErrorOf(runtime::LoadWindowSettings(d / "window.toml"));
+      return ErrorOf(window::LoadWindowSettings(d / "window.toml"));
     };
     m["prop_drive.toml"] = [](const fs::path& d) {
       return ErrorOf(LoadPropDriveDef(d / "prop_drive.toml"));

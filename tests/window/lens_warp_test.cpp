@@ -10,7 +10,7 @@
 
 #include "kobito/config/data_dir.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 TEST(LensWarp, InterpolatedMapMatchesOpenCvUndistortion) {
@@ -57,4 +57,4 @@ TEST(LensWarp, InterpolatedMapMatchesOpenCvUndistortion) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::window

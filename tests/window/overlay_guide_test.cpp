@@ -11,7 +11,7 @@
 
 #include "render_scene.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 constexpr int kCols = 4, kRows = 3;
@@ -142,4 +142,4 @@ TEST_F(GuideOverlayTest, ACaptureFlashesABorderInTheCoveredColour) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -6,7 +6,7 @@
 #include "kobito/config/data_dir.hpp"
 #include "overlay.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 using Edges = std::vector<std::array<int, 2>>;
@@ -50,4 +50,4 @@ TEST(HullEdges, DefaultKobitoShapesAreSolids) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::window

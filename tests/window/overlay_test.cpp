@@ -44,7 +44,7 @@ static const bool g_counting_imgui = [] {
   return true;
 }();
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 namespace kt = kobito::tracking;
@@ -432,4 +432,4 @@ TEST(RenderPointer, CursorOverTheImageFindsTheTablePoint) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::window

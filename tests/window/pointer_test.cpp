@@ -16,7 +16,7 @@
 #include "kobito/tracking/projection.hpp"
 #include "kobito/tracking/synthetic_scene.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 namespace kt = kobito::tracking;
@@ -177,4 +177,4 @@ TEST(PointerRay, MissesAreNone) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -16,7 +16,7 @@ extern "C" const char* __lsan_default_suppressions() {
   return "leak:libGLX_mesa.so\nleak:swrast_dri.so\nleak:libLLVM\nleak:libX11.so\n";
 }
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 namespace kt = kobito::tracking;
 
@@ -131,4 +131,4 @@ SceneView SceneOf(const Shot& shot, std::span<const KobitoDraw> kobitos, bool ca
           kobitos};
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

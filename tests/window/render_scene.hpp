@@ -13,7 +13,7 @@
 #include "kobito/tracking/synthetic_scene.hpp"
 #include "kobito/window/window.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 // Mesa and X11 keep process-lifetime allocations that LeakSanitizer would report. They are
 // matched by library name (render_scene.cpp), so the GL driver libraries are kept loaded after
@@ -66,4 +66,4 @@ struct Kobitos {
 
 SceneView SceneOf(const Shot& shot, std::span<const KobitoDraw> kobitos, bool can_present = true);
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

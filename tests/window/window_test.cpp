@@ -14,7 +14,7 @@
 #include "kobito/tracking/projection.hpp"
 #include "render_scene.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 namespace kt = kobito::tracking;
@@ -274,4 +274,4 @@ TEST_F(RenderTest, DrawTime) {
 }
 
 }  // namespace
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -4,7 +4,7 @@
 
 #include <string>
 
-namespace kobito::runtime::gl {
+namespace kobito::window::gl {
 
 void DeleteTexture(GLuint id) { glDeleteTextures(1, &id); }
 void DeleteFramebuffer(GLuint id) { glDeleteFramebuffers(1, &id); }
@@ -91,4 +91,4 @@ Result<void> CheckFramebuffer(std::string_view what) {
   return Fail(std::string(what), fmt::format("framebuffer incomplete (GL status 0x{:x})", status));
 }
 
-}  // namespace kobito::runtime::gl
+}  // namespace kobito::window::gl

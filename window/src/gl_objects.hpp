@@ -9,7 +9,7 @@
 
 #include "kobito/config/error.hpp"
 
-namespace kobito::runtime::gl {
+namespace kobito::window::gl {
 
 // A GL name with its delete function; move-only.
 template <void (*Delete)(GLuint)>
@@ -55,4 +55,4 @@ Result<Program> BuildProgram(std::string_view name, std::string_view vertex_src,
 // Fails naming `what` unless the bound draw framebuffer is complete.
 Result<void> CheckFramebuffer(std::string_view what);
 
-}  // namespace kobito::runtime::gl
+}  // namespace kobito::window::gl

@@ -7,7 +7,7 @@
 #include "shaders.hpp"
 #include "window_impl.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 // An indexed vertex array of interleaved float attributes 0 and 1, `components` each (position,
@@ -256,4 +256,4 @@ void KobitoWindow::Impl::UploadBackground(const FrameView& frame) {
                   GL_UNSIGNED_BYTE, background_bgra.data());
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

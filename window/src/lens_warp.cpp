@@ -4,7 +4,7 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 LensWarp MakeLensWarp(const CameraModel& c, int cell_px) {
   LensWarp w;
@@ -41,4 +41,4 @@ LensWarp MakeLensWarp(const CameraModel& c, int cell_px) {
   return w;
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

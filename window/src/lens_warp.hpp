@@ -9,7 +9,7 @@
 
 #include "kobito/config/tracking_def.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 struct LensWarp {
   // The CG buffer: pixels of the ideal pinhole (same fx, fy, cx, cy) from `origin_px` on.
@@ -25,4 +25,4 @@ struct LensWarp {
 // Grid cells of about `cell_px` pixels over the image, borders included.
 LensWarp MakeLensWarp(const CameraModel& camera, int cell_px);
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

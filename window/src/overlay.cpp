@@ -13,7 +13,7 @@
 
 #include "kobito/tracking/projection.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 bool Finite(const glm::dvec3& v) {
@@ -353,4 +353,4 @@ bool DebugOverlay::WantsMouse() const {
   return wants;
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

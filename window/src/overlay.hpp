@@ -18,7 +18,7 @@
 struct ImGuiContext;
 struct ImDrawList;
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 // The edges of the convex hull of `points`, as index pairs (i < j): the segments along which
 // some plane touches the hull in exactly that segment, so face diagonals are not edges.
@@ -80,4 +80,4 @@ class DebugOverlay {
   std::vector<Shape> shapes_;
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -6,7 +6,7 @@
 
 #include "kobito/tracking/projection.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 Letterbox FitImage(glm::ivec2 image_px, glm::ivec2 framebuffer_px) {
   const double scale =
@@ -109,4 +109,4 @@ std::optional<glm::dvec3> TableUnderPixel(const CameraModel& camera, const Pose&
   return eye + t * dir;
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

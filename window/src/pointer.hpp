@@ -12,7 +12,7 @@
 #include "kobito/config/types.hpp"
 #include "kobito/window/settings.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 // The image scaled to fit a framebuffer, keeping its aspect ratio, centred between black bars.
 // Framebuffer pixels from the top-left corner, y down.
@@ -45,4 +45,4 @@ std::optional<glm::dvec2> UndistortPixel(const CameraModel& camera, glm::dvec2 p
 std::optional<glm::dvec3> TableUnderPixel(const CameraModel& camera, const Pose& T_camera_table,
                                           glm::dvec2 px);
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -1,6 +1,6 @@
 #include "kobito/window/settings.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   auto def = LoadWindowDef(file);
@@ -8,4 +8,4 @@ Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file) {
   return WindowSettings{*def, DisplayMapping{}};
 }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -3,7 +3,7 @@
 
 #include <string_view>
 
-namespace kobito::runtime::shaders {
+namespace kobito::window::shaders {
 
 // Positions only: the shadow map and the can's depth-only proxy.
 inline constexpr std::string_view kDepthVertex = R"(#version 330 core
@@ -110,4 +110,4 @@ void main() {
 }
 )";
 
-}  // namespace kobito::runtime::shaders
+}  // namespace kobito::window::shaders

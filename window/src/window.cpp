@@ -16,7 +16,7 @@
 #include "pointer.hpp"
 #include "window_impl.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 namespace {
 
 // GLFW reports errors through a callback; the last one is kept for the Error returned.
@@ -505,4 +505,4 @@ void KobitoWindow::SetCollisionShapes(const CharacterDef& character) {
 std::optional<glm::dvec3> KobitoWindow::PointerOnTable() const { return impl_->pointer_on_table; }
 bool KobitoWindow::PointerHeld() const { return impl_->held; }
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -18,7 +18,7 @@
 #include "lens_warp.hpp"
 #include "overlay.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 inline constexpr std::array<glm::dvec3, 8> kUnitCube = {glm::dvec3(-0.5, -0.5, -0.5),
                                                         {0.5, -0.5, -0.5},
@@ -119,4 +119,4 @@ struct KobitoWindow::Impl {
   static void OnMouseButton(GLFWwindow* window, int button, int action, int mods);
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -24,7 +24,7 @@ constexpr StampNs kMs = 1'000'000;
 // What both rigs share: the drive, the loop's step and the wait for the drive to connect.
 class Rig : public ActuatorRig {
  public:
-  PropDrive& drive() override { return *drive_; }
+  propdrive::PropDrive& drive() override { return *drive_; }
 
  protected:
   explicit Rig(const cal::ActuatorCalibrationDef& def)
@@ -33,7 +33,7 @@ class Rig : public ActuatorRig {
   // The device must answer within connect_timeout_s_.
   Result<void> WaitConnected(const PropDriveSettings& s) {
     const StampNs until = Now() + StampNs(connect_timeout_s_ * 1e9);
-    while (drive_->Status().state != PropDriveState::kConnected) {
+    while (drive_->Status().state != propdrive::PropDriveState::kConnected) {
       if (Now() > until)
         return Fail(fmt::format("prop drive {:04x}:{:04x}{}", s.vid, s.pid,
                                 s.serial.empty() ? "" : " serial " + s.serial),
@@ -45,7 +45,7 @@ class Rig : public ActuatorRig {
     return {};
   }
 
-  std::unique_ptr<PropDrive> drive_;
+  std::unique_ptr<propdrive::PropDrive> drive_;
   StampNs step_ns_;
   double connect_timeout_s_;
 };
@@ -53,8 +53,8 @@ class Rig : public ActuatorRig {
 class SimRig final : public Rig {
  public:
   static Result<std::unique_ptr<SimRig>> Create(const PropDriveDef& config,
-                                                const Workspace& workspace, const WorldDef& world,
-                                                const StageTransform& mount,
+                                                const propdrive::Workspace& workspace,
+                                                const WorldDef& world, const StageTransform& mount,
                                                 const std::filesystem::path& data,
                                                 const cal::ActuatorCalibrationDef& calibration) {
     auto rig = std::unique_ptr<SimRig>(new SimRig(calibration));
@@ -71,11 +71,12 @@ class SimRig final : public Rig {
     rig->can_size_m_ = world.can_size_m;
     SimDeviceDef device = config.sim;
     device.T_table_stage = mount;
-    SimBusOptions options;
+    propdrive::SimBusOptions options;
     options.clock = [r = rig.get()] { return r->now_; };
-    rig->bus_ = std::make_unique<SimPropBus>(device, world.can_mass_kg, options);
-    auto drive = PropDrive::Start(config.drive, workspace, StageTransform{}, rig->bus_->Transport(),
-                                  PropDrive::Threading::kCallerSteps, StderrPropLog());
+    rig->bus_ = std::make_unique<propdrive::SimPropBus>(device, world.can_mass_kg, options);
+    auto drive = propdrive::PropDrive::Start(
+        config.drive, workspace, StageTransform{}, rig->bus_->Transport(),
+        propdrive::PropDrive::Threading::kCallerSteps, propdrive::StderrPropLog());
     if (!drive) return std::unexpected(drive.error());
     rig->drive_ = std::move(*drive);
     if (auto connected = rig->WaitConnected(config.drive); !connected)
@@ -91,7 +92,7 @@ class SimRig final : public Rig {
     drive_->Step(now_);
   }
   Result<const tr::Frame*> NextFrame() override {
-    const SimCan can = bus_->can();
+    const propdrive::SimCan can = bus_->can();
     const tr::SceneTruth truth{.T_table_camera = T_table_camera_,
                                .T_table_can = {{can.p_xz_m.x, can_size_m_ / 2, can.p_xz_m.y},
                                                glm::angleAxis(can.yaw_rad, glm::dvec3(0, 1, 0))}};
@@ -107,7 +108,7 @@ class SimRig final : public Rig {
   std::unique_ptr<tr::SceneRenderer> renderer_;
   Pose T_table_camera_;
   double can_size_m_ = 0;
-  std::unique_ptr<SimPropBus> bus_;
+  std::unique_ptr<propdrive::SimPropBus> bus_;
   tr::Frame frame_;
 };
 
@@ -121,17 +122,18 @@ class UsbRig final : public Rig {
  public:
   // The drive first: without a device there is nothing to calibrate, whatever the camera.
   static Result<std::unique_ptr<UsbRig>> Create(const PropDriveDef& config,
-                                                const Workspace& workspace,
+                                                const propdrive::Workspace& workspace,
                                                 const tr::TrackingConfig& tracking,
                                                 const std::string& camera,
                                                 const cal::ActuatorCalibrationDef& calibration) {
     auto rig = std::unique_ptr<UsbRig>(new UsbRig(calibration));
-    auto transport = OpenLibusbTransport();
+    auto transport = propdrive::OpenLibusbTransport();
     if (!transport) return std::unexpected(transport.error());
     PropDriveSettings settings = config.drive;
     settings.enabled = true;
-    auto drive = PropDrive::Start(settings, workspace, StageTransform{}, std::move(*transport),
-                                  PropDrive::Threading::kOwnThread, StderrPropLog());
+    auto drive = propdrive::PropDrive::Start(
+        settings, workspace, StageTransform{}, std::move(*transport),
+        propdrive::PropDrive::Threading::kOwnThread, propdrive::StderrPropLog());
     if (!drive) return std::unexpected(drive.error());
     rig->drive_ = std::move(*drive);
     if (auto connected = rig->WaitConnected(settings); !connected)
@@ -162,7 +164,7 @@ class UsbRig final : public Rig {
 }  // namespace
 
 Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveDef& config,
-                                                        const Workspace& workspace,
+                                                        const propdrive::Workspace& workspace,
                                                         const WorldDef& world,
                                                         const StageTransform& mount,
                                                         const std::filesystem::path& data,
@@ -173,7 +175,7 @@ Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveDef& conf
 }
 
 Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveDef& config,
-                                                        const Workspace& workspace,
+                                                        const propdrive::Workspace& workspace,
                                                         const tracking::TrackingConfig& tracking,
                                                         const std::string& camera,
                                                         const cal::ActuatorCalibrationDef& def) {
@@ -189,8 +191,8 @@ Result<glm::dvec2> MoveTo(ActuatorRig& rig, glm::dvec2 p_stage_m,
   for (;;) {
     rig.drive().SetTarget({.p_xz_m = p_stage_m, .magnet = true});
     rig.Advance();
-    const PropTelemetry t = rig.drive().LatestTelemetry();
-    if (rig.drive().Status().state != PropDriveState::kConnected)
+    const propdrive::PropTelemetry t = rig.drive().LatestTelemetry();
+    if (rig.drive().Status().state != propdrive::PropDriveState::kConnected)
       return Fail("prop drive", "the device was lost during the calibration");
     if (t.faults != 0)
       return Fail("prop drive", fmt::format("the device reports faults 0x{:04x}", t.faults));

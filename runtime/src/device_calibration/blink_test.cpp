@@ -32,18 +32,18 @@ double NearestRank(std::vector<double> v, double q) {
 
 }  // namespace
 
-Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_px,
+Result<BlinkResult> MeasureBlinkLatency(window::KobitoWindow& window, glm::ivec2 image_px,
                                         tracking::FrameSource& camera,
                                         const std::function<StampNs()>& now,
                                         const calibration::BlinkTestDef& o,
                                         std::string_view patch_where) {
   tracking::GrayImage patch{image_px.x, image_px.y,
                             std::vector<std::uint8_t>(size_t(image_px.x) * image_px.y, 0)};
-  SceneView scene;
+  window::SceneView scene;
   scene.can_present = false;
   auto show = [&](bool white) -> Result<void> {
     std::ranges::fill(patch.pixels, white ? 255 : 0);
-    scene.frame = View(patch);
+    scene.frame = window::View(patch);
     window.Draw(scene);
     if (window.PollEvents()) return Fail("Kobito Window", "closed before the blink test ended");
     return {};

@@ -22,7 +22,7 @@ namespace tr = kobito::tracking;
 // and a text panel with the frame's verdict and what the views cover.
 class GuideDisplay {
  public:
-  explicit GuideDisplay(KobitoWindow& window) : window_(window) {}
+  explicit GuideDisplay(window::KobitoWindow& window) : window_(window) {}
 
   // Draws `frame` with the guide's state after `check`; false once the user closed the window.
   bool Show(const tr::Frame& frame, const cal::BoardView& view, const cal::FrameCheck& check,
@@ -51,10 +51,10 @@ class GuideDisplay {
         "tilts (views): " + bins(c.tilt_views, cal::TiltName),
         missing.empty() ? std::string("coverage complete") : "still needed: " + missing,
         "Esc: end the capture and calibrate"};
-    const GuideView guide_view{
+    const window::GuideView guide_view{
         .regions = regions_, .points_px = view.image_px, .lines = lines_, .flash = flash_left_ > 0};
-    SceneView scene;  // the frame and the guide only: no Kobitos, no can
-    scene.frame = View(frame.image);
+    window::SceneView scene;  // the frame and the guide only: no Kobitos, no can
+    scene.frame = window::View(frame.image);
     scene.can_present = false;
     scene.overlay.guide = &guide_view;
     window_.Draw(scene);
@@ -62,8 +62,8 @@ class GuideDisplay {
   }
 
  private:
-  KobitoWindow& window_;
-  std::vector<GuideRegion> regions_;
+  window::KobitoWindow& window_;
+  std::vector<window::GuideRegion> regions_;
   std::vector<std::string> lines_;
   int flash_left_ = 0;
 };
@@ -73,7 +73,7 @@ class GuideDisplay {
 Result<BoardCapture> CaptureLive(tr::FrameSource& source, cal::BoardDetector& detector,
                                  cal::CaptureGuide& guide, int width_px, int height_px,
                                  int max_frames, const std::string& save_dir,
-                                 KobitoWindow* window) {
+                                 window::KobitoWindow* window) {
   BoardCapture c;
   c.width_px = width_px, c.height_px = height_px;
   const StopSignals

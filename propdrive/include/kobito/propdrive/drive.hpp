@@ -22,7 +22,7 @@
 #include "kobito/propdrive/protocol.hpp"
 #include "kobito/propdrive/transport.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 
 enum class PropDriveState {
   kDisabled,    // enabled = false in the config: visual-only
@@ -39,10 +39,10 @@ struct PropTelemetry {
   glm::dvec2 stage_p_xz_m{0.0};  // the magnet under the table top
   glm::dvec2 stage_v_xz_m_s{0.0};
   bool magnet_on = false;
-  std::uint16_t faults = 0;  // prop::FaultFlag bits
-  prop::DeviceState device_state = prop::DeviceState::kIdle;
+  std::uint16_t faults = 0;  // wire::FaultFlag bits
+  wire::DeviceState device_state = wire::DeviceState::kIdle;
   std::uint32_t device_time_ms = 0;
-  prop::FirmwareVersion firmware;
+  wire::FirmwareVersion firmware;
   std::uint32_t acked_seq = 0;  // the last host frame the device accepted
   // The last setpoint sent, after the SafetyLimiter.
   glm::dvec2 command_p_xz_m{0.0};
@@ -55,7 +55,7 @@ struct PropDriveStatus {
   PropDriveState state = PropDriveState::kNoDevice;
   std::uint32_t connects = 0;         // sessions started (HELLO answered, telemetry flowing)
   std::uint32_t disconnects = 0;      // links lost or restarted
-  prop::DecoderCounters received;     // the device's bytes as the host decoded them
+  wire::DecoderCounters received;     // the device's bytes as the host decoded them
   std::uint16_t device_rejected = 0;  // host frames the device rejected (from telemetry)
   std::uint64_t frames_sent = 0;
   std::uint64_t write_timeouts = 0;
@@ -107,4 +107,4 @@ class PropDrive {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -7,10 +7,10 @@
 #include "kobito/config/error.hpp"
 #include "kobito/propdrive/transport.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 
 // libusb-1.0 with one context of its own; hotplug when libusb has the capability. Fails when
 // libusb cannot start (no USB stack); then the installation can only run visual-only.
 Result<std::unique_ptr<PropTransport>> OpenLibusbTransport();
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

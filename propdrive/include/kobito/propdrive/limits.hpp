@@ -16,7 +16,7 @@
 #include "kobito/config/stage_transform.hpp"
 #include "kobito/propdrive/protocol.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 
 // An axis-aligned rectangle of the table top, table frame x and z, metres.
 struct Workspace {
@@ -57,7 +57,7 @@ enum LimitFlag : std::uint8_t {
 };
 
 // One setpoint for the device, table frame. It and the point the device extrapolates from it
-// (p + v * h for h up to prop::kExtrapolateMs) are inside the workspace, |v| <= speed_m_s, and
+// (p + v * h for h up to wire::kExtrapolateMs) are inside the workspace, |v| <= speed_m_s, and
 // |v - previous v| <= accel_m_s2 * dt.
 struct LimitedCommand {
   glm::dvec2 p_xz_m{0.0};
@@ -93,4 +93,4 @@ class SafetyLimiter {
 // settings' [safety].
 SafetyLimits MakeSafetyLimits(const PropDriveSettings& s, const Workspace& workspace);
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

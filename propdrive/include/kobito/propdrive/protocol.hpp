@@ -14,7 +14,7 @@
 #include <span>
 #include <variant>
 
-namespace kobito::runtime::prop {
+namespace kobito::propdrive::wire {
 
 inline constexpr std::uint8_t kMagic0 = 0x4B;  // 'K'
 inline constexpr std::uint8_t kMagic1 = 0x50;  // 'P'
@@ -190,4 +190,4 @@ class FrameDecoder {
   DecoderCounters counters_;
 };
 
-}  // namespace kobito::runtime::prop
+}  // namespace kobito::propdrive::wire

@@ -14,7 +14,7 @@
 #include "kobito/propdrive/sim_device.hpp"
 #include "kobito/propdrive/transport.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 
 // Faults on the simulated USB link, each direction.
 struct SimLinkFaults {
@@ -61,7 +61,7 @@ class SimPropBus {
   // A copy of the device's state, and access for scripted visitors.
   SimStage stage() const;
   SimCan can() const;
-  prop::DecoderCounters device_received() const;
+  wire::DecoderCounters device_received() const;
   int stop_ms() const;
   void PlaceCan(glm::dvec2 p_xz_m, double yaw_rad);
   void HoldCan(bool held);
@@ -70,4 +70,4 @@ class SimPropBus {
   std::shared_ptr<detail::SimBusShared> shared_;
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

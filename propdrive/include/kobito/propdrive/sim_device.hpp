@@ -20,14 +20,14 @@
 #include "kobito/propdrive/protocol.hpp"
 #include "kobito/propdrive/transport.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 
 struct SimStage {
   glm::dvec2 p_m{0.0};  // stage frame
   glm::dvec2 v_m_s{0.0};
   bool magnet_on = false;
-  std::uint16_t faults = 0;  // prop::FaultFlag bits
-  prop::DeviceState state = prop::DeviceState::kIdle;
+  std::uint16_t faults = 0;  // wire::FaultFlag bits
+  wire::DeviceState state = wire::DeviceState::kIdle;
 };
 
 // The can on the table top, table frame.
@@ -61,7 +61,7 @@ class SimPropDevice {
   const SimCan& can() const { return can_; }
   // The magnet's position on the table top (through def.T_table_stage).
   glm::dvec2 magnet_xz_m() const;
-  const prop::DecoderCounters& received() const { return decoder_.counters(); }
+  const wire::DecoderCounters& received() const { return decoder_.counters(); }
   std::int64_t time_ms() const { return time_ms_; }
   // The time after a watchdog trip within which the stage is at rest (HELLO_REPLY stop_ms).
   int stop_ms() const;
@@ -70,13 +70,13 @@ class SimPropDevice {
  private:
   void Step();  // one millisecond
   void StepCan(double dt);
-  void Handle(const prop::Frame& f);
-  void Send(const prop::Message& m);
+  void Handle(const wire::Frame& f);
+  void Send(const wire::Message& m);
   void Brake();
 
   SimDeviceDef def_;
   double can_mass_kg_;
-  prop::FrameDecoder decoder_{prop::Receiver::kDevice};
+  wire::FrameDecoder decoder_{wire::Receiver::kDevice};
   std::array<std::uint8_t, 4096> out_{};  // ring buffer towards the host
   std::size_t out_head_ = 0, out_size_ = 0;
   std::uint32_t tx_seq_ = 0;
@@ -98,4 +98,4 @@ class SimPropDevice {
   SimCan can_;
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

@@ -14,7 +14,7 @@
 
 #include "kobito/config/error.hpp"
 
-namespace kobito::runtime {
+namespace kobito::propdrive {
 
 // Which device to use: serial empty means any device with this VID and PID.
 struct PropDeviceMatch {
@@ -79,4 +79,4 @@ class PropTransport {
   virtual void PollEvents(int timeout_ms, std::vector<HotplugEvent>& out) = 0;
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::propdrive

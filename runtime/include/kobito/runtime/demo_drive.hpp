@@ -37,17 +37,17 @@ class DemoDrive {
   // The frame loop's prop-drive sink.
   PropLoop& loop() { return *loop_; }
 
-  SimCan can() const { return bus_->can(); }  // the real can
-  SimStage stage() const { return bus_->stage(); }
+  propdrive::SimCan can() const { return bus_->can(); }  // the real can
+  propdrive::SimStage stage() const { return bus_->stage(); }
   glm::dvec2 magnet_xz_m() const { return T_table_stage_.ToTable(bus_->stage().p_m); }
-  const PropDrive& drive() const { return loop_->drive(); }
+  const propdrive::PropDrive& drive() const { return loop_->drive(); }
 
  private:
   DemoDrive() = default;
   double can_size_m_ = 0.0;
   StageTransform T_table_stage_;  // the device's mount
   StampNs now_ns_ = 0;            // the device's and the driver's clock: the demo's frame time
-  std::unique_ptr<SimPropBus> bus_;
+  std::unique_ptr<propdrive::SimPropBus> bus_;
   std::unique_ptr<PropLoop> loop_;
   bool held_ = false;
   Pose can_;

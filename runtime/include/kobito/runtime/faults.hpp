@@ -122,7 +122,7 @@ class FaultInjector {
   // again, the NaN body reset by the world, the disk written again. Also counts frames more than 1
   // s apart (stream time, and wall clock) that no injected outage explains.
   void AfterFrame(const tracking::TrackOutput& out, Pipeline& pipeline,
-                  const PropDriveStatus* drive, const FaultyDisk* disk = nullptr);
+                  const propdrive::PropDriveStatus* drive, const FaultyDisk* disk = nullptr);
 
   const FaultCount& count(FaultKind kind) const { return counts_[size_t(kind)]; }
   std::int64_t unexplained_gaps() const { return gaps_; }
@@ -217,28 +217,29 @@ class FaultyV4l2Device final : public tracking::V4l2Device {
 // Unplugged, no device is enumerated or opened, transfers fail with kNoDevice and, with hotplug,
 // the device's departure and return are reported; bytes are dropped or corrupted in both
 // directions; delayed, the device's bytes are held back for the window's latency.
-class FaultyPropTransport final : public PropTransport {
+class FaultyPropTransport final : public propdrive::PropTransport {
  public:
-  FaultyPropTransport(std::unique_ptr<PropTransport> inner, FaultInjector& faults,
+  FaultyPropTransport(std::unique_ptr<propdrive::PropTransport> inner, FaultInjector& faults,
                       std::function<StampNs()> clock);
-  Result<std::vector<PropDeviceInfo>> Enumerate(const PropDeviceMatch& match) override;
-  Result<void> Open(const PropDeviceInfo& device) override;
+  Result<std::vector<propdrive::PropDeviceInfo>> Enumerate(
+      const propdrive::PropDeviceMatch& match) override;
+  Result<void> Open(const propdrive::PropDeviceInfo& device) override;
   void Close() override { inner_->Close(); }
   bool is_open() const override { return inner_->is_open(); }
-  IoResult Write(std::span<const std::uint8_t> bytes, int timeout_ms) override;
-  IoResult Read(std::span<std::uint8_t> buffer, int timeout_ms) override;
+  propdrive::IoResult Write(std::span<const std::uint8_t> bytes, int timeout_ms) override;
+  propdrive::IoResult Read(std::span<std::uint8_t> buffer, int timeout_ms) override;
   bool has_hotplug() const override { return inner_->has_hotplug(); }
-  void PollEvents(int timeout_ms, std::vector<HotplugEvent>& out) override;
+  void PollEvents(int timeout_ms, std::vector<propdrive::HotplugEvent>& out) override;
 
  private:
   bool Gone();
   // Drops and corrupts bytes of `bytes` in place; returns how many are left.
   std::size_t Spoil(std::span<std::uint8_t> bytes, StampNs t_ns);
-  std::unique_ptr<PropTransport> inner_;
+  std::unique_ptr<propdrive::PropTransport> inner_;
   FaultInjector* faults_;
   std::function<StampNs()> clock_;
-  bool gone_ = false;                     // as last reported by PollEvents
-  std::optional<PropDeviceInfo> device_;  // the last one opened
+  bool gone_ = false;                                // as last reported by PollEvents
+  std::optional<propdrive::PropDeviceInfo> device_;  // the last one opened
   std::vector<std::uint8_t> scratch_;
   std::deque<std::pair<StampNs, std::uint8_t>> late_;  // delayed bytes and when they arrive
 };

@@ -24,7 +24,8 @@ struct Installation {
   tracking::TrackingConfig tracking;
   // [calibration] file, validated for the installation's camera size and applied to `tracking`.
   std::optional<calibration::SiteCalibration> site;
-  WindowSettings window;  // read here, so that a bad window.toml is refused like any data file
+  window::WindowSettings
+      window;  // read here, so that a bad window.toml is refused like any data file
 
   glm::dvec2 table_top_m() const { return {sim.world.table_size_m.x, sim.world.table_size_m.z}; }
 };
@@ -36,7 +37,7 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config);
 // Monitor, fullscreen and the display mapping of `display` (the site file's [display]) into
 // `settings`, for KobitoWindow::Create. Without a site file leave the settings alone: the letterbox
 // of window.toml.
-void ApplyDisplay(const calibration::DisplayCalibration& display, WindowSettings& settings);
+void ApplyDisplay(const calibration::DisplayCalibration& display, window::WindowSettings& settings);
 
 // The site's display latency (the blink test of kobito calibrate display); unset without a site
 // file or a measurement.
@@ -48,8 +49,9 @@ Result<Logger> OpenLog(const Installation& inst);
 
 // The Kobito Window of the installation, filming through `camera` (the tracking's, or a tag
 // track's recorded one), with the debug overlay's collision hulls.
-Result<KobitoWindow> OpenInstallationWindow(const Installation& inst, const CameraModel& camera,
-                                            Presentation presentation);
+Result<window::KobitoWindow> OpenInstallationWindow(const Installation& inst,
+                                                    const CameraModel& camera,
+                                                    window::Presentation presentation);
 
 // Whether the live camera is the one the site file calibrated (no site file: any camera is).
 Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Identity& live);

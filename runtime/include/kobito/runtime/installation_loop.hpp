@@ -19,7 +19,7 @@ struct InstallationLoopOptions {
   std::string record;  // the tag track; empty: none
   std::string out;     // the state log; empty: none
   bool force = false;  // replace existing outputs (CheckOutputFiles has refused them without)
-  std::optional<Presentation> window = std::nullopt;  // none: nothing is drawn
+  std::optional<window::Presentation> window = std::nullopt;  // none: nothing is drawn
   PropLoop* drive = nullptr;  // the prop drive (its reach is the pipeline's coupling); null: none
 };
 
@@ -37,7 +37,7 @@ class InstallationLoop {
 
   tracking::TagDetector& detector() { return *detector_; }
   Pipeline& pipeline() { return *pipeline_; }
-  KobitoWindow* window() { return window_ ? &*window_ : nullptr; }
+  window::KobitoWindow* window() { return window_ ? &*window_ : nullptr; }
 
   // Runs the frame loop over `source` (the settings' timing and display latency are the
   // installation's), then commits the state log and closes the tag track, durably. `command`:
@@ -57,7 +57,7 @@ class InstallationLoop {
   PropLoop* drive_;
   std::optional<tracking::TagDetector> detector_;
   std::optional<Pipeline> pipeline_;
-  std::optional<KobitoWindow> window_;
+  std::optional<window::KobitoWindow> window_;
   std::optional<WindowSink> window_sink_;
   std::optional<tracking::TagTrackWriter> recorder_;
   std::optional<PartialFile> state_log_;

@@ -27,7 +27,7 @@ class PropLoop {
  public:
   // Commands `drive` within `workspace`; `now_ns` is the clock of the frames' stamps (the
   // tracking's age is measured against it).
-  PropLoop(std::unique_ptr<PropDrive> drive, const Workspace& workspace,
+  PropLoop(std::unique_ptr<propdrive::PropDrive> drive, const propdrive::Workspace& workspace,
            std::function<StampNs()> now_ns);
 
   // The pipeline's coupling for this drive (PipelineOptions::drive): the virtual can goes no
@@ -37,19 +37,19 @@ class PropLoop {
   // After the frame's Pipeline::Step (a pipeline with reach()'s coupling).
   void Command(const FrameResult& result);
 
-  PropDrive& drive() { return *drive_; }
-  const PropDrive& drive() const { return *drive_; }
+  propdrive::PropDrive& drive() { return *drive_; }
+  const propdrive::PropDrive& drive() const { return *drive_; }
 
  private:
-  std::unique_ptr<PropDrive> drive_;
+  std::unique_ptr<propdrive::PropDrive> drive_;
   sim::DriveReach reach_;
   std::function<StampNs()> now_ns_;
 };
 
 // The driver's lines into the installation's log, "prop drive: ..." (from any thread).
-PropLog LoggerPropLog(Logger& log);
+propdrive::PropLog LoggerPropLog(Logger& log);
 
-using PropTransportOpener = std::function<Result<std::unique_ptr<PropTransport>>()>;
+using PropTransportOpener = std::function<Result<std::unique_ptr<propdrive::PropTransport>>()>;
 
 // `kobito run`'s drive: the stage found by prop_drive.toml's VID/PID/serial, on the driver's own
 // thread, mapped onto the table by `T_table_stage` (the site calibration's [actuator]). Without a
@@ -59,6 +59,6 @@ using PropTransportOpener = std::function<Result<std::unique_ptr<PropTransport>>
 Result<std::unique_ptr<PropLoop>> StartLivePropLoop(
     const std::filesystem::path& prop_drive_file, const WorldDef& world,
     const std::optional<Pose>& T_table_stage, Logger& log,
-    const PropTransportOpener& open_transport = OpenLibusbTransport);
+    const PropTransportOpener& open_transport = propdrive::OpenLibusbTransport);
 
 }  // namespace kobito::runtime

@@ -34,15 +34,15 @@ struct WindowSinkOptions {
 // What DrawTracked fills per frame for the window and its debug overlay; sized on first use, so
 // steady-state frames do not allocate.
 struct DrawScratch {
-  std::vector<KobitoDraw> draws;
-  std::vector<TagOutline> tags;
-  std::vector<KobitoLabel> labels;
-  std::vector<StageTime> timing;
+  std::vector<window::KobitoDraw> draws;
+  std::vector<window::TagOutline> tags;
+  std::vector<window::KobitoLabel> labels;
+  std::vector<window::StageTime> timing;
 };
 
 class WindowSink {
  public:
-  WindowSink(KobitoWindow& window, WindowSinkOptions options);
+  WindowSink(window::KobitoWindow& window, WindowSinkOptions options);
 
   // Draws frame `n` (0, 1, ... of the loop) of `result` as the options say, adding the draw's
   // time (not the background's) to `timing`'s kDraw and the frame-out latency to kFrameOut.
@@ -55,7 +55,7 @@ class WindowSink {
   std::int64_t pngs() const { return pngs_; }
 
  private:
-  KobitoWindow* window_;
+  window::KobitoWindow* window_;
   WindowSinkOptions options_;
   DrawScratch scratch_;
   tracking::GrayImage background_;
@@ -65,9 +65,9 @@ class WindowSink {
 // Draws `image` with the pipeline's Kobitos and the tracked can over it; before the camera's
 // pose is known, the image alone. The overlay gets this frame's `detections`, each Kobito's
 // posture, action and keyframe-space point, and `timing` (the stages measured so far).
-DrawStats DrawTracked(KobitoWindow& window, const tracking::GrayImage& image,
-                      const tracking::TrackOutput& out, const Pipeline& pipeline, double can_size_m,
-                      std::span<const tracking::TagDetection> detections, const FrameTiming& timing,
-                      DrawScratch& scratch);
+window::DrawStats DrawTracked(window::KobitoWindow& window, const tracking::GrayImage& image,
+                              const tracking::TrackOutput& out, const Pipeline& pipeline,
+                              double can_size_m, std::span<const tracking::TagDetection> detections,
+                              const FrameTiming& timing, DrawScratch& scratch);
 
 }  // namespace kobito::runtime

@@ -14,7 +14,7 @@
 #include "kobito/config/types.hpp"
 #include "kobito/tracking/image.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 // An 8-bit camera frame: row-major without padding, 1 channel (grey) or 3 (B, G, R as OpenCV).
 struct FrameView {
@@ -89,4 +89,4 @@ struct SceneView {
   OverlayView overlay{};
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -10,7 +10,7 @@
 #include "kobito/config/error.hpp"
 #include "kobito/config/window_def.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 // What the window is opened with: window.toml (kobito/config/window_def.hpp) and, not in it, the
 // site calibration's [display] (ApplyDisplay).
@@ -21,4 +21,4 @@ struct WindowSettings : WindowDef {
 // Reads window.toml (LoadWindowDef); the display is the letterbox until ApplyDisplay.
 Result<WindowSettings> LoadWindowSettings(const std::filesystem::path& file);
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -31,7 +31,7 @@
 #include "kobito/window/scene.hpp"
 #include "kobito/window/settings.hpp"
 
-namespace kobito::runtime {
+namespace kobito::window {
 
 // A connected monitor, as GLFW reports it; `index` is WindowSettings::monitor.
 struct MonitorInfo {
@@ -120,4 +120,4 @@ class KobitoWindow {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace kobito::runtime
+}  // namespace kobito::window

@@ -29,20 +29,20 @@ class ActuatorRig {
   virtual void Advance() = 0;
   // The next camera frame (the simulated one shows where the simulated can is now).
   virtual Result<const tracking::Frame*> NextFrame() = 0;
-  virtual PropDrive& drive() = 0;
+  virtual propdrive::PropDrive& drive() = 0;
 };
 
 // The simulated device mounted at `mount` (the truth the calibration must find) on its bus, driven
 // in simulated time and filmed by the synthetic camera of `data`'s tracking folder, stepped every
 // def.step_s. Fails when the device does not answer within def.connect_timeout_s.
 Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(
-    const PropDriveDef& config, const Workspace& workspace, const WorldDef& world,
+    const PropDriveDef& config, const propdrive::Workspace& workspace, const WorldDef& world,
     const StageTransform& mount, const std::filesystem::path& data,
     const calibration::ActuatorCalibrationDef& def);
 // The real stage over libusb (first: without a device there is nothing to calibrate) and the V4L2
 // `camera`; the same steps and connection timeout.
 Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(
-    const PropDriveDef& config, const Workspace& workspace,
+    const PropDriveDef& config, const propdrive::Workspace& workspace,
     const tracking::TrackingConfig& tracking, const std::string& camera,
     const calibration::ActuatorCalibrationDef& def);
 

@@ -31,7 +31,7 @@ struct BlinkResult {
 // `image_px`: the window's camera model size (the size of the frames it draws); `now`: the clock
 // of the camera's stamps (steady_clock ns for V4L2); `patch`: where the patch is, for messages.
 // Fails naming the camera when it never sees the patch, the source ends, or the window is closed.
-Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_px,
+Result<BlinkResult> MeasureBlinkLatency(window::KobitoWindow& window, glm::ivec2 image_px,
                                         tracking::FrameSource& camera,
                                         const std::function<StampNs()>& now,
                                         const calibration::BlinkTestDef& def,

@@ -29,6 +29,7 @@ struct BoardCapture {
 Result<BoardCapture> CaptureLive(tracking::FrameSource& source,
                                  calibration::BoardDetector& detector,
                                  calibration::CaptureGuide& guide, int width_px, int height_px,
-                                 int max_frames, const std::string& save_dir, KobitoWindow* window);
+                                 int max_frames, const std::string& save_dir,
+                                 window::KobitoWindow* window);
 
 }  // namespace kobito::runtime
