@@ -161,9 +161,12 @@ Result<CharacterAnimation> LoadWithActions(const std::string& actions) {
 }
 
 TEST(CharacterAnimation, EveryActionMustBeMappedByItsStateLogName) {
-  const std::string walking =
-      "idle = { set = \"walk\" }\nturn_left = { set = \"walk\" }\nturn_right = { set = \"walk\" }\n"
-      "walk = { set = \"walk\" }\nrun = { set = \"walk\" }\npush = { set = \"walk\" }\n";
+  // Every action but the stand-up on the walk set, named from the one list (config/action.hpp),
+  // so that a new action needs no line here.
+  std::string walking;
+  for (const std::string_view name : kActionNames)
+    if (name != ActionName(Action::kStandup))
+      walking += std::string(name) + " = { set = \"walk\" }\n";
   const auto missing = LoadWithActions(walking);
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message().find("animator_test_"), std::string::npos);
