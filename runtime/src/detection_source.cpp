@@ -31,7 +31,10 @@ Result<tr::SourceStatus> CameraDetections::Next(FrameInput& input) {
   detections_.width_px = frame_.image.width;
   detections_.height_px = frame_.image.height;
   detections_.detections.clear();
-  input = {.detections = &detections_, .image = &frame_.image, .truth = source_->truth()};
+  input = {.detections = &detections_,
+           .image = &frame_.image,
+           .regions = std::nullopt,
+           .truth = source_->truth()};
   return status;
 }
 
@@ -47,7 +50,8 @@ TrackDetections::TrackDetections(std::string name, const tr::TagTrack& track, bo
 
 Result<tr::SourceStatus> TrackDetections::Next(FrameInput& input) {
   if (next_ >= track_->frames.size()) return tr::SourceStatus::kEnd;
-  input = {.detections = &track_->frames[next_++]};
+  input = FrameInput{};
+  input.detections = &track_->frames[next_++];
   return tr::SourceStatus::kFrame;
 }
 

@@ -38,7 +38,10 @@ Result<void> CheckLayouts(const TrackingConfig& def, const std::string& where) {
 // tracking.toml's `file` as read, and the config it and the files it names make.
 static Result<TrackingConfig> Read(const TrackingDef& file, const std::filesystem::path& where,
                                    double can_size_m) {
-  TrackingConfig def{.can_size_m = can_size_m,
+  TrackingConfig def{.camera = {},
+                     .table = {},
+                     .can = {},
+                     .can_size_m = can_size_m,
                      .image_folder_fps = file.image_folder_fps,
                      .detector = file.detector,
                      .roi = file.roi,
