@@ -79,7 +79,8 @@ class CalibrateLayoutCli : public testing::Test {
 
 // The truth as the calibration places it by default: fitted onto the nominal layout.
 TagLayout NominalFit(const TagLayout& nominal, const TagLayout& truth) {
-  auto placed = InObjectFrame({{}, nominal, nominal.tags[0].id, ObjectFrame::kNominalFit}, truth);
+  auto placed =
+      InObjectFrame({{}, nominal, nominal.tags[0].id, ObjectFrame::kNominalFit, {}}, truth);
   EXPECT_TRUE(placed) << placed.error().message();
   return *placed;
 }

@@ -288,8 +288,9 @@ TEST(Signals, ARecordingKilledAtRandomMomentsLeavesATrackThatReplays) {
       Child demo({"demo", "--headless", "--seconds", "600", "--record", track.string()},
                  Temp("kill9_console.txt"));
       // Every other kill from the start (loading, the first frame), the others while recording.
-      if (kill % 2 == 1)
+      if (kill % 2 == 1) {
         ASSERT_TRUE(WaitFor(demo, [&] { return fs::exists(track); })) << demo.Text();
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(
           std::uniform_int_distribution<int>(0, kill % 2 ? 1500 : 4000)(rng)));
       demo.Signal(SIGKILL);

@@ -15,8 +15,8 @@ TrackOutput Output() {
   out.stamp_ns = 1'400'000'000;
   out.camera_known = true;
   out.T_table_camera = {{0.0, 0.9, -0.6}, glm::dquat(0.5, 0.5, -0.5, 0.5)};
-  out.table = ObjectPose{.tags = 8, .err_px = 0.18};
-  out.can = ObjectPose{.tags = 3, .err_px = 0.21};
+  out.table = ObjectPose{.T_camera_object = {}, .tags = 8, .err_px = 0.18};
+  out.can = ObjectPose{.T_camera_object = {}, .tags = 3, .err_px = 0.21};
   out.T_table_can_measured = Pose{{0.1, 0.04, -0.25}, glm::dquat(-1.0, 0.0, 0.0, 0.0)};
   out.prop = {.T_table_can = {{0.1, 0.04, -0.25}, glm::dquat(1.0, 0.0, 0.0, 0.0)},
               .v_m_s = {0.125, 0.0, -0.5},
