@@ -1,12 +1,15 @@
-// `kobito replay TRACK --out DIR [--headless] [--frames-every N]`: a recorded tag track through
-// poses -> sim -> animation (frame_loop.hpp), writing the state log and summary.json; the Kobito
-// Window shows it at the recorded speed when there is a display, and every N-th frame can be kept
-// as PNG. The state log is byte for byte what the live run (kobito demo --record) wrote, and two
-// replays give identical state logs.
+// `kobito replay TRACK... --out DIR [--headless] [--frames-every N]`: recorded tag tracks through
+// poses -> sim -> animation (frame_loop.hpp), each writing its state log and summary.json (into
+// DIR for one track, into DIR/<track's name> for several, so that CI pays the start-up once); the
+// Kobito Window shows it at the recorded speed when there is a display, and every N-th frame can
+// be kept as PNG. The state log is byte for byte what the live run (kobito demo --record) wrote,
+// and two replays give identical state logs, in one process or two.
 #include <fmt/format.h>
 
 #include <cstdlib>
+#include <expected>
 #include <optional>
+#include <vector>
 
 #include "commands.hpp"
 #include "kobito/config/durable_file.hpp"
@@ -26,7 +29,7 @@ namespace {
 namespace tr = kobito::tracking;
 
 struct ReplayArgs {
-  std::string track;
+  std::vector<std::string> tracks;
   std::string out_dir;
   std::string config;
   bool headless = false;
@@ -85,100 +88,163 @@ bool HaveDisplay() {
   return false;
 }
 
-int RunReplay(const ReplayArgs& args) {
-  const StopSignals stop;
-  auto fail = [](int code, const std::string& what) {
-    fmt::print(stderr, "kobito replay: {}\n", what);
-    return code;
-  };
-  auto inst = LoadInstallation(args.config);
-  if (!inst) return fail(kExitBadInput, inst.error().message());
-  auto track = tr::ReadTagTrack(args.track);
-  if (!track) return fail(kExitBadInput, track.error().message());
-  if (track->warning) fmt::print(stderr, "kobito replay: warning: {}\n", *track->warning);
-  if (track->frames.empty())
-    return fail(
-        kExitBadInput,
-        fmt::format("{}: no frames to replay (the track holds only its header)", args.track));
-  // What goes into the folder: the state log, the summary and the kept frames.
-  std::vector<std::string> outputs = {"state.jsonl", "summary.json"};
-  if (args.frames_every > 0)
-    for (size_t i = 0; i < track->frames.size(); i += size_t(args.frames_every))
-      outputs.push_back(fmt::format("frames/{:06}.png", track->frames[i].frame));
-  if (auto ok = CheckOutputFolder("--out", args.out_dir, outputs, args.force); !ok)
-    return fail(kExitBadInput, ok.error().message());
-  auto recorded = tr::WithRecordedModels(inst->tracking, track->header);
-  if (!recorded) return fail(kExitBadInput, recorded.error().message());
-  auto pipeline = Pipeline::Create(inst->sim);
-  if (!pipeline) return fail(kExitBadInput, pipeline.error().message());
+void PrintFail(const std::string& what) { fmt::print(stderr, "kobito replay: {}\n", what); }
 
-  const bool shown = !args.headless && HaveDisplay();
-  if (!args.headless && !shown)
-    fmt::print(stderr, "kobito replay: no display ($DISPLAY is not set); replaying headless\n");
+// One track, read and checked: what it replays into and what it writes there.
+struct ReplayJob {
+  std::string file;
+  tr::TagTrack track;
+  std::filesystem::path dir;
+};
+
+// Reads each track and checks its outputs before any is replayed: bad input costs no work.
+Result<std::vector<ReplayJob>> PrepareJobs(const ReplayArgs& args) {
+  std::vector<ReplayJob> jobs;
+  for (const std::string& file : args.tracks) {
+    auto track = tr::ReadTagTrack(file);
+    if (!track) return std::unexpected(track.error());
+    if (track->warning) fmt::print(stderr, "kobito replay: warning: {}\n", *track->warning);
+    if (track->frames.empty())
+      return Fail(file, "no frames to replay (the track holds only its header)");
+    std::filesystem::path dir = args.out_dir;
+    if (args.tracks.size() > 1) {
+      dir /= std::filesystem::path(file).stem();
+      for (const ReplayJob& other : jobs)
+        if (other.dir == dir)
+          return Fail(file, fmt::format("its outputs would go to {}, as {}'s do: tracks replayed "
+                                        "together need different names",
+                                        dir.string(), other.file));
+    }
+    // What goes into the folder: the state log, the summary and the kept frames.
+    std::vector<std::string> outputs = {"state.jsonl", "summary.json"};
+    if (args.frames_every > 0)
+      for (size_t i = 0; i < track->frames.size(); i += size_t(args.frames_every))
+        outputs.push_back(fmt::format("frames/{:06}.png", track->frames[i].frame));
+    if (auto ok = CheckOutputFolder("--out", dir, outputs, args.force); !ok)
+      return std::unexpected(ok.error());
+    jobs.push_back({file, std::move(*track), std::move(dir)});
+  }
+  return jobs;
+}
+
+// Replays one track into its folder. The error's code says whether it was the input (the track's
+// models, the scene) or the run.
+struct ReplayFailure {
+  int code;
+  std::string what;
+};
+std::expected<void, ReplayFailure> ReplayOne(const Installation& inst, const ReplayArgs& args,
+                                             const ReplayJob& job, bool shown) {
+  auto bad = [](const Error& e) {
+    return std::unexpected(ReplayFailure{kExitBadInput, e.message()});
+  };
+  auto failed = [](const Error& e) {
+    return std::unexpected(ReplayFailure{kExitFailure, e.message()});
+  };
+  const tr::TagTrack& track = job.track;
+  auto recorded = tr::WithRecordedModels(inst.tracking, track.header);
+  if (!recorded) return bad(recorded.error());
+  auto pipeline = Pipeline::Create(inst.sim);
+  if (!pipeline) return bad(pipeline.error());
   std::optional<window::KobitoWindow> window;
   std::optional<tr::SceneRenderer> background;
   if (shown || args.frames_every > 0) {
-    auto scene = LoadSyntheticSceneDef(inst->def.data.synthetic);
-    if (!scene) return fail(kExitBadInput, scene.error().message());
-    auto renderer = tr::SceneRenderer::Create(*recorded, scene->look, inst->table_top_m());
-    if (!renderer) return fail(kExitBadInput, renderer.error().message());
+    auto scene = LoadSyntheticSceneDef(inst.def.data.synthetic);
+    if (!scene) return bad(scene.error());
+    auto renderer = tr::SceneRenderer::Create(*recorded, scene->look, inst.table_top_m());
+    if (!renderer) return bad(renderer.error());
     background.emplace(std::move(*renderer));
     auto created = OpenInstallationWindow(
-        *inst, recorded->camera,
+        inst, recorded->camera,
         shown ? window::Presentation::kVisible : window::Presentation::kHidden);
-    if (!created) return fail(kExitFailure, created.error().message());
+    if (!created) return failed(created.error());
     window = std::move(*created);
   }
 
-  if (StopRequested()) return ReportStopped("kobito replay", "nothing written");
-  const std::filesystem::path dir = args.out_dir, frames_dir = dir / "frames";
+  if (StopRequested()) return std::unexpected(ReplayFailure{kExitOk, ""});  // before it began
+  const std::filesystem::path& dir = job.dir;
+  const std::filesystem::path frames_dir = dir / "frames";
   std::error_code ec;
   std::filesystem::create_directories(args.frames_every > 0 ? frames_dir : dir, ec);
   if (ec)
-    return fail(kExitBadInput,
-                fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
+    return std::unexpected(
+        ReplayFailure{kExitBadInput,
+                      fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message())});
   auto state_log = PartialFile::Create(dir / "state.jsonl", "the state log");
-  if (!state_log) return fail(kExitBadInput, state_log.error().message());
+  if (!state_log) return bad(state_log.error());
   auto header = StateLogHeader("demo", pipeline->world(), 0);
-  if (!header) return fail(kExitBadInput, header.error().message());
+  if (!header) return bad(header.error());
   state_log->stream() << *header << '\n';
 
   Logger log(LogLevel::kWarn);  // console only, warnings: a replay's results are its files
   std::optional<WindowSink> window_sink;
   if (window)
     window_sink.emplace(*window, WindowSinkOptions{.shown = shown,
-                                                   .can_size_m = inst->sim.world.can_size_m,
+                                                   .can_size_m = inst.sim.world.can_size_m,
                                                    .background = &*background,
                                                    .png_every = args.frames_every,
                                                    .png_dir = frames_dir});
-  TrackDetections source(args.track, *track);
+  TrackDetections source(job.file, track);
   tr::Tracker tracker(*recorded);
   // A replay is a tool: a state-log line it cannot write ends it.
   FrameLoop loop({.real_time = shown, .timing_every_s = 0, .tool = true}, source, tracker,
                  &*pipeline, log,
                  {.window = window_sink ? &*window_sink : nullptr, .state_log = &*state_log});
   auto replayed = loop.Run();
-  if (auto committed = state_log->Commit(); !committed)
-    return fail(kExitFailure, committed.error().message());
+  if (!replayed) return failed(replayed.error());
+  if (auto committed = state_log->Commit(); !committed) return failed(committed.error());
   const std::filesystem::path summary = dir / "summary.json";
-  auto summary_text = Summary(*pipeline, *track, *replayed, loop.timing());
-  if (!summary_text) return fail(kExitFailure, summary_text.error().message());
+  auto summary_text = Summary(*pipeline, track, *replayed, loop.timing());
+  if (!summary_text) return failed(summary_text.error());
   if (auto written = WriteFileAtomically(summary, *summary_text, "the summary"); !written)
-    return fail(kExitFailure, written.error().message());
+    return failed(written.error());
 
   const double sim_s = pipeline->world().time_s();
-  fmt::print("replay: {} frames, {:.1f} s simulated in {:.2f} s ({:.1f}x real time)\n",
-             replayed->frames, sim_s, replayed->wall_s, sim_s / std::max(replayed->wall_s, 1e-9));
-  if (replayed->frames < std::int64_t(track->frames.size()) && !StopRequested())
+  fmt::print("replay: {}{} frames, {:.1f} s simulated in {:.2f} s ({:.1f}x real time)\n",
+             args.tracks.size() > 1 ? job.file + ": " : "", replayed->frames, sim_s,
+             replayed->wall_s, sim_s / std::max(replayed->wall_s, 1e-9));
+  if (replayed->frames < std::int64_t(track.frames.size()) && !StopRequested())
     fmt::print("  stopped when the window was closed, after {} of {} frames\n", replayed->frames,
-               track->frames.size());
+               track.frames.size());
   fmt::print("state log: {}\nsummary: {}\n", state_log->target().string(), summary.string());
   if (args.frames_every > 0)
     fmt::print("frames: {} PNG in {}\n", window_sink ? window_sink->pngs() : 0,
                frames_dir.string());
   if (StopRequested())
-    return ReportStopped("kobito replay", fmt::format("its outputs hold the first {} of {} frames",
-                                                      replayed->frames, track->frames.size()));
+    return std::unexpected(
+        ReplayFailure{kExitOk, fmt::format("{} outputs hold the first {} of {} frames",
+                                           args.tracks.size() > 1 ? job.file + "'s" : "its",
+                                           replayed->frames, track.frames.size())});
+  return {};
+}
+
+int RunReplay(const ReplayArgs& args) {
+  const StopSignals stop;
+  auto inst = LoadInstallation(args.config);
+  if (!inst) return PrintFail(inst.error().message()), kExitBadInput;
+  auto jobs = PrepareJobs(args);
+  if (!jobs) return PrintFail(jobs.error().message()), kExitBadInput;
+  const bool shown = !args.headless && HaveDisplay();
+  if (!args.headless && !shown)
+    fmt::print(stderr, "kobito replay: no display ($DISPLAY is not set); replaying headless\n");
+  // Stopped (Ctrl-C, SIGTERM) before track i began.
+  auto stopped_before = [&](size_t i) {
+    return ReportStopped(
+        "kobito replay",
+        i == 0 ? "nothing written" : fmt::format("{} of {} tracks replayed", i, jobs->size()));
+  };
+  for (size_t i = 0; i < jobs->size(); ++i) {
+    if (StopRequested()) return stopped_before(i);
+    auto done = ReplayOne(*inst, args, (*jobs)[i], shown);
+    if (done) continue;
+    if (done.error().code == kExitOk)
+      return done.error().what.empty() ? stopped_before(i)
+                                       : ReportStopped("kobito replay", done.error().what);
+    PrintFail(done.error().what);
+    if (i > 0)
+      fmt::print(stderr, "kobito replay: {} of {} tracks replayed before it\n", i, jobs->size());
+    return done.error().code;
+  }
   return kExitOk;
 }
 
@@ -190,9 +256,13 @@ void AddReplayCommand(CLI::App& app, int& exit_code) {
       "replay",
       "Replay a tag track through sim and animation; shown in the Kobito Window if there is a "
       "display");
-  cmd->add_option("track", args->track, "Tag track (kobito demo --record, kobito track --record)")
+  cmd->add_option("tracks", args->tracks,
+                  "Tag tracks (kobito demo --record, kobito track --record), replayed in turn")
       ->required();
-  cmd->add_option("--out", args->out_dir, "Folder for state.jsonl and summary.json")->required();
+  cmd->add_option("--out", args->out_dir,
+                  "Folder for state.jsonl and summary.json (for several tracks, a folder each in "
+                  "it, named after the track)")
+      ->required();
   cmd->add_flag("--headless", args->headless,
                 "No window: replay as fast as possible (the window plays at the recorded speed)");
   cmd->add_option("--frames-every", args->frames_every,

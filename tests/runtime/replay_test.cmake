@@ -1,6 +1,7 @@
 # `kobito replay` of the committed track tests/data/replay/demo_10s.ktt (recorded with
 # `kobito demo --seconds 10 --record`): two replays give the same bytes, the state log matches its
-# golden hash, summary.json its figures. After a deliberate change to sim, animation or tracking,
+# golden hash, summary.json its figures; two tracks replayed in one process (`kobito replay A B`)
+# each give the golden bytes too, and two tracks of one name are refused before any work. After a deliberate change to sim, animation or tracking,
 # regenerate: kobito replay tests/data/replay/demo_10s.ktt --headless --out /tmp/r && sha256sum /tmp/r/state.jsonl
 # Variables: KOBITO, TRACK, GOLDEN (file with the expected SHA-256), OUT.
 file(REMOVE_RECURSE ${OUT})
@@ -18,6 +19,28 @@ endif()
 file(STRINGS ${GOLDEN} golden LIMIT_COUNT 1)
 if(NOT hash_a STREQUAL golden)
   message(FATAL_ERROR "state log SHA-256 ${hash_a}, golden ${golden} (see this file's header)")
+endif()
+# Several tracks in one process: a folder each, named after the track, each the golden bytes.
+file(MAKE_DIRECTORY ${OUT}/in/other)
+file(COPY_FILE ${TRACK} ${OUT}/in/second.ktt)
+file(COPY_FILE ${TRACK} ${OUT}/in/other/second.ktt)
+execute_process(COMMAND ${KOBITO} replay ${TRACK} ${OUT}/in/second.ktt --headless --out ${OUT}/both
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "kobito replay of two tracks exited ${rc}:\n${out}\n${err}")
+endif()
+get_filename_component(first_name ${TRACK} NAME_WE)
+foreach(name ${first_name} second)
+  file(SHA256 ${OUT}/both/${name}/state.jsonl hash)
+  if(NOT hash STREQUAL golden)
+    message(FATAL_ERROR "${name} replayed second in one process: state log SHA-256 ${hash}, golden ${golden}")
+  endif()
+endforeach()
+execute_process(COMMAND ${KOBITO} replay ${OUT}/in/second.ktt ${OUT}/in/other/second.ktt --headless
+                        --out ${OUT}/same RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(FIND "${err}" "other/second.ktt: its outputs would go to ${OUT}/same/second, as ${OUT}/in/second.ktt's do" at)
+if(NOT rc EQUAL 2 OR at LESS 0 OR EXISTS ${OUT}/same)
+  message(FATAL_ERROR "two tracks of one name: exit ${rc} (expected 2, nothing written):\n${err}")
 endif()
 file(READ ${OUT}/a/summary.json summary)
 foreach(expect "\"frames\": 300" "\"duration_s\": 9.967" "\"ticks\": 599")
