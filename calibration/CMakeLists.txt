@@ -10,7 +10,6 @@ kobito_module(calibration SOURCES
   src/camera_calibration.cpp
   src/capture_guide.cpp
   src/synthetic_board.cpp
-  src/camera_calibration_def.cpp
   src/layout_bundle.cpp
   src/layout_calibration.cpp
   src/synthetic_capture.cpp

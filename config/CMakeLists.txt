@@ -17,6 +17,12 @@ kobito_module(config SOURCES
   src/kobito_def.cpp
   src/scenarios_def.cpp
   src/tracking_def.cpp
+  src/board_def.cpp
+  src/camera_calibration_def.cpp
+  src/layout_def.cpp
+  src/actuator_calibration_def.cpp
+  src/display_calibration_def.cpp
+  src/site_calibration_def.cpp
   src/synthetic_def.cpp
   src/window_def.cpp
   src/prop_drive_def.cpp

@@ -6,18 +6,12 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "kobito/config/reader.hpp"
 #include "kobito/config/tracking_def.hpp"
 #include "kobito/tracking/cv_util.hpp"
 #include "kobito/tracking/detector.hpp"
 #include "kobito/tracking/tag_pattern.hpp"
 
 namespace kobito::calibration {
-
-glm::dvec2 AprilGridDef::TagCentre(int row, int col) const {
-  const double pitch = tag_size_m + spacing_m;
-  return {col * pitch + tag_size_m / 2, row * pitch + tag_size_m / 2};
-}
 
 std::string_view BoardName(BoardKind kind) {
   return kind == BoardKind::kAprilGrid ? "aprilgrid" : "chessboard";
@@ -35,45 +29,21 @@ std::string DescribeBoard(const BoardDef& def, BoardKind kind) {
                      c.inner_rows, c.square_m * 1e3);
 }
 
-Result<BoardDef> LoadBoardDef(const std::filesystem::path& file) {
-  auto doc = LoadToml(file);
-  if (!doc) return std::unexpected(doc.error());
-  BoardDef d;
-  TableReader grid = doc->root().Table("aprilgrid");
-  AprilGridDef& g = d.aprilgrid;
-  g.family = grid.String("family");
-  g.rows = grid.Integer("rows", Between(2, 100));
-  g.cols = grid.Integer("cols", Between(2, 100));
-  g.tag_size_m = grid.Number("tag_size_m", Between(0.002, 1.0));
-  g.spacing_m = grid.Number("spacing_m", Between(0.0, 1.0));
-  g.first_id = grid.Integer("first_id", Between(0, 1e6));  // and within the family: below
-  g.quad_decimate = grid.Number("quad_decimate", Between(1.0, 8.0));
-  if (grid.ok()) {
-    const int ids = tracking::FamilyIdCount(g.family);
-    auto pattern = tracking::MakeTagPattern(g.family, 0);
-    if (ids == 0 || !pattern) {
-      grid.Error("family", fmt::format("unknown tag family '{}'", g.family));
-    } else if (g.first_id + g.TagCount() > ids) {
-      grid.Error("first_id",
-                 fmt::format("the board's ids {}-{} go beyond {}'s last id {}", g.first_id,
-                             g.first_id + g.TagCount() - 1, g.family, ids - 1));
-    } else {
-      // Neighbouring tags' white borders must not overlap a black square.
-      const double border_m = g.tag_size_m * (pattern->total_cells - pattern->black_cells) /
-                              (2.0 * pattern->black_cells);
-      if (g.spacing_m < 2 * border_m - 1e-9)
-        grid.Error("spacing_m",
-                   fmt::format("{:.4f} m leaves no room for the tags' white borders (at least "
-                               "{:.4f} m for {} tags of {:.4f} m)",
-                               g.spacing_m, 2 * border_m, g.family, g.tag_size_m));
-    }
-  }
-  TableReader chess = doc->root().Table("chessboard");
-  d.chessboard.inner_cols = chess.Integer("inner_cols", Between(3, 100));
-  d.chessboard.inner_rows = chess.Integer("inner_rows", Between(3, 100));
-  d.chessboard.square_m = chess.Number("square_m", Between(0.002, 1.0));
-  if (auto err = doc->Finish()) return std::unexpected(*err);
-  return d;
+Result<BoardDef> LoadBoard(const std::filesystem::path& file) {
+  auto def = LoadBoardDef(file, tracking::KnownTagFamilies());
+  if (!def) return def;
+  const AprilGridDef& g = def->aprilgrid;
+  auto pattern = tracking::MakeTagPattern(g.family, 0);
+  if (!pattern) return std::unexpected(pattern.error());
+  // Neighbouring tags' white borders must not overlap a black square.
+  const double border_m =
+      g.tag_size_m * (pattern->total_cells - pattern->black_cells) / (2.0 * pattern->black_cells);
+  if (g.spacing_m < 2 * border_m - 1e-9)
+    return Fail(g.spacing_where,
+                fmt::format("{:.4f} m leaves no room for the tags' white borders (at least "
+                            "{:.4f} m for {} tags of {:.4f} m)",
+                            g.spacing_m, 2 * border_m, g.family, g.tag_size_m));
+  return def;
 }
 
 std::vector<glm::dvec3> BoardPoints(const BoardDef& def, BoardKind kind) {

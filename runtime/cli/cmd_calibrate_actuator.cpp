@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "kobito/calibration/actuator_calibration.hpp"
 #include "kobito/calibration/site_calibration.hpp"
+#include "kobito/config/actuator_calibration_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
@@ -75,7 +76,7 @@ int RunActuator(const ActuatorArgs& args) {
                                            "--force to replace it",
                                            args.out));
   const std::filesystem::path data = DefaultDataDir();
-  auto def = cal::LoadActuatorCalibrationDef(data / "calibration" / "actuator_calibration.toml");
+  auto def = LoadActuatorCalibrationDef(DefaultActuatorCalibrationFile());
   if (!def) return fail(kExitBadInput, def.error().message());
   if (!args.grid.empty()) {
     auto grid = ParseGrid(args.grid);

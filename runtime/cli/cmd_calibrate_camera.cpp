@@ -14,10 +14,11 @@
 
 #include "commands.hpp"
 #include "kobito/calibration/camera_calibration.hpp"
-#include "kobito/calibration/camera_calibration_def.hpp"
 #include "kobito/calibration/capture_guide.hpp"
 #include "kobito/calibration/image_file.hpp"
 #include "kobito/calibration/synthetic_board.hpp"
+#include "kobito/config/board_def.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/durable_file.hpp"
 #include "kobito/runtime/device_calibration/live_capture.hpp"
@@ -48,7 +49,7 @@ struct CameraArgs {
 };
 
 // "N tags seen, none of the board's ids (board ids A-B, seen X-Y)" for tags of other ids.
-std::string ForeignTags(std::span<const int> ids, const cal::AprilGridDef& grid) {
+std::string ForeignTags(std::span<const int> ids, const AprilGridDef& grid) {
   return fmt::format("{} tag{} seen, none of the board's ids (board ids {}-{}, seen {}-{})",
                      ids.size(), ids.size() == 1 ? "" : "s", grid.first_id,
                      grid.first_id + grid.TagCount() - 1, std::ranges::min(ids),
@@ -56,8 +57,8 @@ std::string ForeignTags(std::span<const int> ids, const cal::AprilGridDef& grid)
 }
 
 // What the detector made of one image: "140 board points (35 tags)", "no board found", ...
-std::string DescribeView(const cal::BoardView& view, cal::BoardKind kind,
-                         const cal::BoardDef& board, int min_points) {
+std::string DescribeView(const cal::BoardView& view, cal::BoardKind kind, const BoardDef& board,
+                         int min_points) {
   std::string text;
   if (view.empty())
     text = view.other_ids.empty() ? "no board found" : ForeignTags(view.other_ids, board.aprilgrid);
@@ -76,7 +77,7 @@ std::string DescribeView(const cal::BoardView& view, cal::BoardKind kind,
 // Every image of the folder that shows the board, with a line per image as it is searched; all
 // must have one size, which sizes `guide`.
 Result<BoardCapture> CaptureFolder(const std::filesystem::path& dir, cal::BoardDetector& detector,
-                                   const cal::CameraCalibrationDef& def, const cal::BoardDef& board,
+                                   const CameraCalibrationDef& def, const BoardDef& board,
                                    cal::BoardKind kind, std::optional<cal::CaptureGuide>& guide) {
   auto files = tr::ListImageFiles(dir);
   if (!files) return std::unexpected(files.error());
@@ -148,13 +149,12 @@ int RunCalibrateCamera(const CameraArgs& args) {
   const std::string first_view[] = {"view_001.png"};
   if (auto ok = CheckOutputFolder("--save-views", args.save_views, first_view, args.force); !ok)
     return fail(kExitBadInput, ok.error().message());
-  const std::filesystem::path data = DefaultDataDir() / "calibration";
   const std::filesystem::path board_file =
-      args.board_file.empty() ? data / "board.toml" : std::filesystem::path(args.board_file);
-  auto board = cal::LoadBoardDef(board_file);
+      args.board_file.empty() ? DefaultBoardFile() : std::filesystem::path(args.board_file);
+  auto board = cal::LoadBoard(board_file);
   if (!board) return fail(kExitBadInput, board.error().message());
-  auto def = cal::LoadCameraCalibrationDef(
-      args.config.empty() ? data / "camera_calibration.toml" : std::filesystem::path(args.config));
+  auto def = LoadCameraCalibrationDef(args.config.empty() ? DefaultCameraCalibrationFile()
+                                                          : std::filesystem::path(args.config));
   if (!def) return fail(kExitBadInput, def.error().message());
   const cal::BoardKind kind =
       args.board == "chessboard" ? cal::BoardKind::kChessboard : cal::BoardKind::kAprilGrid;
@@ -181,6 +181,11 @@ int RunCalibrateCamera(const CameraArgs& args) {
     return fail(kExitBadInput, fmt::format("--source: '{}' is not a folder of images, a camera "
                                            "(/dev/videoN) or 'synthetic'",
                                            s));
+  if (s == "synthetic") {  // the camera the synthetic views are seen through: the truth
+    auto synthetic_camera = tr::LoadCameraModel(def->synthetic.camera_file);
+    if (!synthetic_camera) return fail(kExitBadInput, synthetic_camera.error().message());
+    truth = *synthetic_camera;
+  }
   std::optional<CameraModel> live_size;
   if (camera) {
     int w = 0, h = 0;
@@ -196,7 +201,6 @@ int RunCalibrateCamera(const CameraArgs& args) {
     CameraModel size;
     std::unique_ptr<tr::FrameSource> source;
     if (s == "synthetic") {
-      truth = def->synthetic.camera;
       size = *truth;
       const int poses = args.synthetic_poses > 0 ? args.synthetic_poses : def->synthetic.views;
       auto opened = cal::OpenSyntheticBoardSource(*board, kind, *truth, def->synthetic.look,

@@ -37,7 +37,7 @@ void Print(const cal::SiteCalibration& s) {
   const year_month_day date(s.date);
   const auto age = (floor<days>(system_clock::now()) - s.date).count();
   const CameraModel& c = s.camera;
-  const cal::DisplayCalibration& d = s.display;
+  const DisplayCalibration& d = s.display;
   fmt::print("site calibration {}\n", s.file.string());
   fmt::print("  site: {}\n", s.site);
   fmt::print("  date: {:04}-{:02}-{:02} ({} days ago; {})\n", int(date.year()),
@@ -82,7 +82,7 @@ int RunCheck(const CheckArgs& args) {
     expect.camera_size_px = glm::ivec2(w, h);
   }
   if (!args.camera_card.empty())
-    expect.camera = cal::CameraIdentity{args.camera_card, args.camera_serial};
+    expect.camera = CameraIdentity{args.camera_card, args.camera_serial};
   auto site = cal::LoadSiteCalibration(args.file, expect);
   if (!site) return fail(site.error().message());
   // As `kobito run` uses it: on top of the tracking config.

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "kobito/calibration/display_calibration.hpp"
+#include "kobito/config/display_calibration_def.hpp"
 #include "kobito/runtime/device_calibration/blink_test.hpp"
 #include "kobito/runtime/installation.hpp"
 #include "kobito/tracking/frame_source.hpp"
@@ -66,7 +67,7 @@ int RunDisplay(const DisplayArgs& args) {
   if (args.site.empty()) return fail(kExitBadInput, "--site FILE is required");
   auto site = cal::LoadSiteCalibration(args.site, {});
   if (!site) return fail(kExitBadInput, site.error().message());
-  cal::DisplayCalibration d = site->display;
+  DisplayCalibration d = site->display;
   DisplayMapping& mapping = d.mapping;
 
   // What is not given stays as the site file has it.
@@ -101,7 +102,7 @@ int RunDisplay(const DisplayArgs& args) {
                   "turn and flip itself (give the points as the screen shows them)");
     mapping.rotation_deg = 0, mapping.mirror = DisplayMapping::Mirror::kNone;
     if (!args.points.empty()) {
-      auto pairs = cal::LoadPointPairs(args.points);
+      auto pairs = LoadPointPairs(args.points);
       if (!pairs) return fail(kExitBadInput, pairs.error().message());
       auto fit = cal::FitScreenHomography(*pairs, args.points);
       if (!fit) return fail(kExitBadInput, fit.error().message());
@@ -138,8 +139,7 @@ int RunDisplay(const DisplayArgs& args) {
       return fail(kExitBadInput, fmt::format("--blinks {}: expected 3..1000", *args.blinks));
     auto inst = LoadInstallation(args.config);
     if (!inst) return fail(kExitBadInput, inst.error().message());
-    auto blink_def =
-        cal::LoadBlinkTestDef(DefaultDataDir() / "calibration" / "display_calibration.toml");
+    auto blink_def = LoadBlinkTestDef(DefaultDisplayCalibrationFile());
     if (!blink_def) return fail(kExitBadInput, blink_def.error().message());
     auto settings = LoadWindowSettings(inst->def.data.window);
     if (!settings) return fail(kExitBadInput, settings.error().message());

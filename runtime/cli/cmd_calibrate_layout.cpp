@@ -11,6 +11,7 @@
 #include "kobito/calibration/synthetic_capture.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/durable_file.hpp"
+#include "kobito/config/layout_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/runtime/output_rule.hpp"
 #include "kobito/tracking/frame_source.hpp"
@@ -54,7 +55,7 @@ struct Capture {
 };
 
 Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path& config,
-                            const WorldDef& world, const cal::SyntheticCaptureDef& synthetic,
+                            const WorldDef& world, const SyntheticCaptureDef& synthetic,
                             tr::TrackingConfig& def) {
   Capture capture;
   const std::filesystem::path source = args.source;
@@ -100,7 +101,7 @@ Result<Capture> ReadCapture(const LayoutArgs& args, const std::filesystem::path&
     capture.truth = ObjectLayout(scene, args.object);
     auto look = LoadSyntheticSceneDef(SyntheticSceneFile(config));
     if (!look) return std::unexpected(look.error());
-    cal::SyntheticCaptureDef motion = synthetic;
+    SyntheticCaptureDef motion = synthetic;
     if (args.frames > 0) motion.frames = args.frames;
     const auto views = cal::CaptureMotion(
         args.object == "can" ? cal::CaptureObject::kCan : cal::CaptureObject::kTable, motion,
@@ -155,7 +156,7 @@ int RunCalibrateLayout(const LayoutArgs& args) {
   const std::filesystem::path& config = loaded->file;
   const WorldDef& world = loaded->world;
   tr::TrackingConfig& def = loaded->def;
-  auto settings = cal::LoadLayoutCalibrationDef(data / "calibration" / "layout.toml");
+  auto settings = LoadLayoutCalibrationDef(DefaultLayoutCalibrationFile());
   if (!settings) return fail(kExitBadInput, settings.error().message());
   auto capture = ReadCapture(args, config, world, settings->synthetic, def);
   if (!capture) return fail(kExitBadInput, capture.error().message());

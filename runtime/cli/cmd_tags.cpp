@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "kobito/calibration/image_file.hpp"
 #include "kobito/calibration/tag_sheet.hpp"
+#include "kobito/config/board_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/config/durable_file.hpp"
 #include "kobito/config/world_def.hpp"
@@ -61,9 +62,8 @@ int RunTagsPrint(const TagsArgs& args) {
     name = args.what + "_tags";
     summary = fmt::format("{} tags of the {} layout", layout->tags.size(), layout->name);
   } else {
-    source = args.board.empty() ? data / "calibration" / "board.toml"
-                                : std::filesystem::path(args.board);
-    auto board = cal::LoadBoardDef(source);
+    source = args.board.empty() ? DefaultBoardFile() : std::filesystem::path(args.board);
+    auto board = cal::LoadBoard(source);
     if (!board) return fail(board.error().message());
     const cal::BoardKind kind =
         args.what == "board" ? cal::BoardKind::kAprilGrid : cal::BoardKind::kChessboard;

@@ -79,7 +79,7 @@ Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Ident
   return calibration::CheckCameraIdentity(*inst.site, {.card = live.card, .serial = live.serial});
 }
 
-void ApplyDisplay(const calibration::DisplayCalibration& d, WindowSettings& settings) {
+void ApplyDisplay(const DisplayCalibration& d, WindowSettings& settings) {
   settings.monitor = d.monitor;
   settings.fullscreen = d.fullscreen;
   settings.display = d.mapping;

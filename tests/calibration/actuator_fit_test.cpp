@@ -11,12 +11,16 @@
 #include <random>
 
 #include "kobito/calibration/actuator_calibration.hpp"
-#include "kobito/config/data_dir.hpp"
 
 namespace kobito::calibration {
 namespace {
 
 constexpr double kDeg = M_PI / 180;
+
+// The fit these tests are written for: rigid, unmirrored, points off by more than 5 mm dropped, 4
+// needed (an installation's options are its actuator_calibration.toml's).
+constexpr StageFitOptions kRigid{
+    .mirrored = false, .scale = false, .outlier_m = 0.005, .min_points = 4};
 
 // A 4 x 3 grid over the workspace, mapped through `truth`, with noise of `sigma_m` per axis.
 std::vector<StagePoint> Grid(const StageTransform& truth, double sigma_m, std::uint32_t seed) {
@@ -42,7 +46,7 @@ double WorstCorner(const StageTransform& a, const StageTransform& b) {
 
 TEST(ActuatorFit, RecoversAKnownMountExactlyFromNoiselessPoints) {
   const StageTransform truth = StageTransform::Similarity(3.5 * kDeg, 1.0, {0.031, -0.024});
-  auto fit = FitStageTransform(Grid(truth, 0, 1), {});
+  auto fit = FitStageTransform(Grid(truth, 0, 1), kRigid);
   ASSERT_TRUE(fit) << fit.error().message();
   EXPECT_LT(WorstCorner(fit->T_table_stage, truth), 1e-9);
   EXPECT_NEAR(fit->angle_rad, 3.5 * kDeg, 1e-12);
@@ -53,7 +57,8 @@ TEST(ActuatorFit, RecoversAKnownMountExactlyFromNoiselessPoints) {
 
 TEST(ActuatorFit, RecoversScaleAndMirrorWhenAsked) {
   const StageTransform truth = StageTransform::Similarity(-20 * kDeg, 1.01, {0.05, 0.02}, true);
-  auto fit = FitStageTransform(Grid(truth, 0, 1), {.mirrored = true, .scale = true});
+  auto fit = FitStageTransform(
+      Grid(truth, 0, 1), {.mirrored = true, .scale = true, .outlier_m = 0.005, .min_points = 4});
   ASSERT_TRUE(fit) << fit.error().message();
   EXPECT_TRUE(fit->mirrored);
   EXPECT_NEAR(fit->scale, 1.01, 1e-12);
@@ -63,7 +68,7 @@ TEST(ActuatorFit, RecoversScaleAndMirrorWhenAsked) {
 TEST(ActuatorFit, NoisyPointsGiveTheMountWithinAMillimetre) {
   const StageTransform truth = StageTransform::Similarity(-4 * kDeg, 1.0, {-0.02, 0.035});
   for (std::uint32_t seed = 1; seed <= 20; ++seed) {
-    auto fit = FitStageTransform(Grid(truth, 0.0005, seed), {});  // 0.5 mm per axis
+    auto fit = FitStageTransform(Grid(truth, 0.0005, seed), kRigid);  // 0.5 mm per axis
     ASSERT_TRUE(fit) << fit.error().message();
     EXPECT_LT(WorstCorner(fit->T_table_stage, truth), 1e-3) << "seed " << seed;
     EXPECT_NEAR(fit->rms_m, 0.0005 * std::sqrt(2.0), 0.0004);
@@ -75,7 +80,7 @@ TEST(ActuatorFit, DropsAPointWhereTheCanSlippedOffTheMagnet) {
   const StageTransform truth = StageTransform::Similarity(2 * kDeg, 1.0, {0.01, 0.02});
   std::vector<StagePoint> points = Grid(truth, 0.0003, 7);
   points[5].table_xz_m += glm::dvec2(0.012, -0.009);  // 15 mm behind the magnet
-  auto fit = FitStageTransform(points, {});
+  auto fit = FitStageTransform(points, kRigid);
   ASSERT_TRUE(fit) << fit.error().message();
   EXPECT_FALSE(fit->inlier[5]);
   EXPECT_EQ(fit->inliers, 11);
@@ -86,11 +91,11 @@ TEST(ActuatorFit, DropsAPointWhereTheCanSlippedOffTheMagnet) {
 TEST(ActuatorFit, RefusesTooFewPointsAndPointsOnALine) {
   const StageTransform truth;
   std::vector<StagePoint> points = Grid(truth, 0, 1);
-  auto few = FitStageTransform(std::span(points).first(3), {});
+  auto few = FitStageTransform(std::span(points).first(3), kRigid);
   ASSERT_FALSE(few);
   EXPECT_NE(few.error().message().find("3 of 3 points left"), std::string::npos)
       << few.error().message();
-  auto line = FitStageTransform(std::span(points).first(4), {});  // one row
+  auto line = FitStageTransform(std::span(points).first(4), kRigid);  // one row
   ASSERT_FALSE(line);
   EXPECT_NE(line.error().message().find("lie on a line"), std::string::npos)
       << line.error().message();
@@ -103,13 +108,6 @@ TEST(ActuatorFit, PoseRoundTripKeepsTheMount) {
     EXPECT_NEAR(T.p.y, -0.02, 1e-12);
     EXPECT_LT(WorstCorner(StageTransform::FromPose(T), truth), 1e-12);
   }
-}
-
-TEST(ActuatorFit, TheDefaultSettingsLoad) {
-  auto def =
-      LoadActuatorCalibrationDef(DefaultDataDir() / "calibration" / "actuator_calibration.toml");
-  ASSERT_TRUE(def) << def.error().message();
-  EXPECT_GE(def->grid_x * def->grid_y, def->fit.min_points);
 }
 
 TEST(ActuatorSection, ReplacesTheOldSectionAndKeepsTheRest) {

@@ -1,5 +1,6 @@
-// The board file: the defaults load and stay clear of the can's and the table's ids; mistakes
-// name file, line and field.
+// The boards: the default's ids stay clear of the can's and the table's, gaps too narrow for the
+// family's white borders name file, line and field (the file's other fields:
+// tests/config/board_def_test.cpp), detection in bounded time.
 #include "kobito/calibration/board.hpp"
 
 #include <gtest/gtest.h>
@@ -17,7 +18,7 @@ namespace kobito::calibration {
 namespace {
 
 TEST(Board, DefaultBoardIdsAreClearOfTheCanAndTheTable) {
-  auto def = LoadBoardDef(DefaultDataDir() / "calibration/board.toml");
+  auto def = LoadBoard(DefaultBoardFile());
   ASSERT_TRUE(def) << def.error().message();
   const AprilGridDef& g = def->aprilgrid;
   EXPECT_EQ(BoardPoints(*def, BoardKind::kAprilGrid).size(), size_t(4 * g.TagCount()));
@@ -35,7 +36,7 @@ TEST(Board, DefaultBoardIdsAreClearOfTheCanAndTheTable) {
             "aprilgrid 5x7 tag36h11 ids 100-134, tags 21.0 mm, gaps 10.5 mm");
 }
 
-TEST(Board, GapsTooNarrowForTheWhiteBordersAndIdsBeyondTheFamilyAreErrors) {
+TEST(Board, GapsTooNarrowForTheWhiteBordersAreErrors) {
   const auto file = std::filesystem::temp_directory_path() /
                     ("kobito_board_" + std::to_string(::getpid()) + ".toml");
   auto load = [&](const std::string& grid) {
@@ -43,7 +44,7 @@ TEST(Board, GapsTooNarrowForTheWhiteBordersAndIdsBeyondTheFamilyAreErrors) {
         << "[aprilgrid]\nfamily = \"tag36h11\"\nrows = 5\ncols = 7\n"
         << grid << "quad_decimate = 2.0\n[chessboard]\ninner_cols = 9\ninner_rows = 6\n"
         << "square_m = 0.022\n";
-    auto def = LoadBoardDef(file);
+    auto def = LoadBoard(file);
     return def ? std::string("loaded") : def.error().message();
   };
   EXPECT_EQ(load("tag_size_m = 0.021\nspacing_m = 0.0105\nfirst_id = 100\n"), "loaded");
@@ -51,10 +52,6 @@ TEST(Board, GapsTooNarrowForTheWhiteBordersAndIdsBeyondTheFamilyAreErrors) {
             file.string() +
                 ":6: aprilgrid.spacing_m: 0.0040 m leaves no room for the tags' white borders "
                 "(at least 0.0053 m for tag36h11 tags of 0.0210 m)");
-  EXPECT_EQ(load("tag_size_m = 0.021\nspacing_m = 0.0105\nfirst_id = 560\n"),
-            file.string() +
-                ":7: aprilgrid.first_id: the board's ids 560-594 go beyond "
-                "tag36h11's last id 586");
   std::filesystem::remove(file);
 }
 
@@ -70,7 +67,7 @@ double CpuSeconds() {
 // findChessboardCornersSB about 0.7 s (0.2 s in a release build).
 TEST(Board, AChessboardWithAnotherCornerCountIsNotFoundInBoundedTime) {
   const DefaultData d = LoadDefaultData();
-  auto renderer = BoardRenderer::Create(d.board, BoardKind::kChessboard, d.def.synthetic.camera,
+  auto renderer = BoardRenderer::Create(d.board, BoardKind::kChessboard, d.synthetic_camera,
                                         d.def.synthetic.look);
   ASSERT_TRUE(renderer) << renderer.error().message();
   BoardDef wrong = d.board;
@@ -78,8 +75,7 @@ TEST(Board, AChessboardWithAnotherCornerCountIsNotFoundInBoundedTime) {
   auto detector = BoardDetector::Create(wrong, BoardKind::kChessboard, d.def.edge_margin_px);
   auto right = BoardDetector::Create(d.board, BoardKind::kChessboard, d.def.edge_margin_px);
   ASSERT_TRUE(detector && right);
-  const auto poses =
-      ScriptedBoardPoses(d.def.synthetic.camera, d.board, BoardKind::kChessboard, 4, 21);
+  const auto poses = ScriptedBoardPoses(d.synthetic_camera, d.board, BoardKind::kChessboard, 4, 21);
   double cpu = 0;
   for (size_t i = 0; i < poses.size(); ++i) {
     const tracking::GrayImage image = renderer->Render(poses[i], i);

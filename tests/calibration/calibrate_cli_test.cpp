@@ -70,7 +70,7 @@ void ExpectCloseToTheSyntheticCamera(const std::filesystem::path& out) {
   const DefaultData d = LoadDefaultData();
   auto camera = tracking::LoadCameraModel(out);
   ASSERT_TRUE(camera) << camera.error().message();
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   EXPECT_EQ(camera->width_px, t.width_px);
   EXPECT_NEAR(camera->fx_px, t.fx_px, 0.005 * t.fx_px);
   EXPECT_NEAR(camera->fy_px, t.fy_px, 0.005 * t.fy_px);
@@ -99,10 +99,9 @@ TEST(CalibrateCli, SyntheticBoardCameraCapturesGuidedViewsAndWritesTheYaml) {
 void WriteViews(const std::filesystem::path& dir, int first, int count,
                 BoardKind kind = BoardKind::kAprilGrid) {
   const DefaultData d = LoadDefaultData();
-  auto renderer =
-      BoardRenderer::Create(d.board, kind, d.def.synthetic.camera, d.def.synthetic.look);
+  auto renderer = BoardRenderer::Create(d.board, kind, d.synthetic_camera, d.def.synthetic.look);
   ASSERT_TRUE(renderer);
-  const auto poses = ScriptedBoardPoses(d.def.synthetic.camera, d.board, kind, first + count, 21);
+  const auto poses = ScriptedBoardPoses(d.synthetic_camera, d.board, kind, first + count, 21);
   for (int i = first; i < first + count; ++i) {
     auto png = EncodePng(renderer->Render(poses[size_t(i)], std::uint64_t(i)));
     ASSERT_TRUE(png);

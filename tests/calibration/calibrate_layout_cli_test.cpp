@@ -43,8 +43,8 @@ class CalibrateLayoutCli : public testing::Test {
     auto writer = tracking::TagTrackWriter::Create(path, tracking::HeaderFor(d.tracking));
     EXPECT_TRUE(writer) << writer.error().message();
     std::mt19937 rng(3);
-    const auto views =
-        CaptureMotion(CaptureObject::kCan, SyntheticCaptureDef{}, tracking::TableTop(d.world));
+    const auto views = CaptureMotion(CaptureObject::kCan, DefaultLayoutDef().synthetic,
+                                     tracking::TableTop(d.world));
     for (size_t k = 0; k < views.size(); ++k) {
       tracking::TagTrackFrame f{std::int64_t(k), StampNs(k) * 33'333'333, 1280, 720, true, {}};
       tracking::AppendSyntheticDetections(
@@ -192,7 +192,7 @@ TEST_F(CalibrateLayoutCli, LayoutFromAFolderOfImages) {
   scene.can = Perturbed(d.tracking.can, 0);
   auto renderer = tracking::SceneRenderer::Create(scene, d.scene.look, tracking::TableTop(d.world));
   ASSERT_TRUE(renderer) << renderer.error().message();
-  SyntheticCaptureDef motion;
+  SyntheticCaptureDef motion = DefaultLayoutDef().synthetic;
   motion.frames = 12;
   const auto views = CaptureMotion(CaptureObject::kCan, motion, tracking::TableTop(d.world));
   std::filesystem::create_directories(dir_ / "images");

@@ -29,7 +29,7 @@ struct Views {
 
 // `count` scripted views of the board, rendered and detected.
 Views RenderViews(const Data& d, BoardKind kind, int count, std::uint32_t seed) {
-  const CameraModel& truth = d.def.synthetic.camera;
+  const CameraModel& truth = d.synthetic_camera;
   auto renderer = BoardRenderer::Create(d.board, kind, truth, d.def.synthetic.look);
   EXPECT_TRUE(renderer) << renderer.error().message();
   auto detector = BoardDetector::Create(d.board, kind, d.def.edge_margin_px);
@@ -52,7 +52,7 @@ struct Accuracy {
 // true projections of every board point.
 Accuracy Check(const Data& d, BoardKind kind, const CameraCalibration& result,
                const Views& held_out) {
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   const CameraModel& c = result.camera;
   Accuracy a;
   for (auto [est, truth] :
@@ -91,7 +91,7 @@ void ExpectAccurate(BoardKind kind, int views) {
   const Data d = Load();
   const Views train = RenderViews(d, kind, views, 7);
   const Views held_out = RenderViews(d, kind, 6, 99);
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   auto result = CalibrateCamera(train.views, kind, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   const Accuracy a = Check(d, kind, *result, held_out);
@@ -125,9 +125,8 @@ std::vector<BoardView> Projected(const Data& d, int count, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::vector<BoardView> views;
   for (const Pose& T :
-       ScriptedBoardPoses(d.def.synthetic.camera, d.board, BoardKind::kAprilGrid, count, seed))
-    views.push_back(
-        ProjectedView(d.def.synthetic.camera, d.board, BoardKind::kAprilGrid, T, 0.1, rng));
+       ScriptedBoardPoses(d.synthetic_camera, d.board, BoardKind::kAprilGrid, count, seed))
+    views.push_back(ProjectedView(d.synthetic_camera, d.board, BoardKind::kAprilGrid, T, 0.1, rng));
   return views;
 }
 
@@ -138,7 +137,7 @@ TEST(CameraCalibration, AViewThatDoesNotFitIsRejectedAndTheRestSolvedAgain) {
   std::mt19937 rng(1);
   std::normal_distribution<double> smear(0.0, 3.0);
   for (glm::dvec2& p : views[5].image_px) p += glm::dvec2(smear(rng), smear(rng));
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   EXPECT_EQ(result->rejected_views, std::vector<int>{5});
@@ -158,7 +157,7 @@ TEST(CameraCalibration, ATagFarOffTheRestIsDroppedFromItsViewAndTheViewKept) {
   const int tag = v.point_ids[0] / 4;
   for (size_t k = 0; k < v.size() && v.point_ids[k] / 4 == tag; ++k)
     v.image_px[k] += glm::dvec2(2.5, -1.5);
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
   ASSERT_TRUE(result) << result.error().message();
   ASSERT_EQ(result->rejected_tags.size(), 1u);
@@ -189,7 +188,7 @@ TEST(CameraCalibration, ABoardFileThatDoesNotMatchTheViewsIsRefusedWithWhatToChe
         w.board_m.push_back(small_points[size_t(v.point_ids[k])]);
       }
   }
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   auto result = CalibrateCamera(views, BoardKind::kAprilGrid, t.width_px, t.height_px, d.def.solve);
   ASSERT_FALSE(result) << "fx " << result->camera.fx_px << ", rms " << result->rms_px;
   EXPECT_EQ(result.error().where, kBoardFileWhere);
@@ -207,7 +206,7 @@ TEST(CameraCalibration, ABoardFileThatDoesNotMatchTheViewsIsRefusedWithWhatToChe
 // Scripted poses moved sideways by 20-45 % of the image, towards an edge or a corner in turn:
 // the board overhangs the image border and tags touch it.
 std::vector<Pose> OverhangingPoses(const Data& d, int count, std::uint32_t seed) {
-  const CameraModel& c = d.def.synthetic.camera;
+  const CameraModel& c = d.synthetic_camera;
   std::vector<Pose> poses = ScriptedBoardPoses(c, d.board, BoardKind::kAprilGrid, count, seed);
   constexpr glm::dvec2 kDirections[] = {{1, 0}, {-1, 0}, {0, 1},  {0, -1},
                                         {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
@@ -223,7 +222,7 @@ std::vector<Pose> OverhangingPoses(const Data& d, int count, std::uint32_t seed)
 // The calibration from `images` found with `edge_margin_px`, its fx and fy error in percent.
 glm::dvec2 FocalErrorPercent(const Data& d, std::span<const tracking::GrayImage> images,
                              double edge_margin_px, const SolveSettings& solve, int& edge_tags) {
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   auto detector = BoardDetector::Create(d.board, BoardKind::kAprilGrid, edge_margin_px);
   EXPECT_TRUE(detector) << detector.error().message();
   std::vector<BoardView> views;
@@ -246,7 +245,7 @@ glm::dvec2 FocalErrorPercent(const Data& d, std::span<const tracking::GrayImage>
 
 TEST(CameraCalibration, AprilGridWithTagsAtTheImageEdgesWithinATenthOfAPercent) {
   const Data d = Load();
-  auto renderer = BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.def.synthetic.camera,
+  auto renderer = BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.synthetic_camera,
                                         d.def.synthetic.look);
   ASSERT_TRUE(renderer) << renderer.error().message();
   std::vector<tracking::GrayImage> images;
@@ -282,7 +281,7 @@ TEST(CameraCalibration, TooFewViewsSaysHowManyMoreToCapture) {
 
 TEST(CameraCalibration, YamlIsReadBackByOpenCvAndByTheTracker) {
   const Data d = Load();
-  const CameraModel& t = d.def.synthetic.camera;
+  const CameraModel& t = d.synthetic_camera;
   auto result = CalibrateCamera(Projected(d, 10, 5), BoardKind::kAprilGrid, t.width_px, t.height_px,
                                 d.def.solve);
   ASSERT_TRUE(result) << result.error().message();

@@ -22,7 +22,7 @@ namespace {
 
 struct Session {
   DefaultData d = LoadDefaultData();
-  const CameraModel& camera = d.def.synthetic.camera;
+  const CameraModel& camera = d.synthetic_camera;
   CaptureGuide guide{d.def.capture, d.board, BoardKind::kAprilGrid, camera.width_px,
                      camera.height_px};
   std::mt19937 rng{4};
@@ -159,12 +159,10 @@ TEST(CaptureGuide, SharpnessSeparatesFocusedFromBlurredImages) {
   auto detector = BoardDetector::Create(d.board, BoardKind::kAprilGrid, d.def.edge_margin_px);
   look.blur_sigma_px = {0.8, 0.8};
   const auto sharp =
-      BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.def.synthetic.camera, look)
-          ->Render(T, 1);
+      BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.synthetic_camera, look)->Render(T, 1);
   look.blur_sigma_px = {2.0, 2.0};
   const auto blurred =
-      BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.def.synthetic.camera, look)
-          ->Render(T, 1);
+      BoardRenderer::Create(d.board, BoardKind::kAprilGrid, d.synthetic_camera, look)->Render(T, 1);
   const BoardView view = detector->Detect(sharp);
   ASSERT_GE(view.size(), 100u);
   const double a = Sharpness(sharp, view), b = Sharpness(blurred, view);

@@ -7,24 +7,28 @@
 #include <random>
 
 #include "kobito/calibration/board.hpp"
-#include "kobito/calibration/camera_calibration_def.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 #include "kobito/config/data_dir.hpp"
 #include "kobito/tracking/projection.hpp"
+#include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
 struct DefaultData {
   BoardDef board;
   CameraCalibrationDef def;
+  CameraModel synthetic_camera;  // the camera def.synthetic names
 };
 
 inline DefaultData LoadDefaultData() {
   const auto dir = DefaultDataDir() / "calibration";
-  auto board = LoadBoardDef(dir / "board.toml");
+  auto board = LoadBoard(dir / "board.toml");
   EXPECT_TRUE(board) << board.error().message();
   auto def = LoadCameraCalibrationDef(dir / "camera_calibration.toml");
   EXPECT_TRUE(def) << def.error().message();
-  return {*board, *def};
+  auto camera = tracking::LoadCameraModel(def->synthetic.camera_file);
+  EXPECT_TRUE(camera) << camera.error().message();
+  return {*board, *def, *camera};
 }
 
 // The board points in view at T_camera_board (inside the image, in front of the camera), with

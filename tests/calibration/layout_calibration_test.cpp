@@ -34,7 +34,7 @@ std::vector<CaptureFrame> Project(const CameraModel& camera, const TagLayout& la
 }
 
 std::vector<Pose> CameraObjectPoses(CaptureObject object, const DefaultData& d, int views) {
-  SyntheticCaptureDef def;
+  SyntheticCaptureDef def = DefaultLayoutDef().synthetic;
   def.frames = views;
   std::vector<Pose> poses;
   for (const tracking::SceneTruth& v : CaptureMotion(object, def, tracking::TableTop(d.world)))

@@ -12,11 +12,14 @@
 
 namespace kobito::calibration {
 
-inline LayoutSolverSettings Settings() {
-  auto def = LoadLayoutCalibrationDef(DefaultDataDir() / "calibration" / "layout.toml");
+// The default layout.toml.
+inline LayoutCalibrationDef DefaultLayoutDef() {
+  auto def = LoadLayoutCalibrationDef(DefaultLayoutCalibrationFile());
   EXPECT_TRUE(def) << def.error().message();
-  return def->solver;
+  return def.value_or(LayoutCalibrationDef{});
 }
+
+inline LayoutSolverSettings Settings() { return DefaultLayoutDef().solver; }
 
 // `layout` with every tag but `keep` moved in its plane by up to 3 mm, off it by up to 0.5 mm,
 // turned about its normal by up to 2 deg and tilted by up to 0.6 deg, differently for each tag.

@@ -1,5 +1,6 @@
-// The site calibration file: the default loads and applies, intrinsics from OpenCV YAML or inline,
-// and clear errors for missing fields, sizes that do not match, another camera, stale dates.
+// The site calibration file as calibration/ reads it: the default loads and applies, intrinsics
+// from OpenCV YAML or inline, and clear errors for sizes that do not match, another camera, stale
+// dates (the file's own fields: tests/config/site_calibration_def_test.cpp).
 #include "kobito/calibration/site_calibration.hpp"
 
 #include <fmt/format.h>
@@ -10,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <regex>
 
+#include "../config/site_file.hpp"
 #include "../tracking/fixture.hpp"
 
 namespace kobito::calibration {
@@ -17,39 +19,7 @@ namespace {
 
 using namespace std::chrono;
 
-// A per-test folder holding a copy of the default site file (with `edit` applied: each pair
-// replaces the first occurrence of .first) beside the default data it refers to.
-class SiteFile {
- public:
-  explicit SiteFile(std::initializer_list<std::pair<std::string, std::string>> edit = {}) {
-    const auto* test = testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() /
-           ("kobito_site_" + std::string(test->name()) + "_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-    std::filesystem::copy(DefaultDataDir() / "tracking", dir_ / "tracking",
-                          std::filesystem::copy_options::recursive |
-                              std::filesystem::copy_options::overwrite_existing);
-    std::ifstream in(DefaultDataDir() / "site_calibration.toml");
-    text_.assign(std::istreambuf_iterator<char>(in), {});
-    for (const auto& [from, to] : edit) {
-      const size_t at = text_.find(from);
-      EXPECT_NE(at, std::string::npos) << from;
-      if (at != std::string::npos) text_.replace(at, from.size(), to);
-    }
-    std::ofstream(path()) << text_;
-  }
-  ~SiteFile() { std::filesystem::remove_all(dir_); }
-  std::filesystem::path path() const { return dir_ / "site.toml"; }
-  const std::filesystem::path& dir() const { return dir_; }
-  // The line of the file on which `text` first appears (1-based).
-  int LineOf(const std::string& text) const {
-    return 1 + int(std::count(text_.begin(), text_.begin() + text_.find(text), '\n'));
-  }
-
- private:
-  std::filesystem::path dir_;
-  std::string text_;
-};
+using test_support::SiteFile;
 
 SiteExpectations On(int y, unsigned m, unsigned d) {
   SiteExpectations e;
@@ -59,7 +29,7 @@ SiteExpectations On(int y, unsigned m, unsigned d) {
 
 TEST(SiteCalibration, DefaultFileLoadsAndGivesTheTrackerItsCameraAndLayouts) {
   const tracking::DefaultData d = tracking::LoadDefaultData();
-  auto site = LoadSiteCalibration(DefaultDataDir() / "site_calibration.toml", {});
+  auto site = LoadSiteCalibration(DefaultSiteCalibrationFile(), {});
   ASSERT_TRUE(site) << site.error().message();
   EXPECT_TRUE(site->warnings.empty()) << site->warnings.front();
   EXPECT_EQ(site->camera.width_px, 1280);
@@ -121,49 +91,6 @@ TEST(SiteCalibration, InlineIntrinsics) {
   ASSERT_TRUE(site) << site.error().message();
   EXPECT_EQ(site->camera.fy_px, 901.0);
   EXPECT_EQ(site->intrinsics_source, "inline");
-}
-
-TEST(SiteCalibration, MissingAndMalformedFieldsNameFileLineAndField) {
-  {
-    SiteFile f({{"serial = \"\"", ""}});
-    auto site = LoadSiteCalibration(f.path(), {});
-    ASSERT_FALSE(site);
-    EXPECT_EQ(site.error().message(), fmt::format("{}:{}: camera: missing field 'serial'",
-                                                  f.path().string(), f.LineOf("[camera]")));
-  }
-  {
-    SiteFile f({{"date = \"2025-01-01\"", "date = \"2025-02-30\""}});
-    auto site = LoadSiteCalibration(f.path(), {});
-    ASSERT_FALSE(site);
-    EXPECT_EQ(site.error().message(),
-              fmt::format("{}:{}: date: '2025-02-30' is not a date written YYYY-MM-DD",
-                          f.path().string(), f.LineOf("date =")));
-  }
-  {
-    SiteFile f({{"mapping = \"fit\"", "mapping = \"homography\""}});
-    auto site = LoadSiteCalibration(f.path(), {});
-    ASSERT_FALSE(site);
-    EXPECT_NE(site.error().message().find("display: missing field 'homography'"), std::string::npos)
-        << site.error().message();
-  }
-  {
-    SiteFile f({{"rotation_deg = 0", "rotation_deg = 45"}});
-    auto site = LoadSiteCalibration(f.path(), {});
-    ASSERT_FALSE(site);
-    EXPECT_NE(site.error().message().find("display.rotation_deg: expected 0, 90, 180 or 270"),
-              std::string::npos)
-        << site.error().message();
-  }
-  {
-    SiteFile f({{"[layouts]", "[camera.intrinsics]\nfx_px = 1.0\n[layouts]"}});
-    auto site = LoadSiteCalibration(f.path(), {});
-    ASSERT_FALSE(site);
-    EXPECT_NE(site.error().message().find("camera.intrinsics_file: give the intrinsics either as a "
-                                          "file (intrinsics_file = \"camera.yaml\") or inline "
-                                          "([camera.intrinsics]), not both or neither"),
-              std::string::npos)
-        << site.error().message();
-  }
 }
 
 TEST(SiteCalibration, ImageSizeMustMatchTheIntrinsicsAndTheCameraInUse) {
@@ -238,24 +165,6 @@ TEST(SiteCalibration, OldCalibrationIsStaleAndAFutureDateAnError) {
             fmt::format("{}:{}: date: 2025-01-01 is in the future (today is 2024-12-31): a typo "
                         "or a wrong clock",
                         f.path().string(), f.LineOf("date =")));
-}
-
-TEST(SiteCalibration, DisplayAndActuatorFields) {
-  SiteFile f({{"mapping = \"fit\"",
-               "mapping = \"homography\"\nhomography = [1.1, 0.0, 5.0, 0.0, 1.1, -3.0, 0.0, 0.0, "
-               "1.0]\nlatency_ms = 83.5"},
-              {"mirror = \"none\"", "mirror = \"horizontal\""},
-              {"rotation_deg = 0", "rotation_deg = 180"},
-              {"# [actuator]", "[actuator]\np = [0.1, -0.02, 0.0]\nq = [1.0, 0.0, 0.0, 0.0]\n#"}});
-  auto site = LoadSiteCalibration(f.path(), {});
-  ASSERT_TRUE(site) << site.error().message();
-  EXPECT_EQ(site->display.mapping.fill, DisplayMapping::Fill::kHomography);
-  EXPECT_EQ(site->display.mapping.screen_from_image[2][0], 5.0);  // row 0, column 2 in the file
-  EXPECT_EQ(site->display.latency_ms, 83.5);
-  EXPECT_EQ(site->display.mapping.mirror, DisplayMapping::Mirror::kHorizontal);
-  EXPECT_EQ(site->display.mapping.rotation_deg, 180);
-  ASSERT_TRUE(site->actuator);
-  EXPECT_EQ(site->actuator->T_table_stage.p, glm::dvec3(0.1, -0.02, 0.0));
 }
 
 TEST(SiteCalibration, LayoutsSharingATagAreRefusedWhenApplied) {

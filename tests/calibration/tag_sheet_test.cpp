@@ -26,7 +26,7 @@ TagLayout Layout(const char* file) {
 }
 
 BoardDef Board() {
-  auto def = LoadBoardDef(DefaultDataDir() / "calibration/board.toml");
+  auto def = LoadBoard(DefaultBoardFile());
   EXPECT_TRUE(def) << def.error().message();
   return *def;
 }

@@ -71,11 +71,10 @@ CameraModel SmallCamera() {
 }
 
 // The blink test as config/default/calibration/display_calibration.toml sets it.
-calibration::BlinkTestDef DefaultBlinkTest() {
-  auto def =
-      calibration::LoadBlinkTestDef(DefaultDataDir() / "calibration" / "display_calibration.toml");
+BlinkTestDef DefaultBlinkTest() {
+  auto def = LoadBlinkTestDef(DefaultDisplayCalibrationFile());
   EXPECT_TRUE(def) << def.error().message();
-  return def.value_or(calibration::BlinkTestDef{});
+  return def.value_or(BlinkTestDef{});
 }
 
 KobitoWindow SmallWindow() {
@@ -94,7 +93,7 @@ TEST(BlinkTest, ADelayedLoopMeasuresItsDelayInFrames) {
     SCOPED_TRACE(delay);
     StampNs clock = 1'000'000'000;
     DelayedLoop camera(window, delay, clock);
-    calibration::BlinkTestDef def = DefaultBlinkTest();
+    BlinkTestDef def = DefaultBlinkTest();
     def.blinks = 8;
     auto r = MeasureBlinkLatency(
         window, {320, 180}, camera, [&] { return clock; }, def, "the whole screen");
@@ -124,7 +123,7 @@ TEST(BlinkTest, ACameraThatNeverSeesTheScreenIsToldWhereToLook) {
   EXPECT_NE(r.error().message().find("0 of 240 camera image cells"), std::string::npos)
       << r.error().message();
   // display_calibration.toml's cell_px sets the cells the image is judged in: 32 px, a quarter.
-  calibration::BlinkTestDef coarse = DefaultBlinkTest();
+  BlinkTestDef coarse = DefaultBlinkTest();
   coarse.cell_px = 32;
   r = MeasureBlinkLatency(
       window, {320, 180}, camera, [&] { return clock; }, coarse, "monitor 0");

@@ -13,15 +13,15 @@
 
 #include "fuzz/scratch_file.hpp"
 #include "kobito/animation/keyframe_set.hpp"
-#include "kobito/calibration/actuator_calibration.hpp"
 #include "kobito/calibration/board.hpp"
-#include "kobito/calibration/camera_calibration_def.hpp"
-#include "kobito/calibration/display_calibration.hpp"
-#include "kobito/calibration/layout_calibration.hpp"
 #include "kobito/calibration/site_calibration.hpp"
+#include "kobito/config/actuator_calibration_def.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/config/display_calibration_def.hpp"
 #include "kobito/config/installation_def.hpp"
 #include "kobito/config/kobito_def.hpp"
+#include "kobito/config/layout_def.hpp"
 #include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
@@ -92,11 +92,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Check(LoadSyntheticSceneDef(tracking));
 
   const fs::path calib = scratch.In("calibration");
-  Check(calibration::LoadBoardDef(calib));
-  Check(calibration::LoadCameraCalibrationDef(calib));
-  Check(calibration::LoadLayoutCalibrationDef(calib));
-  Check(calibration::LoadActuatorCalibrationDef(calib));
-  Check(calibration::LoadPointPairs(calib));
+  Check(calibration::LoadBoard(calib));
+  const auto camera_calibration = LoadCameraCalibrationDef(calib);
+  Check(camera_calibration);
+  if (camera_calibration)
+    Check(tracking::LoadCameraModel(camera_calibration->synthetic.camera_file));
+  Check(LoadLayoutCalibrationDef(calib));
+  Check(LoadActuatorCalibrationDef(calib));
+  Check(LoadPointPairs(calib));
 
   Check(animation::LoadKeyframeSpace(scratch.In("keyframes")));
   return 0;

@@ -137,7 +137,7 @@ TEST(DisplayMapping, ACameraPixelLandsWhereTheMappingPutsIt) {
 }
 
 TEST(DisplayMapping, ApplyDisplayTakesTheSiteFilesTable) {
-  calibration::DisplayCalibration d;
+  DisplayCalibration d;
   d.monitor = 1, d.fullscreen = true, d.mapping.rotation_deg = 270;
   d.mapping.mirror = DisplayMapping::Mirror::kVertical;
   d.mapping.fill = Fill::kCrop;

@@ -18,15 +18,15 @@
 #include "cli_fixture.hpp"
 #include "kobito/animation/animator.hpp"
 #include "kobito/animation/keyframe_set.hpp"
-#include "kobito/calibration/actuator_calibration.hpp"
 #include "kobito/calibration/board.hpp"
-#include "kobito/calibration/camera_calibration_def.hpp"
-#include "kobito/calibration/display_calibration.hpp"
-#include "kobito/calibration/layout_calibration.hpp"
 #include "kobito/calibration/site_calibration.hpp"
+#include "kobito/config/actuator_calibration_def.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 #include "kobito/config/data_dir.hpp"
+#include "kobito/config/display_calibration_def.hpp"
 #include "kobito/config/installation_def.hpp"
 #include "kobito/config/kobito_def.hpp"
+#include "kobito/config/layout_def.hpp"
 #include "kobito/config/scenarios_def.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
@@ -105,23 +105,24 @@ const std::map<std::string, Loader>& Loaders() {
       return ErrorOf(calibration::LoadSiteCalibration(d / "site_calibration.toml", {}));
     };
     m["calibration/actuator_calibration.toml"] = [](const fs::path& d) {
-      return ErrorOf(
-          calibration::LoadActuatorCalibrationDef(d / "calibration" / "actuator_calibration.toml"));
+      return ErrorOf(LoadActuatorCalibrationDef(d / "calibration" / "actuator_calibration.toml"));
     };
     m["calibration/display_calibration.toml"] = [](const fs::path& d) {
-      return ErrorOf(calibration::LoadBlinkTestDef(d / "calibration" / "display_calibration.toml"));
+      return ErrorOf(LoadBlinkTestDef(d / "calibration" / "display_calibration.toml"));
     };
     m["calibration/board.toml"] = [](const fs::path& d) {
-      return ErrorOf(calibration::LoadBoardDef(d / "calibration" / "board.toml"));
+      return ErrorOf(calibration::LoadBoard(d / "calibration" / "board.toml"));
     };
-    const Loader camera_calibration = [](const fs::path& d) {
-      return ErrorOf(
-          calibration::LoadCameraCalibrationDef(d / "calibration" / "camera_calibration.toml"));
+    // The synthetic camera: the one camera_calibration.toml names.
+    const Loader camera_calibration = [](const fs::path& d) -> std::optional<Error> {
+      auto def = LoadCameraCalibrationDef(d / "calibration" / "camera_calibration.toml");
+      if (!def) return def.error();
+      return ErrorOf(tracking::LoadCameraModel(def->synthetic.camera_file));
     };
     m["calibration/camera_calibration.toml"] = camera_calibration;
     m["calibration/synthetic_camera.toml"] = camera_calibration;
     m["calibration/layout.toml"] = [](const fs::path& d) {
-      return ErrorOf(calibration::LoadLayoutCalibrationDef(d / "calibration" / "layout.toml"));
+      return ErrorOf(LoadLayoutCalibrationDef(d / "calibration" / "layout.toml"));
     };
     return m;
   }();

@@ -16,7 +16,6 @@
 namespace kobito::runtime {
 namespace {
 
-namespace cal = kobito::calibration;
 namespace tr = kobito::tracking;
 
 constexpr StampNs kMs = 1'000'000;
@@ -27,7 +26,7 @@ class Rig : public ActuatorRig {
   PropDrive& drive() override { return *drive_; }
 
  protected:
-  explicit Rig(const cal::ActuatorCalibrationDef& def)
+  explicit Rig(const ActuatorCalibrationDef& def)
       : step_ns_(std::llround(def.step_s * 1e9)), connect_timeout_s_(def.connect_timeout_s) {}
 
   // The device must answer within connect_timeout_s_.
@@ -56,7 +55,7 @@ class SimRig final : public Rig {
                                                 const Workspace& workspace, const WorldDef& world,
                                                 const StageTransform& mount,
                                                 const std::filesystem::path& data,
-                                                const cal::ActuatorCalibrationDef& calibration) {
+                                                const ActuatorCalibrationDef& calibration) {
     auto rig = std::unique_ptr<SimRig>(new SimRig(calibration));
     const std::filesystem::path tracking_toml = data / "tracking" / "tracking.toml";
     auto def = tr::LoadTrackingConfig(tracking_toml, world.can_size_m);
@@ -102,7 +101,7 @@ class SimRig final : public Rig {
   }
 
  private:
-  explicit SimRig(const cal::ActuatorCalibrationDef& def) : Rig(def) {}
+  explicit SimRig(const ActuatorCalibrationDef& def) : Rig(def) {}
   StampNs now_ = 1'000 * kMs;
   std::unique_ptr<tr::SceneRenderer> renderer_;
   Pose T_table_camera_;
@@ -124,7 +123,7 @@ class UsbRig final : public Rig {
                                                 const Workspace& workspace,
                                                 const tr::TrackingConfig& tracking,
                                                 const std::string& camera,
-                                                const cal::ActuatorCalibrationDef& calibration) {
+                                                const ActuatorCalibrationDef& calibration) {
     auto rig = std::unique_ptr<UsbRig>(new UsbRig(calibration));
     auto transport = OpenLibusbTransport();
     if (!transport) return std::unexpected(transport.error());
@@ -154,7 +153,7 @@ class UsbRig final : public Rig {
   }
 
  private:
-  explicit UsbRig(const cal::ActuatorCalibrationDef& def) : Rig(def) {}
+  explicit UsbRig(const ActuatorCalibrationDef& def) : Rig(def) {}
   std::unique_ptr<tr::FrameSource> source_;
   tr::Frame frame_;
 };
@@ -166,7 +165,7 @@ Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveDef& conf
                                                         const WorldDef& world,
                                                         const StageTransform& mount,
                                                         const std::filesystem::path& data,
-                                                        const cal::ActuatorCalibrationDef& def) {
+                                                        const ActuatorCalibrationDef& def) {
   auto rig = SimRig::Create(config, workspace, world, mount, data, def);
   if (!rig) return std::unexpected(rig.error());
   return std::unique_ptr<ActuatorRig>(std::move(*rig));
@@ -176,14 +175,14 @@ Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveDef& conf
                                                         const Workspace& workspace,
                                                         const tracking::TrackingConfig& tracking,
                                                         const std::string& camera,
-                                                        const cal::ActuatorCalibrationDef& def) {
+                                                        const ActuatorCalibrationDef& def) {
   auto rig = UsbRig::Create(config, workspace, tracking, camera, def);
   if (!rig) return std::unexpected(rig.error());
   return std::unique_ptr<ActuatorRig>(std::move(*rig));
 }
 
 Result<glm::dvec2> MoveTo(ActuatorRig& rig, glm::dvec2 p_stage_m,
-                          const cal::ActuatorCalibrationDef& def) {
+                          const ActuatorCalibrationDef& def) {
   const StampNs start = rig.Now();
   std::optional<StampNs> rest_since;
   for (;;) {
@@ -211,7 +210,7 @@ Result<glm::dvec2> MoveTo(ActuatorRig& rig, glm::dvec2 p_stage_m,
 
 Result<glm::dvec2> Observe(ActuatorRig& rig, glm::dvec2 p_stage_m, tr::TagDetector& detector,
                            tr::Tracker& tracker, StampNs since_ns,
-                           const cal::ActuatorCalibrationDef& def) {
+                           const ActuatorCalibrationDef& def) {
   std::vector<tr::TagDetection> found;
   glm::dvec2 sum(0.0);
   int seen = 0, missed = 0;

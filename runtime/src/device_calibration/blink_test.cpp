@@ -34,8 +34,7 @@ double NearestRank(std::vector<double> v, double q) {
 
 Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_px,
                                         tracking::FrameSource& camera,
-                                        const std::function<StampNs()>& now,
-                                        const calibration::BlinkTestDef& o,
+                                        const std::function<StampNs()>& now, const BlinkTestDef& o,
                                         std::string_view patch_where) {
   tracking::GrayImage patch{image_px.x, image_px.y,
                             std::vector<std::uint8_t>(size_t(image_px.x) * image_px.y, 0)};

@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "kobito/config/actuator_calibration_def.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/stage_transform.hpp"
 #include "kobito/config/types.hpp"
@@ -19,13 +20,6 @@ namespace kobito::calibration {
 struct StagePoint {
   glm::dvec2 stage_m{0.0};     // stage frame x, y
   glm::dvec2 table_xz_m{0.0};  // table frame x, z
-};
-
-struct StageFitOptions {
-  bool mirrored = false;     // also try a mirrored mount (stage upside down); the better fit wins
-  bool scale = false;        // fit a uniform scale too (else the stage's metres are taken as true)
-  double outlier_m = 0.005;  // a point off the fit by more than this did not follow the magnet
-  int min_points = 4;        // inliers needed for a fit
 };
 
 struct StageFit {
@@ -44,25 +38,6 @@ struct StageFit {
 // points (left), or when the stage points do not span an area.
 Result<StageFit> FitStageTransform(std::span<const StagePoint> points,
                                    const StageFitOptions& options);
-
-// config/default/calibration/actuator_calibration.toml.
-struct ActuatorCalibrationDef {
-  int grid_x = 3, grid_y = 3;              // grid points along stage x and y
-  glm::dvec2 grid_half_size_m{0.2, 0.25};  // about the workspace centre (clipped to it)
-  double settle_s = 0.3;            // wait after the stage came to rest, for the can to settle
-  double move_timeout_s = 10;       // the stage must reach a point within this
-  double approach_m = 0;            // each point is reached from this far off, from both sides
-  double rest_m = 0, rest_m_s = 0;  // at rest: this near the point and slower than this
-  double step_s = 0;                // the calibration's loop period (targets, telemetry)
-  double connect_timeout_s = 0;     // the prop drive must answer within this
-  int frames = 3;                   // camera frames averaged per point
-  int max_missed_frames = 30;       // frames without the can before the point is given up
-  double max_rms_m = 0.002;         // a worse fit is refused
-  double stage_height_m = -0.02;    // the stage's plane on table y (not measured: the installer's)
-  StageFitOptions fit;
-};
-
-Result<ActuatorCalibrationDef> LoadActuatorCalibrationDef(const std::filesystem::path& file);
 
 // Writes `[actuator]` with p = [x, y, z] and q = [w, x, y, z] of T_table_stage into the TOML file
 // `file` (SaveSiteSection: an existing file keeps everything but its old [actuator] table; a

@@ -1,10 +1,5 @@
-// Camera calibration boards (config/default/calibration/board.toml): an AprilGrid (a grid of
-// AprilTags, usable when only partly in view) and a plain chessboard; their points in the board
-// frame, and finding them in an image.
-//
-// Board frame: origin at the top-left corner of the printed pattern (AprilGrid: of the first
-// tag's black square; chessboard: the top-left inner corner), x right, y down, z into the board;
-// metres.
+// Camera calibration boards (their file: kobito/config/board_def.hpp): the board file checked
+// against the tag family, the boards' points in the board frame, and finding them in an image.
 #pragma once
 
 #include <filesystem>
@@ -15,33 +10,11 @@
 #include <string_view>
 #include <vector>
 
+#include "kobito/config/board_def.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/image.hpp"
 
 namespace kobito::calibration {
-
-struct AprilGridDef {
-  std::string family = "tag36h11";
-  int rows = 0, cols = 0;
-  double tag_size_m = 0;  // edge of a tag's black square
-  double spacing_m = 0;   // gap between neighbouring black squares
-  int first_id = 0;       // ids first_id.. row by row from the top left
-  double quad_decimate = 1.0;
-
-  int TagCount() const { return rows * cols; }
-  // The board frame position of the centre of the tag in `row`, `col`.
-  glm::dvec2 TagCentre(int row, int col) const;
-};
-
-struct ChessboardDef {
-  int inner_cols = 0, inner_rows = 0;  // corners where four squares meet
-  double square_m = 0;
-};
-
-struct BoardDef {
-  AprilGridDef aprilgrid;
-  ChessboardDef chessboard;
-};
 
 enum class BoardKind { kAprilGrid, kChessboard };
 
@@ -51,9 +24,9 @@ std::string_view BoardName(BoardKind kind);
 // tags 25.0 mm, gaps 12.5 mm".
 std::string DescribeBoard(const BoardDef& def, BoardKind kind);
 
-// Reads board.toml; checks the ids exist in the family and that the gaps leave room for the
-// tags' white borders.
-Result<BoardDef> LoadBoardDef(const std::filesystem::path& file);
+// Reads a board file (LoadBoardDef with the detector's families, KnownTagFamilies) and checks that
+// the AprilGrid's gaps leave room for its tags' white borders.
+Result<BoardDef> LoadBoard(const std::filesystem::path& file);
 
 // Every point of the board, indexed by point id: AprilGrid point 4 * (tag id - first_id) + k is
 // corner k of the tag in the detector's order (tracking::TagCornersInTag); chessboard point

@@ -11,24 +11,12 @@
 #include <vector>
 
 #include "kobito/calibration/board.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
-
-struct SolveSettings {
-  int min_views = 8;             // fewer usable views is an error
-  int min_points = 16;           // a view with fewer board points is not used
-  double outlier_ratio = 3.0;    // a view whose RMS error exceeds ratio x the median is rejected...
-  double outlier_min_px = 0.5;   // ...if it also exceeds this (a sharp set has tiny medians)
-  double max_view_rms_px = 3.0;  // a view above this is rejected whatever the median
-  // AprilGrid: a tag whose corners' RMS error exceeds ratio x the median tag's (and min_px) is
-  // dropped from its view.
-  double tag_outlier_ratio = 4.0;
-  double tag_outlier_min_px = 1.0;
-  double max_rms_px = 1.5;  // a fit worse than this over all points is refused
-};
 
 inline constexpr std::string_view kBoardFileWhere = "board file";
 

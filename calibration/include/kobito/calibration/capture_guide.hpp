@@ -10,25 +10,10 @@
 #include <vector>
 
 #include "kobito/calibration/board.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 #include "kobito/tracking/image.hpp"
 
 namespace kobito::calibration {
-
-struct CaptureSettings {
-  int grid_cols = 4, grid_rows = 3;  // image regions
-  int points_per_region = 12;        // captured board points that make a region covered
-  // Apparent size: the board's width as a fraction of the image width. Below `far_below` is far,
-  // from `near_from` on near, mid-range between.
-  double far_below = 0.5, near_from = 0.75;
-  double frontal_deg = 12;     // a view within this of facing the camera is frontal
-  double tilt_deg = 25;        // a view tilted at least this far fills that side's tilt
-  double min_sharpness = 250;  // variance of the Laplacian over the board, grey levels^2
-  double still_px = 1.0;       // largest mean motion of the board's points since the last frame
-  double new_px = 25;          // smallest mean distance to every captured view's points
-  int min_points = 16;         // a frame with fewer board points is not a view
-  int enough_views = 20;       // with everything covered, capture ends at this many views
-  int flash_frames = 0;        // the guide window flashes a border this many frames on a capture
-};
 
 // The variance of the Laplacian over the bounding box of the view's points: higher is sharper.
 double Sharpness(const tracking::GrayImage& image, const BoardView& view);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "kobito/config/error.hpp"
+#include "kobito/config/layout_def.hpp"
 #include "kobito/tracking/detector.hpp"
 #include "kobito/tracking/tracking_config.hpp"
 
@@ -21,44 +22,6 @@ struct CaptureFrame {
   std::int64_t frame = 0;
   std::vector<tracking::TagDetection> detections;
 };
-
-struct LayoutSolverSettings {
-  double huber_px = 1.0;      // corner residuals beyond this weigh linearly, not squared
-  int min_frames = 5;         // frames showing two or more of the object's tags
-  int min_views_per_tag = 3;  // frames in which a tag is seen with another of the object's
-  // One tag in one frame whose RMS corner error exceeds this, fitted alone at the start or within
-  // the layout after a first solve, is left out (a misdetection, a tag peeling off).
-  double max_view_err_px = 3;
-  double warn_tag_rms_px = 1.0;  // a tag whose RMS residual exceeds this is flagged as suspect
-  double consensus_rad = 0;      // two tags' per-frame relative rotations within this agree
-};
-
-// The scripted capture of `--source synthetic` (synthetic_capture.hpp).
-struct SyntheticCaptureDef {
-  int frames = 24;
-  double can_distance_m = 0.35;  // from the camera to the can held up in front of it
-  double table_height_m = 0.55;  // of the camera above the table top
-};
-
-// What a measured layout is held to before it is written (CheckMeasuredLayout).
-struct LayoutChecks {
-  // A tag further than this from its nominal pose was not re-stuck by hand: the layout is not
-  // this object's (tags on other faces, a forgotten --config).
-  double max_change_mm = 10;
-  double max_change_deg = 10;
-  // The can: tags on opposite faces measured further apart or closer than the cube's edge by more
-  // than this fraction mean a wrong tag size in the layout.
-  double max_edge_error = 0.01;
-};
-
-// config/default/calibration/layout.toml.
-struct LayoutCalibrationDef {
-  LayoutSolverSettings solver;
-  SyntheticCaptureDef synthetic;
-  LayoutChecks checks;
-};
-
-Result<LayoutCalibrationDef> LoadLayoutCalibrationDef(const std::filesystem::path& file);
 
 // How the measured layout is placed in the object frame (the solve itself holds the reference tag
 // at its nominal pose).

@@ -1,7 +1,7 @@
 // The site calibration: one file per installation that says which camera was calibrated, its
 // intrinsics, the measured tag layouts, the display and the actuator, and when. `kobito run`
-// reads it. Schema: docs/calibration.md, "The site calibration file"; example and default:
-// config/default/site_calibration.toml.
+// reads it. Its schema: kobito/config/site_calibration_def.hpp (docs/calibration.md, "The site
+// calibration file"); here the files it names are read and it is held to the camera in use.
 #pragma once
 
 #include <array>
@@ -13,46 +13,18 @@
 #include <string_view>
 #include <vector>
 
-#include "kobito/config/display_mapping.hpp"
 #include "kobito/config/error.hpp"
-#include "kobito/config/types.hpp"
+#include "kobito/config/site_calibration_def.hpp"
 #include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
 
-// Which physical camera: what V4L2 and USB report for it.
-struct CameraIdentity {
-  std::string card;    // V4L2 card name (VIDIOC_QUERYCAP, `v4l2-ctl --info`); "" if unknown
-  std::string serial;  // USB serial number; "" if the camera has none or it is unknown
-};
-
-// Where and how the Kobito Window shows the camera image. Fields only: display calibration fills
-// them.
-struct DisplayCalibration {
-  int monitor = 0;  // index of the connected monitor (0: the primary one), as in window.toml
-  bool fullscreen = true;
-  DisplayMapping mapping;            // what the window draws through (WindowSettings::display)
-  std::optional<double> latency_ms;  // camera exposure to light on the screen; unmeasured
-};
-
-// Where the actuator's stage is on the table. Fields only: actuator calibration fills them.
-struct ActuatorCalibration {
-  Pose T_table_stage;
-};
-
-struct SiteCalibration {
-  std::filesystem::path file;
-  std::string site;  // the installation's name, free text
-  std::chrono::sys_days date;
-  int max_age_days = 0;  // older is stale (a warning); 0: the age is not checked
-  CameraIdentity camera_identity;
-  std::string camera_identity_where;  // "file:line: camera.card", for the messages about it
-  std::string intrinsics_source;      // the file the intrinsics were read from, or "inline"
-  CameraModel camera;                 // its size is the file's image_size_px
-  std::filesystem::path can_layout_file, table_layout_file;
+// A site file's fields (SiteCalibrationDef) and what they name, read: the intrinsics and the
+// layouts.
+struct SiteCalibration : SiteCalibrationDef {
+  std::string intrinsics_source;  // the file the intrinsics were read from, or "inline"
+  CameraModel camera;             // its size is the file's image_size_px
   TagLayout can, table;
-  DisplayCalibration display;
-  std::optional<ActuatorCalibration> actuator;
   // Problems that leave the calibration usable: stale, no camera identity recorded.
   std::vector<std::string> warnings;
 };
@@ -64,10 +36,10 @@ struct SiteExpectations {
   std::optional<std::chrono::sys_days> today;  // for the age; unset: the system clock's date
 };
 
-// Reads and validates the file and the intrinsics and layout files it names (relative to it).
-// Errors name file:line: field: missing or malformed fields, an intrinsics size other than
-// image_size_px, a live camera of another size or identity (its intrinsics do not apply), a
-// date in the future.
+// Reads the file (LoadSiteCalibrationDef) and the intrinsics and layout files it names (relative
+// to it), and validates them. Errors name file:line: field: missing or malformed fields, an
+// intrinsics size other than image_size_px, a live camera of another size or identity (its
+// intrinsics do not apply), a date in the future.
 Result<SiteCalibration> LoadSiteCalibration(const std::filesystem::path& file,
                                             const SiteExpectations& expect);
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kobito/calibration/board.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/tracking/frame_source.hpp"
@@ -16,13 +17,6 @@
 #include "kobito/tracking/tracking_config.hpp"
 
 namespace kobito::calibration {
-
-struct BoardLook {
-  double paper_grey = 215, ink_grey = 30, background_grey = 70;  // 0..255
-  glm::dvec2 blur_sigma_px{0.4, 0.9};  // Gaussian blur, drawn per image in [min, max]
-  double noise_sigma = 2.0;            // grey levels
-  double exposure_jitter = 0.1;        // brightness varies by up to this fraction
-};
 
 class BoardRenderer {
  public:

@@ -36,7 +36,7 @@ Result<Installation> LoadInstallation(const std::filesystem::path& config);
 // Monitor, fullscreen and the display mapping of `display` (the site file's [display]) into
 // `settings`, for KobitoWindow::Create. Without a site file leave the settings alone: the letterbox
 // of window.toml.
-void ApplyDisplay(const calibration::DisplayCalibration& display, WindowSettings& settings);
+void ApplyDisplay(const DisplayCalibration& display, WindowSettings& settings);
 
 // The site's display latency (the blink test of kobito calibrate display); unset without a site
 // file or a measurement.

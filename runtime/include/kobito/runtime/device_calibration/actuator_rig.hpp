@@ -9,8 +9,9 @@
 #include <memory>
 #include <string>
 
-#include "kobito/calibration/actuator_calibration.hpp"
+#include "kobito/config/actuator_calibration_def.hpp"
 #include "kobito/config/error.hpp"
+#include "kobito/config/stage_transform.hpp"
 #include "kobito/config/types.hpp"
 #include "kobito/config/world_def.hpp"
 #include "kobito/propdrive/drive.hpp"
@@ -35,27 +36,30 @@ class ActuatorRig {
 // The simulated device mounted at `mount` (the truth the calibration must find) on its bus, driven
 // in simulated time and filmed by the synthetic camera of `data`'s tracking folder, stepped every
 // def.step_s. Fails when the device does not answer within def.connect_timeout_s.
-Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(
-    const PropDriveDef& config, const Workspace& workspace, const WorldDef& world,
-    const StageTransform& mount, const std::filesystem::path& data,
-    const calibration::ActuatorCalibrationDef& def);
+Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveDef& config,
+                                                        const Workspace& workspace,
+                                                        const WorldDef& world,
+                                                        const StageTransform& mount,
+                                                        const std::filesystem::path& data,
+                                                        const ActuatorCalibrationDef& def);
 // The real stage over libusb (first: without a device there is nothing to calibrate) and the V4L2
 // `camera`; the same steps and connection timeout.
-Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(
-    const PropDriveDef& config, const Workspace& workspace,
-    const tracking::TrackingConfig& tracking, const std::string& camera,
-    const calibration::ActuatorCalibrationDef& def);
+Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveDef& config,
+                                                        const Workspace& workspace,
+                                                        const tracking::TrackingConfig& tracking,
+                                                        const std::string& camera,
+                                                        const ActuatorCalibrationDef& def);
 
 // Carries the can to `p_stage_m` and waits until the stage has been at rest there (def.rest_m,
 // def.rest_m_s) for def.settle_s.
 // Returns where the stage says it is.
 Result<glm::dvec2> MoveTo(ActuatorRig& rig, glm::dvec2 p_stage_m,
-                          const calibration::ActuatorCalibrationDef& def);
+                          const ActuatorCalibrationDef& def);
 
 // The can's mean position on the table over def.frames frames taken after `since_ns`, the stage
 // held at `p_stage_m`.
 Result<glm::dvec2> Observe(ActuatorRig& rig, glm::dvec2 p_stage_m, tracking::TagDetector& detector,
                            tracking::Tracker& tracker, StampNs since_ns,
-                           const calibration::ActuatorCalibrationDef& def);
+                           const ActuatorCalibrationDef& def);
 
 }  // namespace kobito::runtime

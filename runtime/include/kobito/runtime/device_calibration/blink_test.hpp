@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "kobito/calibration/display_calibration.hpp"
+#include "kobito/config/display_calibration_def.hpp"
 #include "kobito/config/error.hpp"
 #include "kobito/tracking/frame_source.hpp"
 #include "kobito/window/window.hpp"
@@ -18,7 +18,7 @@ namespace kobito::runtime {
 // frames say which parts of the camera image see the screen; then it flips between them, and
 // each flip's latency is the exposure stamp of the first camera frame that sees it minus the
 // time the flip was shown (Draw returned, the buffers swapped). Its settings:
-// calibration::BlinkTestDef (config/default/calibration/display_calibration.toml).
+// BlinkTestDef (config/default/calibration/display_calibration.toml).
 
 struct BlinkResult {
   std::vector<double> latency_ms;  // per flip
@@ -34,7 +34,6 @@ struct BlinkResult {
 Result<BlinkResult> MeasureBlinkLatency(KobitoWindow& window, glm::ivec2 image_px,
                                         tracking::FrameSource& camera,
                                         const std::function<StampNs()>& now,
-                                        const calibration::BlinkTestDef& def,
-                                        std::string_view patch);
+                                        const BlinkTestDef& def, std::string_view patch);
 
 }  // namespace kobito::runtime

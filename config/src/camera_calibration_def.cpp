@@ -1,11 +1,16 @@
-#include "kobito/calibration/camera_calibration_def.hpp"
+#include "kobito/config/camera_calibration_def.hpp"
 
+#include "kobito/config/data_dir.hpp"
 #include "kobito/config/reader.hpp"
 
-namespace kobito::calibration {
+namespace kobito {
+
+std::filesystem::path DefaultCameraCalibrationFile() {
+  return DefaultDataDir() / "calibration" / "camera_calibration.toml";
+}
 
 Result<CameraCalibrationDef> LoadCameraCalibrationDef(const std::filesystem::path& file) {
-  auto doc = LoadToml(file);
+  auto doc = LoadTomlOver(DefaultCameraCalibrationFile(), file);
   if (!doc) return std::unexpected(doc.error());
   CameraCalibrationDef d;
   TableReader solve = doc->root().Table("solve");
@@ -39,7 +44,7 @@ Result<CameraCalibrationDef> LoadCameraCalibrationDef(const std::filesystem::pat
   c.min_points = d.solve.min_points;
 
   TableReader syn = doc->root().Table("synthetic");
-  const std::string camera_file = syn.String("camera");
+  d.synthetic.camera_file = syn.Path("camera");
   d.synthetic.seed = std::uint32_t(syn.Integer("seed", Between(0, 2147483647)));
   d.synthetic.views = syn.Integer("views", Between(1, 10000));
   d.synthetic.frames_per_view = syn.Integer("frames_per_view", Between(1, 100));
@@ -53,10 +58,7 @@ Result<CameraCalibrationDef> LoadCameraCalibrationDef(const std::filesystem::pat
   look.noise_sigma = syn.Number("noise_sigma", Between(0, 64));
   look.exposure_jitter = syn.Number("exposure_jitter", Between(0, 0.9));
   if (auto err = doc->Finish()) return std::unexpected(*err);
-  auto camera = tracking::LoadCameraModel(file.parent_path() / camera_file);
-  if (!camera) return std::unexpected(camera.error());
-  d.synthetic.camera = *camera;
   return d;
 }
 
-}  // namespace kobito::calibration
+}  // namespace kobito
