@@ -80,7 +80,7 @@ Result<void> CheckLiveCamera(const Installation& inst, const tracking::V4l2Ident
   return calibration::CheckCameraIdentity(*inst.site, {.card = live.card, .serial = live.serial});
 }
 
-void ApplyDisplay(const calibration::DisplayCalibration& d, window::WindowSettings& settings) {
+void ApplyDisplay(const DisplayCalibration& d, window::WindowSettings& settings) {
   settings.monitor = d.monitor;
   settings.fullscreen = d.fullscreen;
   settings.display = d.mapping;
