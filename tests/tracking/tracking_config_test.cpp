@@ -260,20 +260,29 @@ TEST(TrackingConfig, YamlCameraErrorsNameFileAndField) {
   // is refused, with its line, before it reads them.
   const std::string yaml = "%YAML:1.0\n";
   EXPECT_EQ(load(yaml + "---x: 1\na---\n"),
-            file + ": line 2: text after '---' on its line: the camera's fields go on the lines "
-                   "below");
+            file +
+                ": line 2: text after '---' on its line: the camera's fields go on the lines "
+                "below");
   EXPECT_EQ(load(yaml + "  image_width: 1280\nimage_height---\n"),
-            file + ": line 2: expected the first field's name at the beginning of the line "
-                   "(image_width: …)");
+            file +
+                ": line 2: expected the first field's name at the beginning of the line "
+                "(image_width: …)");
   EXPECT_EQ(load(yaml + "---\n{image_width: 1280}\na---\n"),
-            file + ": line 3: expected the first field's name at the beginning of the line "
-                   "(image_width: …)");
+            file +
+                ": line 3: expected the first field's name at the beginning of the line "
+                "(image_width: …)");
   EXPECT_EQ(load(text + "---\nimage_width: 1280\n"),
             file + ": line 16: a second document ('---'): a camera file is one document");
   EXPECT_EQ(load(text + "...\n# the end\n-x\n"),
-            file + ": line 18: text after the end of the document ('...'): a camera file is one "
-                   "document");
+            file +
+                ": line 18: text after the end of the document ('...'): a camera file is one "
+                "document");
   EXPECT_EQ(load(text + "...\n# fine\n\n"), "loaded");
+  // OpenCV 4.6's XML reader dereferenced null at the end of this cut-short file (camera_yaml_fuzz).
+  EXPECT_EQ(load("<?xml version=\"1.0\"?>\n<opencv_storage>\n<image_width>\n  <s _id=\n"),
+            file +
+                ": an XML camera file ends with </opencv_storage>; this one does not (cut "
+                "short?)");
   EXPECT_EQ(load(text + "# " + std::string(5000, 'x') + "\n"),
             file + ": line 16 is 5002 bytes long; a camera file's lines are at most 4096");
   std::filesystem::remove_all(dir);

@@ -4,9 +4,9 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <exception>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -31,8 +31,9 @@ constexpr std::size_t kMaxLineBytes = 4096;
 // first document's top-level collection it steps three characters, expecting `---` or `...`, and
 // spins where it finds a lone `-` (a hang the fuzzer found: "%YAML:1.0\n---x: 1\na---\n"). It
 // cannot get there when the file is one document whose top-level mapping starts at the beginning
-// of a line (a block, not a {flow}; a block sequence is read, then refused as not a map) and only blank lines and comments follow a `...`, as in
-// every camera file OpenCV writes: anything else is refused here, with its line.
+// of a line (a block, not a {flow}; a block sequence is read, then refused as not a map) and only
+// blank lines and comments follow a `...`, as in every camera file OpenCV writes: anything else is
+// refused here, with its line.
 std::optional<std::string> YamlShapeProblem(std::string_view text) {
   enum class Part { kDirectives, kStarted, kDocument, kEnded } part = Part::kDirectives;
   int line_no = 0;
@@ -90,20 +91,29 @@ Result<CameraModel> LoadCameraModelYaml(const std::filesystem::path& file) {
   for (std::size_t at = 0, line_no = 1; at < text->size(); ++line_no) {
     const std::size_t end = std::min(text->find('\n', at), text->size());
     if (end - at > kMaxLineBytes)
-      return Fail(where, fmt::format("line {} is {} bytes long; a camera file's lines are at most {}",
-                                     line_no, end - at, kMaxLineBytes));
+      return Fail(where,
+                  fmt::format("line {} is {} bytes long; a camera file's lines are at most {}",
+                              line_no, end - at, kMaxLineBytes));
     at = end + 1;
   }
-  // OpenCV picks its YAML reader for a text that starts with %YAML (after a byte-order mark;
-  // leading blanks are taken as YAML too, to be safe).
-  const std::size_t start = text->find_first_not_of(" \t\r\n\xEF\xBB\xBF");
-  if (start != std::string::npos && std::string_view(*text).substr(start).starts_with("%YAML"))
+  // OpenCV picks its reader by how the text starts, after a UTF-8 byte-order mark.
+  std::string_view body = *text;
+  if (body.starts_with("\xEF\xBB\xBF")) body.remove_prefix(3);
+  if (body.starts_with("%YAML")) {
     if (auto problem = YamlShapeProblem(*text)) return Fail(where, *problem);
+  } else if (body.starts_with("<?xml")) {
+    // OpenCV 4.6's XML reader dereferences null where the text ends inside a tag (`<s a=` at
+    // the end: found by the fuzzer); a whole file ends with its root's closing tag.
+    const std::size_t last = body.find_last_not_of(" \t\r\n");
+    if (!body.substr(0, last + 1).ends_with("</opencv_storage>"))
+      return Fail(where,
+                  "an XML camera file ends with </opencv_storage>; this one does not (cut short?)");
+  }
   cv::FileStorage fs;
   try {
     // From the text read above, so what was checked is what OpenCV reads.
-    if (!fs.open(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                            cv::FileStorage::FORMAT_AUTO))
+    if (!fs.open(*text,
+                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO))
       return Fail(where, "cannot open the camera file");
   } catch (const cv::Exception& e) {
     return Fail(where, fmt::format("not an OpenCV FileStorage file: {}", e.err));
