@@ -1,5 +1,5 @@
 // How the Kobito Window shows the drawn camera image on its framebuffer: the site calibration's
-// [display] mapping (docs/calibration.md, "Display"; calibration::SiteCalibration reads it,
+// [display] mapping (docs/calibration.md, "Display"; site_calibration_def.hpp reads it,
 // `kobito calibrate display` writes it) and what the window draws through (docs/kobito-window.md,
 // "Display mapping"). The default is the letterbox.
 #pragma once
