@@ -67,9 +67,9 @@ struct CornerError {
 
 }  // namespace
 
-std::array<double, 4> CornerResiduals(const CameraModel& camera,
-                                      const Pose& T_camera_object, const TagPlacement& tag,
-                                      const Pose& T_object_tag, const TagDetection& det) {
+std::array<double, 4> CornerResiduals(const CameraModel& camera, const Pose& T_camera_object,
+                                      const TagPlacement& tag, const Pose& T_object_tag,
+                                      const TagDetection& det) {
   const auto corners = tracking::TagCornersInTag(tag.size_m);
   std::array<double, 4> r;
   for (int k = 0; k < 4; ++k)

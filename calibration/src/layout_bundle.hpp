@@ -23,8 +23,7 @@ PoseParams ToParams(const Pose& T);
 Pose FromParams(const PoseParams& x);
 
 // Corner residuals (px) of one observation.
-std::array<double, 4> CornerResiduals(const CameraModel& camera,
-                                      const Pose& T_camera_object,
+std::array<double, 4> CornerResiduals(const CameraModel& camera, const Pose& T_camera_object,
                                       const TagPlacement& tag, const Pose& T_object_tag,
                                       const tracking::TagDetection& det);
 double Rms(const std::array<double, 4>& r);

@@ -42,7 +42,7 @@ struct SimDeviceDef {
   glm::dvec2 travel_min_m{0.0}, travel_max_m{0.0};  // stage frame
   double speed_m_s = 0;                             // the stage's own limits
   double accel_m_s2 = 0;
-  double lag_s = 0;  // first-order lag of the stage behind its reference
+  double lag_s = 0;     // first-order lag of the stage behind its reference
   double rest_m_s = 0;  // slower than this the stage reports itself at rest
   int watchdog_ms = 0;
   std::array<int, 3> firmware{};  // major (0..255), minor (0..255), patch (0..65535)

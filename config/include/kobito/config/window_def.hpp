@@ -39,7 +39,7 @@ struct WindowDef {
   // The calibration guide's regions: shaded from missing (nothing captured) to covered.
   glm::dvec3 guide_missing_colour{0.0};
   glm::dvec3 guide_covered_colour{0.0};
-  double guide_shade = 0;  // the shading's opacity over the camera image
+  double guide_shade = 0;     // the shading's opacity over the camera image
   double guide_flash_px = 0;  // the border flashed on a capture: its width
 
   bool operator==(const WindowDef&) const = default;

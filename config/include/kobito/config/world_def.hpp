@@ -43,7 +43,7 @@ struct WorldDef {
   int substeps = 0;  // Bullet steps per tick
   int solver_iterations = 0;
   double split_impulse_threshold_m = 0;  // deeper penetrations: split impulse
-  double max_catch_up_s = 0;  // a longer gap between frames is jumped, not ticked through
+  double max_catch_up_s = 0;     // a longer gap between frames is jumped, not ticked through
   glm::dvec3 table_size_m{0.0};  // top surface at y = 0 of the table frame
   SurfaceDef table;
   double can_size_m = 0;  // the cube's edge ([can] size_m)

@@ -20,7 +20,7 @@ struct TrackingConfig {
   CameraModel camera;
   TagLayout table;
   TagLayout can;
-  double can_size_m = 0;  // from world.toml; the can rests with its centre at half this
+  double can_size_m = 0;        // from world.toml; the can rests with its centre at half this
   double image_folder_fps = 0;  // tracking.toml [image_folder] fps
   DetectorSettings detector;
   RoiSettings roi;

@@ -36,16 +36,19 @@ class ActuatorRig {
 // The simulated device mounted at `mount` (the truth the calibration must find) on its bus, driven
 // in simulated time and filmed by the synthetic camera of `data`'s tracking folder, stepped every
 // def.step_s. Fails when the device does not answer within def.connect_timeout_s.
-Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(
-    const PropDriveDef& config, const propdrive::Workspace& workspace, const WorldDef& world,
-    const StageTransform& mount, const std::filesystem::path& data,
-    const ActuatorCalibrationDef& def);
+Result<std::unique_ptr<ActuatorRig>> OpenSimActuatorRig(const PropDriveDef& config,
+                                                        const propdrive::Workspace& workspace,
+                                                        const WorldDef& world,
+                                                        const StageTransform& mount,
+                                                        const std::filesystem::path& data,
+                                                        const ActuatorCalibrationDef& def);
 // The real stage over libusb (first: without a device there is nothing to calibrate) and the V4L2
 // `camera`; the same steps and connection timeout.
-Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(
-    const PropDriveDef& config, const propdrive::Workspace& workspace,
-    const tracking::TrackingConfig& tracking, const std::string& camera,
-    const ActuatorCalibrationDef& def);
+Result<std::unique_ptr<ActuatorRig>> OpenUsbActuatorRig(const PropDriveDef& config,
+                                                        const propdrive::Workspace& workspace,
+                                                        const tracking::TrackingConfig& tracking,
+                                                        const std::string& camera,
+                                                        const ActuatorCalibrationDef& def);
 
 // Carries the can to `p_stage_m` and waits until the stage has been at rest there (def.rest_m,
 // def.rest_m_s) for def.settle_s.
