@@ -127,14 +127,15 @@ Result<std::vector<ReplayJob>> PrepareJobs(const ReplayArgs& args) {
   return jobs;
 }
 
-// Replays one track into its folder. The error's code says whether it was the input (the track's
-// models, the scene) or the run.
+// Replays one track into its folder: the frames replayed (0 when a stop came before it began).
+// The error's code says whether it was the input (the track's models, the scene) or the run.
 struct ReplayFailure {
   int code;
   std::string what;
 };
-std::expected<void, ReplayFailure> ReplayOne(const Installation& inst, const ReplayArgs& args,
-                                             const ReplayJob& job, bool shown) {
+std::expected<std::int64_t, ReplayFailure> ReplayOne(const Installation& inst,
+                                                     const ReplayArgs& args, const ReplayJob& job,
+                                                     bool shown) {
   auto bad = [](const Error& e) {
     return std::unexpected(ReplayFailure{kExitBadInput, e.message()});
   };
@@ -161,7 +162,7 @@ std::expected<void, ReplayFailure> ReplayOne(const Installation& inst, const Rep
     window = std::move(*created);
   }
 
-  if (StopRequested()) return std::unexpected(ReplayFailure{kExitOk, ""});  // before it began
+  if (StopRequested()) return 0;
   const std::filesystem::path& dir = job.dir;
   const std::filesystem::path frames_dir = dir / "frames";
   std::error_code ec;
@@ -210,12 +211,7 @@ std::expected<void, ReplayFailure> ReplayOne(const Installation& inst, const Rep
   if (args.frames_every > 0)
     fmt::print("frames: {} PNG in {}\n", window_sink ? window_sink->pngs() : 0,
                frames_dir.string());
-  if (StopRequested())
-    return std::unexpected(
-        ReplayFailure{kExitOk, fmt::format("{} outputs hold the first {} of {} frames",
-                                           args.tracks.size() > 1 ? job.file + "'s" : "its",
-                                           replayed->frames, track.frames.size())});
-  return {};
+  return replayed->frames;
 }
 
 int RunReplay(const ReplayArgs& args) {
@@ -235,11 +231,15 @@ int RunReplay(const ReplayArgs& args) {
   };
   for (size_t i = 0; i < jobs->size(); ++i) {
     if (StopRequested()) return stopped_before(i);
-    auto done = ReplayOne(*inst, args, (*jobs)[i], shown);
+    const ReplayJob& job = (*jobs)[i];
+    auto done = ReplayOne(*inst, args, job, shown);
+    if (done && StopRequested()) {
+      if (*done == 0) return stopped_before(i);
+      return ReportStopped("kobito replay", fmt::format("{} outputs hold the first {} of {} frames",
+                                                        jobs->size() > 1 ? job.file + "'s" : "its",
+                                                        *done, job.track.frames.size()));
+    }
     if (done) continue;
-    if (done.error().code == kExitOk)
-      return done.error().what.empty() ? stopped_before(i)
-                                       : ReportStopped("kobito replay", done.error().what);
     PrintFail(done.error().what);
     if (i > 0)
       fmt::print(stderr, "kobito replay: {} of {} tracks replayed before it\n", i, jobs->size());
